@@ -15,6 +15,7 @@ from frequency import load_scenario, solve
 
 
 def main() -> None:
+    """Time the solve of each scenario and print the figures."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--scenario", nargs="*", default=["skoda_e699_r65_sb8", "one_axle_uic60",

@@ -42,7 +42,8 @@ def psd_figure(res, name: str, title: str | None = None):
     q = res.quantity(name)
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for i in range(res.n_wheels):
-        ax.semilogy(res.f_hz, q.psd[:, i], label=f"wheel {i + 1}: sigma = {q.sigma[i]:.3g} {q.unit}")
+        label = f"wheel {i + 1}: sigma = {q.sigma[i]:.3g} {q.unit}"
+        ax.semilogy(res.f_hz, q.psd[:, i], label=label)
     top = float(np.max(q.psd)) if np.max(q.psd) > 0 else 1.0
     ax.set_ylim(top * 1e-6, top * 3.0)  # six decades below the peak: the range that matters
     ax.set_xlabel("frequency [Hz]")

@@ -140,7 +140,7 @@ def rail_continuous(rail, L: float, N: int, x: np.ndarray, omega: np.ndarray,
 
 
 def sleeper_positions(L: float, spacing: float, x_first_wheel: float, offset: float) -> np.ndarray:
-    """Sleeper positions on [-L, L] [m]: a sleeper ``offset`` [m] behind the first wheel, every d."""
+    """Sleeper positions on [-L, L] [m]: one ``offset`` [m] behind the first wheel, every d."""
     x0 = x_first_wheel - offset
     j = np.arange(np.ceil((-L - x0) / spacing), np.floor((L - x0) / spacing) + 1)
     xs = x0 + j * spacing

@@ -154,7 +154,7 @@ class FrequencyResult:
         }
 
     def to_xarray(self):
-        """xarray Dataset: complex FRFs (f, wheel, input_wheel), PSDs (f, wheel), sigmas."""
+        """Return a Dataset: complex FRFs (f, wheel, input_wheel), PSDs (f, wheel), sigmas."""
         import xarray as xr
 
         p = self.n_wheels

@@ -12,8 +12,10 @@ dependence ``exp(+i w t)``, one-sided PSDs per Hz.
 """
 from __future__ import annotations
 
+import importlib.resources
 import math
 import re
+
 import tomllib
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
@@ -237,7 +239,8 @@ class _SupportLayer(_Section):
 
     @model_validator(mode="after")
     def _one_form(self) -> "_SupportLayer":
-        for quantity, forms in (("stiffness", self._stiff_forms()), ("damping", self._damp_forms())):
+        layer_forms = (("stiffness", self._stiff_forms()), ("damping", self._damp_forms()))
+        for quantity, forms in layer_forms:
             given = [f for f in forms if getattr(self, f) is not None]
             if len(given) > 1 or (quantity == "stiffness" and not given):
                 units = {
@@ -265,7 +268,9 @@ class _SupportLayer(_Section):
     def _damp_forms(self) -> tuple[str, ...]:
         return ("damping", "damping_per_length")
 
-    def per_seat(self, spacing: float, half_sleeper_length: float | None = None) -> tuple[float, float]:
+    def per_seat(
+        self, spacing: float, half_sleeper_length: float | None = None
+    ) -> tuple[float, float]:
         """Stiffness [N/m] and damping [N s/m] per rail seat.
 
         Parameters
@@ -330,7 +335,9 @@ class Sleeper(_Section):
         "the mass layer a h rho_b l/2 when the layer is given)"
     )
     # beam (also length for rigid with ballast per metre of sleeper)
-    length: float | None = Field(None, gt=0, allow_inf_nan=False, description="sleeper length l [m]")
+    length: float | None = Field(
+        None, gt=0, allow_inf_nan=False, description="sleeper length l [m]"
+    )
     rail_seat_distance: float | None = Field(
         None, gt=0, allow_inf_nan=False, description="distance e between the two rail seats [m]"
     )
@@ -338,7 +345,9 @@ class Sleeper(_Section):
     second_moment: float | None = Field(
         None, gt=0, allow_inf_nan=False, description="second moment of area I2 [m^4]"
     )
-    area: float | None = Field(None, gt=0, allow_inf_nan=False, description="cross-section A2 [m^2]")
+    area: float | None = Field(
+        None, gt=0, allow_inf_nan=False, description="cross-section A2 [m^2]"
+    )
     density: float | None = Field(None, gt=0, allow_inf_nan=False, description="rho2 [kg/m^3]")
     shear_stiffness: float = _nonneg("Pasternak shear parameter c2 [N]")
     layer_width: float = _nonneg("width a of the ballast mass layer [m]")
@@ -462,7 +471,9 @@ class Roughness(_Section):
     components: list[RoughnessComponent] = Field(min_length=1, description="PSD components")
     wavelength_min: float = _pos("shortest wavelength kept [m]", default=0.1)
     wavelength_max: float = _pos("longest wavelength kept [m]", default=30.0)
-    amplitude_scale: float = _pos("factor on the roughness amplitude (PSD x scale^2) [-]", default=1.0)
+    amplitude_scale: float = _pos(
+        "factor on the roughness amplitude (PSD x scale^2) [-]", default=1.0
+    )
 
     @model_validator(mode="after")
     def _band(self) -> "Roughness":
@@ -696,8 +707,17 @@ def resolve_scenario_path(path: str | Path | None) -> Path:
 
 
 def bundled_dir() -> Path:
-    """Directory of the bundled scenarios (``scenarios/`` at the repository root)."""
-    return Path(__file__).resolve().parents[1] / "scenarios"
+    """Directory of the bundled scenarios: the package data of ``railmbs_scenarios``.
+
+    In the repository that is ``scenarios/`` at the root (mapped to the package name by
+    ``pyproject.toml``); after an install it is the installed package folder. Located with
+    :func:`importlib.resources.files`, so it does not depend on where the sources sit.
+    """
+    root = importlib.resources.files("railmbs_scenarios")
+    path = Path(str(root))
+    if not path.is_dir():  # a zipped install: not supported, the wheel is installed unpacked
+        raise ScenarioError(f"bundled scenarios are not a folder on disk: {root}")
+    return path
 
 
 def default_scenario_path() -> Path:

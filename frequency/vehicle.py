@@ -210,8 +210,10 @@ def static_wheel_loads(scenario_or_matrices) -> np.ndarray:
 
 
 def contact_static_loads(scenario: Scenario, vm: VehicleMatrices | None = None) -> np.ndarray:
-    """Static wheel loads [N] the contact is linearised about: ``contact.static_load`` if given,
-    else the weight share of :func:`static_wheel_loads`."""
+    """Static wheel loads [N] the contact is linearised about.
+
+    ``contact.static_load`` if given, else the weight share of :func:`static_wheel_loads`.
+    """
     vm = train_matrices(scenario) if vm is None else vm
     if scenario.contact.static_load is not None:
         return np.full(vm.wheel_dofs.size, float(scenario.contact.static_load))

@@ -36,7 +36,10 @@ def test_german_spectrum_variance_against_arctan_closed_form():
     r = _rough(components=[{"kind": "german", "level": "high"}], wavelength_min=1.0,
                wavelength_max=50.0)
     Av, oc, orr = 1.080e-6, 0.8246, 0.0206
-    F1 = lambda om: (oc**2 / (oc**2 - orr**2)) * (np.arctan(om / orr) / orr - np.arctan(om / oc) / oc)
+
+    def F1(om: float) -> float:
+        return (oc**2 / (oc**2 - orr**2)) * (np.arctan(om / orr) / orr - np.arctan(om / oc) / oc)
+
     om_lo, om_hi = 2 * np.pi / 50.0, 2 * np.pi / 1.0
     var = Av * (F1(om_hi) - F1(om_lo))  # int S(Om) dOm over the band [m^2]
     assert rgh.profile_variance(r) == pytest.approx(var, rel=1e-4)

@@ -1,6 +1,7 @@
 """Scenario language: validation errors name key path, value and unit; overrides; bundled files."""
 import math
 import typing
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -142,7 +143,7 @@ def test_every_numeric_field_states_its_unit():
 def test_scenario_reference_doc_is_up_to_date():
     from frequency.scenario_doc import reference_markdown
 
-    doc = (scn.bundled_dir().parent / "docs" / "scenario_reference.md").read_text()
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "scenario_reference.md").read_text()
     assert doc.strip() == reference_markdown().strip(), (
         "regenerate: python -m frequency.scenario_doc > docs/scenario_reference.md")
 

@@ -122,7 +122,8 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs=None) -> st
             L.append(f"- finite hinged rail of eq. 2.3 (infinite / finite, standing): {ft}")
         gf = ", ".join(f"{n} {100 * (q['generator_sigma_factor'] - 1):+.2f} %"
                        for n, q in c["quantities"].items())
-        L.append(f"- roughness generator (line sum of bin-integrated powers vs the PSD integral, in sigma): {gf}")
+        L.append("- roughness generator (line sum of bin-integrated powers vs the PSD integral, "
+                 f"in sigma): {gf}")
         lines = c.get("passing_lines_hz") or []
         if lines:
             L.append(f"- passing lines of the time-domain discretisation (rail nodes, sleepers): "
