@@ -64,7 +64,7 @@ def _nonneg(desc: str, default: Any = 0.0, **kw: Any) -> Any:
 
 
 class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
 
 
 # ----------------------------------------------------------------------------------------- vehicle

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 from pathlib import Path
 
 
@@ -19,6 +20,36 @@ def add_scenario_args(p: argparse.ArgumentParser, default_out: str) -> None:
                    help=f"output directory (default: out/<scenario>-{default_out})")
 
 
+class OutputDirError(ValueError):
+    """The output folder cannot be used (a file, below a file, or not writable)."""
+
+
 def out_dir(args: argparse.Namespace, scenario_name: str, suffix: str) -> Path:
-    """The output directory chosen by ``-o`` or the default ``out/<scenario>-<suffix>``."""
-    return args.out if args.out is not None else Path("out") / f"{scenario_name}-{suffix}"
+    """The output directory chosen by ``-o`` or the default ``out/<scenario>-<suffix>``, created.
+
+    Raises
+    ------
+    OutputDirError
+        The folder names an existing file, lies below a file, or cannot be created or written.
+    """
+    out = args.out if args.out is not None else Path("out") / f"{scenario_name}-{suffix}"
+    return ensure_out_dir(out)
+
+
+def ensure_out_dir(out: Path, option: str = "-o") -> Path:
+    """Create the output folder ``out`` and check that files can be written into it.
+
+    Checked before any computation, so that a bad ``-o`` costs nothing and leaves nothing behind.
+    """
+    if out.exists() and not out.is_dir():
+        raise OutputDirError(f"{option} {out}: is a file, not a folder")
+    for parent in out.parents:
+        if parent.exists() and not parent.is_dir():
+            raise OutputDirError(f"{option} {out}: {parent} is a file, not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputDirError(f"{option} {out}: cannot create the folder ({exc.strerror})") from None
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise OutputDirError(f"{option} {out}: the folder is not writable")
+    return out

@@ -46,19 +46,45 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: exit codes of every sub-command (also in the README and ``railmbs -h``)
+EXIT_OK, EXIT_FAIL, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+def _one_line(exc: BaseException) -> str:
+    """The message of ``exc`` on one line (a multi-line cause is joined with ``; ``)."""
+    text = str(exc).strip() or type(exc).__name__
+    return "; ".join(line.strip() for line in text.splitlines() if line.strip())
+
+
+def _os_error(exc: OSError) -> str:
+    """One line for a file-system error, naming the file and the cause."""
+    where = f"{exc.filename}: " if exc.filename else ""
+    return f"{where}{exc.strerror or _one_line(exc)}"
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the CLI; returns the process exit code (0 success, 2 bad input)."""
+    """Run the CLI; returns the process exit code.
+
+    0 success, 1 a verdict FAIL (``validate``), 2 bad input (one line on stderr naming the key,
+    option or file, the value and the unit), 130 interrupted (Ctrl-C).
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
     except BrokenPipeError:  # output piped into `head` and closed: not an error of the run
         sys.stderr.close()
-        return 0
-    except (ValueError, TypeError, FileNotFoundError) as exc:
+        return EXIT_OK
+    except KeyboardInterrupt:
+        print(f"railmbs {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except (ValueError, TypeError) as exc:
         # every input problem of the project subclasses ValueError/TypeError with a one-line cause
-        print(f"railmbs {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        print(f"railmbs {args.command}: error: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:  # a file that cannot be read or written (missing, a folder, no access)
+        print(f"railmbs {args.command}: error: {_os_error(exc)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":  # pragma: no cover

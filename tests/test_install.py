@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 import sysconfig
@@ -29,9 +30,13 @@ def _run(cmd: list[str], cwd: Path, env: dict[str, str] | None = None,
 def installed(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """Bin folder of a fresh venv holding the wheel built from this checkout."""
     tmp = tmp_path_factory.mktemp("install")
+    # build from a copy: setuptools' build/ folder must not land in (or come from) the checkout
+    src = tmp / "src"
+    shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(
+        ".git", ".ci", "build", "out", "*.egg-info", "__pycache__", ".venv", "venv"))
     dist = tmp / "dist"
     r = _run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation",
-              "--quiet", "-w", str(dist), str(ROOT)], cwd=tmp)
+              "--quiet", "-w", str(dist), str(src)], cwd=tmp)
     assert r.returncode == 0, r.stderr[-3000:]
     wheels = list(dist.glob("railmbs-*.whl"))
     assert len(wheels) == 1, wheels

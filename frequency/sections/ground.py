@@ -14,7 +14,7 @@ from pydantic_core import PydanticCustomError
 class BuildingSection(BaseModel):
     """Vertical screening model of a building standing at every receiver distance."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
 
     storeys: int = Field(ge=1, le=60, description="number of floors above the foundation [-]")
     floor_mass: float = Field(gt=0, description="mass of one floor carried by the columns [kg]")
@@ -33,7 +33,7 @@ class BuildingSection(BaseModel):
 class SoilProperties(BaseModel):
     """Material of a soil layer or half-space (damping as damping ratios)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
 
     shear_wave_speed: float = Field(gt=0, description="elastic shear-wave speed c_s [m/s]")
     compression_wave_speed: float | None = Field(

@@ -17,7 +17,7 @@ __all__ = ["SimulationSection", "WheelFlat", "DippedJoint", "Defect"]
 
 
 class _S(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
 
 
 class WheelFlat(_S):

@@ -9,7 +9,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 class SweepSection(BaseModel):
     """Parameters to vary: scenario key path -> list of values (each a valid value of that key)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
 
     parameters: dict[str, list[float | int | str | bool]] = Field(
         default_factory=dict,

@@ -9,7 +9,7 @@ from pydantic import BaseModel, ConfigDict, Field
 class ValidationSection(BaseModel):
     """Ensemble settings; every field has a default."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
 
     seed: int = Field(0, ge=0, description="root seed of the ensemble SeedSequence [-]")
     passages: int | None = Field(
