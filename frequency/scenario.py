@@ -30,6 +30,7 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
+from frequency.plausibility import range_warnings
 from frequency.sections.ground import GroundSection
 from frequency.sections.simulation import SimulationSection
 from frequency.sections.sweep import SweepSection
@@ -325,7 +326,7 @@ class Sleeper(_Section):
     """Sleeper: a Ritz Rayleigh beam on a Pasternak foundation with mass layer, or rigid."""
 
     model: Literal["ritz_beam", "rigid"] = Field(description="sleeper model")
-    spacing: float = _pos("sleeper spacing d [m]")
+    spacing: float = _pos("sleeper spacing d [m]", le=2.0)
     # rigid
     mass: float | None = Field(
         None, gt=0, allow_inf_nan=False, description="rigid model: half-sleeper mass [kg]"
@@ -414,6 +415,17 @@ class Track(_Section):
     sleeper: Sleeper = Field(description="sleeper model and data")
     ballast: Ballast = Field(description="ballast under the sleeper")
     discrete: Discrete = Field(default_factory=Discrete)
+
+    @model_validator(mode="after")
+    def _offset_within_bay(self) -> "Track":
+        off, d = self.discrete.wheel_offset, self.sleeper.spacing
+        if not 0.0 <= off < d:
+            raise PydanticCustomError(
+                "bay",
+                "discrete.wheel_offset = {off} m must lie in [0, sleeper.spacing = {d} m)",
+                {"off": off, "d": d},
+            )
+        return self
 
     @model_validator(mode="after")
     def _ballast_per_sleeper_needs_length(self) -> "Track":
@@ -510,9 +522,13 @@ class Scenario(_Section):
 
     name: str = Field("scenario", description="scenario name")
     description: str = Field("", description="free text, with sources")
-    speed: float | None = Field(None, gt=0, allow_inf_nan=False, description="train speed c [m/s]")
+    # hard bound: 170 m/s (612 km/h) is beyond the wheel-on-rail record of 574.8 km/h (2007)
+    speed: float | None = Field(
+        None, gt=0, le=170.0, allow_inf_nan=False, description="train speed c [m/s]"
+    )
     speed_kmh: float | None = Field(
-        None, gt=0, allow_inf_nan=False, description="train speed [km/h] (alternative to speed)"
+        None, gt=0, le=612.0, allow_inf_nan=False,
+        description="train speed [km/h] (alternative to speed)",
     )
     vehicle: Vehicle | None = Field(None, description="a single vehicle (or give [train])")
     train: Train | None = Field(None, description="several vehicles in running order")
@@ -547,6 +563,10 @@ class Scenario(_Section):
     def speed_ms(self) -> float:
         """Train speed c [m/s]."""
         return float(self.speed) if self.speed is not None else float(self.speed_kmh) / 3.6
+
+    def input_warnings(self) -> list[str]:
+        """Values outside their typical range (:mod:`frequency.plausibility`), one line each."""
+        return range_warnings(self)
 
     def vehicles(self) -> list[tuple[Any, float]]:
         """Vehicles in running order with the gap before each [m] (0 for the first)."""
