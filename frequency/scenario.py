@@ -402,7 +402,7 @@ class Discrete(_Section):
         0.0,
         allow_inf_nan=False,
         description="position of the first wheel after the nearest sleeper [m] "
-        "(0: above a sleeper, spacing/2: mid-span)",
+        "(0: above a sleeper, spacing/2: mid-span); in [0, spacing)",
     )
 
 

@@ -5,11 +5,15 @@ checks that the committed file is up to date, so the documentation cannot drift 
 """
 from __future__ import annotations
 
+import fnmatch
 import typing
 
+import annotated_types
 from pydantic import BaseModel
+from pydantic.fields import FieldInfo
 
 from frequency import scenario as scn
+from frequency.plausibility import TYPICAL_RANGES
 
 
 def _models_in(ann) -> list[type[BaseModel]]:
@@ -33,36 +37,58 @@ def _type_name(ann) -> str:
     return s.replace("|", "or")
 
 
+def _hard_bounds(f: FieldInfo) -> str:
+    """The field's refusal bounds (``> 0``, ``<= 2``, ...) from its pydantic metadata."""
+    marks = []
+    for m in f.metadata:
+        for cls, sym in ((annotated_types.Gt, ">"), (annotated_types.Ge, ">="),
+                         (annotated_types.Lt, "<"), (annotated_types.Le, "<=")):
+            if isinstance(m, cls):
+                marks.append(f"{sym} {getattr(m, cls.__name__.lower()):g}")
+    return ", ".join(marks)
+
+
+def _typical(path: str) -> str:
+    """The typical range (warning outside) of a key path, from :mod:`frequency.plausibility`."""
+    for rng in TYPICAL_RANGES:
+        if fnmatch.fnmatchcase(path, rng.pattern):
+            return f"{rng.low:g}..{rng.high:g} ({rng.source})"
+    return ""
+
+
 def reference_markdown() -> str:
     """Markdown tables of every section and field of :class:`frequency.scenario.Scenario`."""
     lines = ["# Scenario reference", "",
              "Generated from the schema by `python -m frequency.scenario_doc`; every value is SI.",
              ""]
-    todo = [("(top level)", scn.Scenario)]
+    todo: list[tuple[str, str, type[BaseModel]]] = [("(top level)", "", scn.Scenario)]
     seen = set()
     while todo:
-        path, model = todo.pop(0)
+        path, plain, model = todo.pop(0)
         if model in seen:
             continue
         seen.add(model)
         doc = (model.__doc__ or "").strip().splitlines()[0] if model.__doc__ else ""
         lines += [f"## `{path}` — {model.__name__}", "", doc, "",
-                  "| key | type | default | description |", "|---|---|---|---|"]
+                  "| key | type | default | refused unless | typical (warning outside) "
+                  "| description |", "|---|---|---|---|---|---|"]
         for name, f in model.model_fields.items():
             default = "required" if f.is_required() else repr(
                 f.default_factory() if f.default_factory is not None else f.default)
             if len(default) > 40:
                 default = "(section defaults)"
+            key = f"{plain}.{name}" if plain else name
             lines.append(f"| `{name}` | {_type_name(f.annotation)} | {default} | "
-                         f"{f.description or ''} |")
+                         f"{_hard_bounds(f)} | {_typical(key)} | {f.description or ''} |")
             sub = "" if path == "(top level)" else path + "."
+            item = ".*" if typing.get_origin(f.annotation) is list else ""
             for m in _models_in(f.annotation):
                 tag = ""
                 if "type" in m.model_fields and m.model_fields["type"].annotation is not str:
                     tag = f" (type = {typing.get_args(m.model_fields['type'].annotation)[0]!r})"
                 if "kind" in m.model_fields:
                     tag = f" (kind = {typing.get_args(m.model_fields['kind'].annotation)[0]!r})"
-                todo.append((f"{sub}{name}{tag}", m))
+                todo.append((f"{sub}{name}{tag}", key + item, m))
         lines.append("")
     return "\n".join(lines)
 
