@@ -14,9 +14,16 @@ References
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import scipy.optimize
 import scipy.special
+
+from frequency.typing import ArrayLike
+
+if TYPE_CHECKING:
+    from frequency.scenario import Contact
 
 __all__ = [
     "hertz_constant_from_geometry",
@@ -82,7 +89,7 @@ def hertz_constant_from_geometry(
     return P / delta**1.5
 
 
-def hertz_constant(contact, static_load: float) -> float:
+def hertz_constant(contact: Contact, static_load: float) -> float:
     """Hertz constant kH [N/m^1.5] from a scenario's ``[contact]`` section.
 
     With ``linear_stiffness`` given, kH is the constant whose linearisation at ``static_load``
@@ -96,15 +103,18 @@ def hertz_constant(contact, static_load: float) -> float:
             g.wheel_radius, g.rail_head_radius, g.wheel_profile_radius, g.youngs_modulus,
             g.poisson_ratio,
         )
-    return float((contact.linear_stiffness / 1.5) ** 1.5 / np.sqrt(static_load))
+    k_lin = contact.linear_stiffness
+    if k_lin is None:  # excluded by the section's validator (exactly one form)
+        raise ValueError("contact: give hertz_constant, geometry or linear_stiffness [N/m]")
+    return float((k_lin / 1.5) ** 1.5 / np.sqrt(static_load))
 
 
-def linear_stiffness(kH: float, static_load) -> np.ndarray:
+def linear_stiffness(kH: float, static_load: ArrayLike) -> np.ndarray:
     """Linearised Hertz stiffness k_lin = 1.5 kH^(2/3) F^(1/3) [N/m] at load F [N]."""
     return 1.5 * kH ** (2.0 / 3.0) * np.cbrt(np.asarray(static_load, dtype=float))
 
 
-def linear_stiffnesses(contact, static_loads: np.ndarray) -> np.ndarray:
+def linear_stiffnesses(contact: Contact, static_loads: np.ndarray) -> np.ndarray:
     """k_lin [N/m] for each wheel: the given linear stiffness, or Hertz at each static load."""
     loads = np.asarray(static_loads, dtype=float)
     if contact.static_load is not None:

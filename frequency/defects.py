@@ -26,9 +26,14 @@ References
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+from frequency.typing import ArrayLike
+
+if TYPE_CHECKING:
+    from frequency.sections.simulation import DippedJoint, WheelFlat
 
 __all__ = [
     "DefectError",
@@ -55,7 +60,7 @@ def flat_depth(length: float, radius: float) -> float:
     return radius - math.sqrt(radius * radius - 0.25 * length * length)
 
 
-def wheel_flat_profile(s, length: float, radius: float, phase: float = 0.5,
+def wheel_flat_profile(s: ArrayLike, length: float, radius: float, phase: float = 0.5,
                        shape: str = "rounded") -> np.ndarray:
     """Height of the wheel surface at rolled distance ``s`` [m] (<= 0 on the flat) [m].
 
@@ -91,7 +96,7 @@ def wheel_flat_profile(s, length: float, radius: float, phase: float = 0.5,
     return out
 
 
-def dipped_joint_profile(x, depth: float, length: float, position: float) -> np.ndarray:
+def dipped_joint_profile(x: ArrayLike, depth: float, length: float, position: float) -> np.ndarray:
     """Height of the rail surface with a V-shaped dipped joint at ``position`` [m].
 
     Parameters
@@ -113,7 +118,7 @@ def dipped_joint_profile(x, depth: float, length: float, position: float) -> np.
     return np.where(a < 1.0, -depth * (1.0 - a), 0.0)
 
 
-_KEYS = {
+_KEYS: dict[str, dict[str, type]] = {
     "wheel_flat": {"length": float, "wheel": int, "phase": float, "shape": str},
     "dipped_joint": {"depth": float, "length": float, "position": float},
 }
@@ -147,7 +152,8 @@ def parse_defect(text: str) -> dict[str, Any]:
     return out
 
 
-def validate_defect(defect, wheel_radii: np.ndarray, run_length: float | None = None) -> None:
+def validate_defect(defect: WheelFlat | DippedJoint, wheel_radii: np.ndarray,
+                    run_length: float | None = None) -> None:
     """Check a validated defect model against the train (one-line :class:`DefectError`).
 
     Parameters

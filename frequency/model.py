@@ -63,7 +63,8 @@ def _check_freqs(f_hz: np.ndarray) -> np.ndarray:
 
 
 def track_receptances(scenario: Scenario, f_hz: np.ndarray, x: np.ndarray, L: float,
-                      modes: int | None = None, sleeper_frf=None):
+                      modes: int | None = None, sleeper_frf: _sleeper.SleeperFRF | None = None
+                      ) -> tuple[_sleeper.SleeperFRF, _rail.RailFRF]:
     """Sleeper and rail FRFs at frequencies ``f_hz`` [Hz] and wheel positions ``x`` [m].
 
     Returns ``(sleeper_frf, rail_frf)`` (:class:`frequency.sleeper.SleeperFRF`,
@@ -87,7 +88,7 @@ def track_receptances(scenario: Scenario, f_hz: np.ndarray, x: np.ndarray, L: fl
 
 
 def _converged_rail_modes(scenario: Scenario, f_hz: np.ndarray, x: np.ndarray, L: float,
-                          sl_check) -> int:
+                          sl_check: _sleeper.SleeperFRF) -> int:
     """Number of rail modes for ``modes = auto``.
 
     Starting from N with k_N equal to the free bending wavenumber at the highest frequency, N is
@@ -167,7 +168,7 @@ def solve(scenario: Scenario) -> FrequencyResult:
         "z": -alpha_w,
         "M1": rl.moment,
     }
-    if sl.moment_seat is not None:
+    if sl.moment_seat is not None and sl.moment_centre is not None:
         transfer["M2_seat"] = sl.moment_seat[:, None, None] * seat
         transfer["M2_centre"] = sl.moment_centre[:, None, None] * seat
     transfer["a1"] = w2 * alpha_r

@@ -60,11 +60,20 @@ References
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
 from frequency import sleeper as _sleeper
+from frequency.typing import ArrayLike
+
+if TYPE_CHECKING:
+    from frequency.scenario import Rail, Scenario, Track
+
+#: ``weights(om, k)``: per output name the fixed-frame transfer T on the (nc, nk) grid, or None
+#: for the rail deflection itself
+Weights = Callable[[np.ndarray, np.ndarray], dict[str, np.ndarray | None]]
 
 __all__ = [
     "ModalSleeper",
@@ -105,7 +114,7 @@ class ModalSleeper:
         return np.sum((self.g_res + s * self.gd_res) / (s - self.lam), axis=-1)
 
 
-def modal_sleeper(track, modes: int | None = None) -> ModalSleeper:
+def modal_sleeper(track: Track, modes: int | None = None) -> ModalSleeper:
     """State-space modal form of the Ritz (or rigid) sleeper of a ``[track]`` section.
 
     The Ritz matrices K, C, M of :func:`frequency.sleeper.ritz_matrices` are put in first-order
@@ -177,7 +186,7 @@ class ContinuousFoundation:
         raise KeyError(name)
 
 
-def continuous_foundation(track, sleeper_modes: int | None = None) -> ContinuousFoundation:
+def continuous_foundation(track: Track, sleeper_modes: int | None = None) -> ContinuousFoundation:
     """The continuous support of a ``[track]`` section as a :class:`ContinuousFoundation`.
 
     Parameters
@@ -197,14 +206,14 @@ def continuous_foundation(track, sleeper_modes: int | None = None) -> Continuous
 
 
 # ------------------------------------------------------------------------------- quadrature
-def _rail_props(rail) -> tuple[float, float, float]:
+def _rail_props(rail: Rail) -> tuple[float, float, float]:
     EI = rail.youngs_modulus * rail.second_moment
     rhoI = rail.density * rail.second_moment if rail.beam == "rayleigh" else 0.0
     return EI, rhoI, rail.mass_per_length
 
 
 def _k_nodes(EI: float, m: float, k_static: float, omega_max: float, panel: float | None,
-             order: int = 8):
+             order: int = 8) -> tuple[np.ndarray, np.ndarray, float]:
     """Quadrature nodes and weights on k >= 0 and the cut-off wavenumber."""
     k_free = (m * omega_max**2 / EI) ** 0.25
     k_found = (k_static / EI) ** 0.25
@@ -221,7 +230,9 @@ def _k_nodes(EI: float, m: float, k_static: float, omega_max: float, panel: floa
     return k, w, float(e[-1])
 
 
-def _integrate(rail, kf, omega, speed, offsets, weights, panel=None, chunk=16):
+def _integrate(rail: Rail, kf: Callable[[np.ndarray], np.ndarray], omega: ArrayLike,
+               speed: float, offsets: ArrayLike, weights: Weights, panel: float | None = None,
+               chunk: int = 16) -> dict[str, np.ndarray]:
     """Core quadrature: for each output, 1/(2 pi) int T(W + k v, k) exp(-i k xi) / D dk.
 
     ``weights(om, k)`` returns ``{name: T or None}`` (None: the rail deflection) evaluated on the
@@ -238,7 +249,7 @@ def _integrate(rail, kf, omega, speed, offsets, weights, panel=None, chunk=16):
     k = np.concatenate([-kpos[::-1], kpos])
     wk = np.concatenate([wpos[::-1], wpos])
     phase = np.exp(-1j * np.outer(k, xi))  # (nk, nx)
-    out: dict = {}
+    out: dict[str, list[np.ndarray]] = {}
     for s in range(0, omega.size, chunk):
         om = omega[s:s + chunk, None] + k[None, :] * speed  # (nc, nk)
         D = EI * k**4 - rhoI * om**2 * k**2 - m * om**2 + kf(om)
@@ -260,8 +271,9 @@ def _integrate(rail, kf, omega, speed, offsets, weights, panel=None, chunk=16):
     return res
 
 
-def moving_receptance(rail, kf: Callable[[np.ndarray], np.ndarray], omega, speed: float,
-                      offsets=0.0, transfer: Callable[[np.ndarray], np.ndarray] | None = None,
+def moving_receptance(rail: Rail, kf: Callable[[np.ndarray], np.ndarray], omega: ArrayLike,
+                      speed: float, offsets: ArrayLike = 0.0,
+                      transfer: Callable[[np.ndarray], np.ndarray] | None = None,
                       moment: bool = False, panel: float | None = None,
                       chunk: int = 16) -> np.ndarray:
     """Moving-load receptance alpha_v(W; xi) of the infinite beam on a continuous foundation.
@@ -295,21 +307,21 @@ def moving_receptance(rail, kf: Callable[[np.ndarray], np.ndarray], omega, speed
     """
     EI = rail.youngs_modulus * rail.second_moment
     if moment:
-        def weights(om, k):
+        def weights(om: np.ndarray, k: np.ndarray) -> dict[str, np.ndarray | None]:
             return {"M1": EI * k**2}
         name = "M1"
     elif transfer is not None:
-        def weights(om, k):
+        def weights(om: np.ndarray, k: np.ndarray) -> dict[str, np.ndarray | None]:
             return {"T": transfer(om)}
         name = "T"
     else:
-        def weights(om, k):
+        def weights(om: np.ndarray, k: np.ndarray) -> dict[str, np.ndarray | None]:
             return {"v1": None}
         name = "v1"
     return _integrate(rail, kf, omega, speed, offsets, weights, panel, chunk)[name]
 
 
-def moving_receptance_residues(rail, omega, speed: float, k1: float, b1: float,
+def moving_receptance_residues(rail: Rail, omega: ArrayLike, speed: float, k1: float, b1: float,
                                k2: float | None = None, b2: float = 0.0,
                                ms: float = 0.0) -> np.ndarray:
     """Moving-load point receptance by the residue theorem (independent evaluation).
@@ -380,8 +392,10 @@ class MovingTrackFRF:
     outputs: dict
 
 
-def moving_track_frf(scenario, f_hz, speed: float | None = None, beam_positions=None,
-                     outputs=("v1", "Q1", "v2", "Q2", "M1"), panel: float | None = None,
+def moving_track_frf(scenario: Scenario, f_hz: ArrayLike, speed: float | None = None,
+                     beam_positions: ArrayLike | None = None,
+                     outputs: Sequence[str] = ("v1", "Q1", "v2", "Q2", "M1"),
+                     panel: float | None = None,
                      foundation: ContinuousFoundation | None = None) -> MovingTrackFRF:
     """Under-wheel track FRFs of the infinite continuous track, loads moving at ``speed``.
 
@@ -415,16 +429,17 @@ def moving_track_frf(scenario, f_hz, speed: float | None = None, beam_positions=
     EI = scenario.track.rail.youngs_modulus * scenario.track.rail.second_moment
     d = fd.spacing
 
-    cache: dict = {}
+    cache: dict[str, np.ndarray] = {}
 
-    def kf(om):  # the sleeper receptance is evaluated once per quadrature chunk
+    # the sleeper receptance is evaluated once per quadrature chunk
+    def kf(om: np.ndarray) -> np.ndarray:
         W2 = fd.sleeper.W2(om)
         k1s = fd.k1 + 1j * om * fd.b1
         cache["om"], cache["W2"] = om, W2
         return k1s / (1.0 + k1s * d * W2)
 
-    def weights(om, k):
-        w = {}
+    def weights(om: np.ndarray, k: np.ndarray) -> dict[str, np.ndarray | None]:
+        w: dict[str, np.ndarray | None] = {}
         W2 = cache["W2"] if cache.get("om") is om else fd.sleeper.W2(om)
         k1s = fd.k1 + 1j * om * fd.b1
         seat = d * k1s / (1.0 + k1s * d * W2)
@@ -449,9 +464,10 @@ def moving_track_frf(scenario, f_hz, speed: float | None = None, beam_positions=
     return MovingTrackFRF(omega=omega, speed=v, outputs=res)
 
 
-def coupled_frf(scenario, f_hz, speed: float | None = None, panel: float | None = None,
-                outputs=("Q", "v1", "Q1", "v2", "Q2", "M1", "z"),
-                track: MovingTrackFRF | None = None) -> dict:
+def coupled_frf(scenario: Scenario, f_hz: ArrayLike, speed: float | None = None,
+                panel: float | None = None,
+                outputs: Sequence[str] = ("Q", "v1", "Q1", "v2", "Q2", "M1", "z"),
+                track: MovingTrackFRF | None = None) -> dict[str, np.ndarray]:
     """Coupled roughness-to-output FRFs (eq. 2.6, 2.9) with the moving-load receptance.
 
     Q = (alpha_w + alpha_v + diag(1/k_lin))^-1 r as in :mod:`frequency.model`, with the rail
@@ -502,8 +518,11 @@ def coupled_frf(scenario, f_hz, speed: float | None = None, panel: float | None 
     return out
 
 
-def load_motion_effect(scenario, f_hz=None, speeds=None, outputs=("Q", "v1", "Q1", "v2", "Q2"),
-                       weight=None, panel: float | None = None) -> dict:
+def load_motion_effect(scenario: Scenario, f_hz: ArrayLike | None = None,
+                       speeds: Sequence[float] | None = None,
+                       outputs: Sequence[str] = ("Q", "v1", "Q1", "v2", "Q2"),
+                       weight: Callable[[np.ndarray], np.ndarray] | None = None,
+                       panel: float | None = None) -> dict[float, dict[str, dict[str, float]]]:
     """Size of the load-motion effect: moving against standing load on the same infinite track.
 
     Parameters

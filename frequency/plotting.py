@@ -7,13 +7,21 @@ PSD.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+if TYPE_CHECKING:
+    import xarray as xr
+
+    from frequency.results import FrequencyResult
 
 __all__ = [
     "rail_receptance_figure", "psd_figure", "save_standard_figures", "sweep_figure",
@@ -21,7 +29,7 @@ __all__ = [
 ]
 
 
-def rail_receptance_figure(res, wheel: int = 0):
+def rail_receptance_figure(res: FrequencyResult, wheel: int = 0) -> Figure:
     """Rail point receptance under ``wheel`` (index): magnitude [m/N] and phase [deg]."""
     r = res.receptance_rail[:, wheel, wheel]
     fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
@@ -37,7 +45,7 @@ def rail_receptance_figure(res, wheel: int = 0):
     return fig
 
 
-def psd_figure(res, name: str, title: str | None = None):
+def psd_figure(res: FrequencyResult, name: str, title: str | None = None) -> Figure:
     """One-sided PSD of quantity ``name`` under every wheel [unit^2/Hz]."""
     q = res.quantity(name)
     fig, ax = plt.subplots(figsize=(7, 4.5))
@@ -55,7 +63,7 @@ def psd_figure(res, name: str, title: str | None = None):
     return fig
 
 
-def save_standard_figures(res, outdir: str | Path) -> list[Path]:
+def save_standard_figures(res: FrequencyResult, outdir: str | Path) -> list[Path]:
     """Write rail_receptance.png, sleeper_acceleration_psd.png and wheel_force_psd.png."""
     out = Path(outdir)
     figs = {
@@ -71,7 +79,7 @@ def save_standard_figures(res, outdir: str | Path) -> list[Path]:
     return paths
 
 
-def sweep_figure(ds, names=("Q", "Q1", "Q2", "v1")):
+def sweep_figure(ds: xr.Dataset, names: Sequence[str] = ("Q", "Q1", "Q2", "v1")) -> Figure:
     """Sigma of some quantities (wheel 1) against the first swept key of a sweep Dataset."""
     dim = [d for d in ds["sigma_Q"].dims if d != "wheel"][0]
     names = [n for n in names if f"sigma_{n}" in ds]
@@ -97,7 +105,7 @@ def sweep_figure(ds, names=("Q", "Q1", "Q2", "v1")):
     return fig
 
 
-def save_sweep_figure(ds, path) -> Path:
+def save_sweep_figure(ds: xr.Dataset, path: str | Path) -> Path:
     """Write :func:`sweep_figure` to ``path``."""
     fig = sweep_figure(ds)
     fig.savefig(path, dpi=120)

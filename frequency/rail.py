@@ -29,8 +29,14 @@ converges slowly in plain Ritz, is thus converged with a modest N.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+from frequency.typing import ArrayLike
+
+if TYPE_CHECKING:
+    from frequency.scenario import Rail
 
 __all__ = ["RailFRF", "rail_continuous", "rail_discrete", "bending_wavenumber", "sleeper_positions"]
 
@@ -57,17 +63,18 @@ class RailFRF:
     modes: int
 
 
-def bending_wavenumber(rail, omega: float) -> float:
+def bending_wavenumber(rail: Rail, omega: float) -> float:
     """Free bending wavenumber (mu1 w^2 / E1 I1)^(1/4) of the rail [rad/m]."""
     return float((rail.mass_per_length * omega**2 / (rail.youngs_modulus * rail.second_moment))
                  ** 0.25)
 
 
-def _rotary(rail) -> float:
+def _rotary(rail: Rail) -> float:
     return rail.density * rail.second_moment if rail.beam == "rayleigh" else 0.0
 
 
-def _static_greens(xa: np.ndarray, xb: np.ndarray, L: float, EI: float):
+def _static_greens(xa: ArrayLike, xb: ArrayLike, L: float, EI: float
+                   ) -> tuple[np.ndarray, np.ndarray]:
     """Static Green's functions of the hinged beam on [-L, L].
 
     Returns deflection G4 [m/N] and moment G2 [N m/N] at xa (rows) due to a unit load at xb.
@@ -81,7 +88,7 @@ def _static_greens(xa: np.ndarray, xb: np.ndarray, L: float, EI: float):
     return g4, g2
 
 
-def _modes(L: float, N: int, x: np.ndarray):
+def _modes(L: float, N: int, x: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     k = np.arange(1, N + 1) * np.pi / (2.0 * L)
     return k, np.sin(np.outer(np.asarray(x) + L, k))  # (npts, N)
 
@@ -97,7 +104,7 @@ def _modal_sum(dh: np.ndarray, Pa: np.ndarray, Pb: np.ndarray) -> np.ndarray:
 
 
 def _corrected_sums(h: np.ndarray, k: np.ndarray, EI: float, Pa: np.ndarray, Pb: np.ndarray,
-                    L: float, g4: np.ndarray, g2: np.ndarray):
+                    L: float, g4: np.ndarray, g2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Deflection and moment receptances from modal receptances h (nf, N) with static correction.
 
     h_n = 1 / D_n is the modal receptance (mode normalised with int phi^2 = L); the static modal
@@ -109,7 +116,7 @@ def _corrected_sums(h: np.ndarray, k: np.ndarray, EI: float, Pa: np.ndarray, Pb:
     return W, M
 
 
-def rail_continuous(rail, L: float, N: int, x: np.ndarray, omega: np.ndarray,
+def rail_continuous(rail: Rail, L: float, N: int, x: np.ndarray, omega: np.ndarray,
                     k_found: np.ndarray, seat_per_length: np.ndarray) -> RailFRF:
     """Rail on a continuous support: modal sums with static correction.
 
@@ -147,7 +154,7 @@ def sleeper_positions(L: float, spacing: float, x_first_wheel: float, offset: fl
     return xs[(xs > -L + 1e-9) & (xs < L - 1e-9)]
 
 
-def rail_discrete(rail, L: float, N: int, x: np.ndarray, omega: np.ndarray,
+def rail_discrete(rail: Rail, L: float, N: int, x: np.ndarray, omega: np.ndarray,
                   K_support: np.ndarray, xs: np.ndarray) -> RailFRF:
     """Rail on discrete supports (point impedances at the sleepers), Ritz by Woodbury identity.
 
@@ -174,8 +181,9 @@ def rail_discrete(rail, L: float, N: int, x: np.ndarray, omega: np.ndarray,
     if omega.size > block:
         parts = [rail_discrete(rail, L, N, x, omega[i:i + block], K_support[i:i + block], xs)
                  for i in range(0, omega.size, block)]
-        return RailFRF(*(np.concatenate([getattr(p, a) for p in parts])
-                         for a in ("receptance", "moment", "seat_force")), N)
+        return RailFRF(np.concatenate([p.receptance for p in parts]),
+                       np.concatenate([p.moment for p in parts]),
+                       np.concatenate([p.seat_force for p in parts]), N)
     EI = rail.youngs_modulus * rail.second_moment
     k, Px = _modes(L, N, x)
     _, Ps = _modes(L, N, xs)

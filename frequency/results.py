@@ -11,9 +11,12 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 __all__ = ["Quantity", "FrequencyResult", "QUANTITY_INFO"]
 
@@ -153,7 +156,7 @@ class FrequencyResult:
             "solve_seconds": self.solve_seconds,
         }
 
-    def to_xarray(self):
+    def to_xarray(self) -> xr.Dataset:
         """Return a Dataset: complex FRFs (f, wheel, input_wheel), PSDs (f, wheel), sigmas."""
         import xarray as xr
 
@@ -161,7 +164,7 @@ class FrequencyResult:
         wheels = [f"w{i + 1}" for i in range(p)]
         coords = {"f": ("f", self.f_hz, {"units": "Hz"}), "wheel": wheels,
                   "input_wheel": wheels}
-        data = {}
+        data: dict[str, tuple[tuple[str, ...], np.ndarray, dict[str, str]]] = {}
         for n, q in self.quantities.items():
             data[f"frf_{n}"] = (("f", "wheel", "input_wheel"), q.frf,
                                 {"units": f"{q.unit}/m", "long_name": f"FRF roughness -> {n}",

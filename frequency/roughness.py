@@ -24,8 +24,14 @@ References
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+from frequency.typing import ArrayLike
+
+if TYPE_CHECKING:
+    from frequency.scenario import FRASpectrum, GermanSpectrum, PowerLaw, Roughness
 
 __all__ = [
     "spatial_psd", "temporal_psd", "Profile", "generate_profile", "profile_variance", "bin_power",
@@ -41,7 +47,7 @@ GERMAN_OMEGA_C = 0.8246
 GERMAN_OMEGA_R = 0.0206
 
 
-def _component_psd(comp, F: np.ndarray) -> np.ndarray:
+def _component_psd(comp: PowerLaw | FRASpectrum | GermanSpectrum, F: np.ndarray) -> np.ndarray:
     """One component's S(F) [m^2/(cycle/m)] at F [cycle/m] (F > 0)."""
     if comp.kind == "power_law":
         if comp.axis == "cyclic":
@@ -60,7 +66,7 @@ def _component_psd(comp, F: np.ndarray) -> np.ndarray:
     return 2.0 * np.pi * s_om
 
 
-def spatial_psd(roughness, F) -> np.ndarray:
+def spatial_psd(roughness: Roughness, F: ArrayLike) -> np.ndarray:
     """One-sided spatial PSD S(F) [m^2/(cycle/m)] of a ``[roughness]`` section.
 
     Parameters
@@ -79,19 +85,19 @@ def spatial_psd(roughness, F) -> np.ndarray:
     return out * roughness.amplitude_scale**2
 
 
-def temporal_psd(roughness, f_hz, speed: float) -> np.ndarray:
+def temporal_psd(roughness: Roughness, f_hz: ArrayLike, speed: float) -> np.ndarray:
     """One-sided temporal PSD S_t(f) = S(f/c)/c [m^2/Hz] seen by a wheel at speed c [m/s]."""
     f = np.asarray(f_hz, dtype=float)
     return spatial_psd(roughness, f / speed) / speed
 
 
-def profile_variance(roughness, n: int = 20001) -> float:
+def profile_variance(roughness: Roughness, n: int = 20001) -> float:
     """Variance of the band-limited profile, integral of S(F) dF [m^2] (log-spaced quadrature)."""
     F = np.geomspace(1.0 / roughness.wavelength_max, 1.0 / roughness.wavelength_min, n)
     return float(np.trapezoid(spatial_psd(roughness, F), F))
 
 
-def bin_power(roughness, F: np.ndarray, dF: float) -> np.ndarray:
+def bin_power(roughness: Roughness, F: np.ndarray, dF: float) -> np.ndarray:
     """Integral of S over each FFT bin [F - dF/2, F + dF/2] clipped to the wavelength band.
 
     8-point Gauss-Legendre on the clipped interval: exact to ~1e-8 for the smooth spectra used,
@@ -125,12 +131,12 @@ class Profile:
         """Sampling step [m]."""
         return float(self.x[1] - self.x[0])
 
-    def at(self, x) -> np.ndarray:
+    def at(self, x: float | np.ndarray) -> np.ndarray:
         """Roughness at coordinates ``x`` [m] (linear interpolation; 0 outside)."""
         return np.interp(x, self.x, self.z, left=0.0, right=0.0)
 
 
-def generate_profile(roughness, length: float, dx: float, rng: np.random.Generator,
+def generate_profile(roughness: Roughness, length: float, dx: float, rng: np.random.Generator,
                      start: float = 0.0) -> Profile:
     """Random band-limited profile with the scenario's PSD (spectral representation [4]).
 

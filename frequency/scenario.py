@@ -18,7 +18,7 @@ import re
 
 import tomllib
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, Literal, NamedTuple, Union
 
 from pydantic import (
     BaseModel,
@@ -321,6 +321,24 @@ class Ballast(_SupportLayer):
         return ("damping", "damping_per_length", "damping_per_sleeper_length")
 
 
+def _required(value: float | None, key: str) -> float:
+    """A value a model validator has made mandatory; ScenarioError naming ``key`` if absent."""
+    if value is None:
+        raise ScenarioError(f"{key} is required by this sleeper model but not given")
+    return value
+
+
+class SleeperBeam(NamedTuple):
+    """Section properties of the Ritz-beam sleeper, all given (SI units)."""
+
+    length: float  #: sleeper length l [m]
+    rail_seat_distance: float  #: distance e between the rail seats [m]
+    youngs_modulus: float  #: E2 [Pa]
+    second_moment: float  #: I2 [m^4]
+    area: float  #: A2 [m^2]
+    density: float  #: rho2 [kg/m^3]
+
+
 class Sleeper(_Section):
     """Sleeper: a Ritz Rayleigh beam on a Pasternak foundation with mass layer, or rigid."""
 
@@ -376,7 +394,8 @@ class Sleeper(_Section):
             raise PydanticCustomError(
                 "missing_for_model", "a rigid sleeper with a ballast mass layer needs length [m]"
             )
-        if self.model == "ritz_beam" and self.rail_seat_distance >= self.length:
+        if (self.model == "ritz_beam" and self.rail_seat_distance is not None
+                and self.length is not None and self.rail_seat_distance >= self.length):
             raise PydanticCustomError(
                 "seat", "rail_seat_distance [m] must be smaller than length [m]"
             )
@@ -386,12 +405,29 @@ class Sleeper(_Section):
     def rigid_mass(self) -> float:
         """Rigid model: half-sleeper mass + ballast_mass + mass layer a h rho_b l/2 [kg]."""
         layer = self.layer_width * self.layer_height * self.layer_density
-        return self.mass + self.ballast_mass + (layer * 0.5 * self.length if layer > 0 else 0.0)
+        mass = _required(self.mass, "track.sleeper.mass [kg]")
+        return mass + self.ballast_mass + (
+            layer * 0.5 * _required(self.length, "track.sleeper.length [m]") if layer > 0 else 0.0
+        )
+
+    @property
+    def beam(self) -> SleeperBeam:
+        """Ritz-beam model: the section properties its validator requires, as floats (SI)."""
+        return SleeperBeam(
+            length=_required(self.length, "track.sleeper.length [m]"),
+            rail_seat_distance=_required(self.rail_seat_distance,
+                                         "track.sleeper.rail_seat_distance [m]"),
+            youngs_modulus=_required(self.youngs_modulus, "track.sleeper.youngs_modulus [Pa]"),
+            second_moment=_required(self.second_moment, "track.sleeper.second_moment [m^4]"),
+            area=_required(self.area, "track.sleeper.area [m^2]"),
+            density=_required(self.density, "track.sleeper.density [kg/m^3]"),
+        )
 
     @property
     def mass_per_length(self) -> float:
         """mu2 = A2 rho2 + a h rho_b, sleeper plus mass layer per metre of sleeper [kg/m]."""
-        return self.area * self.density + self.layer_width * self.layer_height * self.layer_density
+        beam = self.beam
+        return beam.area * beam.density + self.layer_width * self.layer_height * self.layer_density
 
 
 class Discrete(_Section):
@@ -546,13 +582,19 @@ class Scenario(_Section):
     @property
     def speed_ms(self) -> float:
         """Train speed c [m/s]."""
-        return float(self.speed) if self.speed is not None else float(self.speed_kmh) / 3.6
+        if self.speed is not None:
+            return float(self.speed)
+        if self.speed_kmh is None:  # excluded by the validator
+            raise ScenarioError("give exactly one of speed [m/s] or speed_kmh [km/h]")
+        return float(self.speed_kmh) / 3.6
 
-    def vehicles(self) -> list[tuple[Any, float]]:
+    def vehicles(self) -> list[tuple[Vehicle, float]]:
         """Vehicles in running order with the gap before each [m] (0 for the first)."""
         if self.vehicle is not None:
             return [(self.vehicle, 0.0)]
-        out = []
+        if self.train is None:  # excluded by the validator
+            raise ScenarioError("give exactly one of [vehicle] or [train]")
+        out: list[tuple[Vehicle, float]] = []
         for unit in self.train.units:
             for _ in range(unit.count):
                 out.append((unit.vehicle, unit.gap if out else 0.0))

@@ -6,14 +6,15 @@ checks that the committed file is up to date, so the documentation cannot drift 
 from __future__ import annotations
 
 import typing
+from typing import Any
 
 from pydantic import BaseModel
 
 from frequency import scenario as scn
 
 
-def _models_in(ann) -> list[type[BaseModel]]:
-    out = []
+def _models_in(ann: Any) -> list[type[BaseModel]]:
+    out: list[type[BaseModel]] = []
     if isinstance(ann, type) and issubclass(ann, BaseModel):
         out.append(ann)
     for a in typing.get_args(ann):
@@ -21,7 +22,7 @@ def _models_in(ann) -> list[type[BaseModel]]:
     return out
 
 
-def _type_name(ann) -> str:
+def _type_name(ann: Any) -> str:
     models = _models_in(ann)
     if models:
         names = " or ".join(m.__name__ for m in models)
@@ -38,8 +39,8 @@ def reference_markdown() -> str:
     lines = ["# Scenario reference", "",
              "Generated from the schema by `python -m frequency.scenario_doc`; every value is SI.",
              ""]
-    todo = [("(top level)", scn.Scenario)]
-    seen = set()
+    todo: list[tuple[str, type[BaseModel]]] = [("(top level)", scn.Scenario)]
+    seen: set[type[BaseModel]] = set()
     while todo:
         path, model = todo.pop(0)
         if model in seen:
@@ -50,7 +51,7 @@ def reference_markdown() -> str:
                   "| key | type | default | description |", "|---|---|---|---|"]
         for name, f in model.model_fields.items():
             default = "required" if f.is_required() else repr(
-                f.default_factory() if f.default_factory is not None else f.default)
+                f.get_default(call_default_factory=True))
             if len(default) > 40:
                 default = "(section defaults)"
             lines.append(f"| `{name}` | {_type_name(f.annotation)} | {default} | "

@@ -26,8 +26,12 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from frequency.scenario import Track
 
 __all__ = [
     "SleeperRitz", "ritz_matrices", "SleeperFRF", "sleeper_frf", "converged_sleeper_frf",
@@ -71,14 +75,14 @@ class SleeperRitz:
         return self.K.shape[0]
 
 
-def _ballast_per_sleeper_length(track) -> tuple[float, float]:
+def _ballast_per_sleeper_length(track: Track) -> tuple[float, float]:
     """k2 [N/m^2] and b2 [N s/m^2] per metre of sleeper for the Ritz beam."""
-    half = 0.5 * track.sleeper.length
+    half = 0.5 * track.sleeper.beam.length
     k_seat, c_seat = track.ballast.per_seat(track.sleeper.spacing, half)
     return k_seat / half, c_seat / half
 
 
-def ritz_matrices(track, modes: int | None = None) -> SleeperRitz:
+def ritz_matrices(track: Track, modes: int | None = None) -> SleeperRitz:
     """Ritz matrices of the half sleeper of a ``[track]`` section.
 
     Parameters
@@ -99,9 +103,10 @@ def ritz_matrices(track, modes: int | None = None) -> SleeperRitz:
             seat=one, ground_force=k * one, ground_force_damping=c * one,
         )
     n = modes if modes is not None else (sl.modes if isinstance(sl.modes, int) else 3)
-    l, e = sl.length, sl.rail_seat_distance
-    EI = sl.youngs_modulus * sl.second_moment
-    rhoI = sl.density * sl.second_moment
+    beam = sl.beam
+    l, e = beam.length, beam.rail_seat_distance
+    EI = beam.youngs_modulus * beam.second_moment
+    rhoI = beam.density * beam.second_moment
     k2, b2 = _ballast_per_sleeper_length(track)
     c2 = sl.shear_stiffness
     mu2 = sl.mass_per_length
@@ -130,7 +135,7 @@ def _gauss(m: int) -> tuple[np.ndarray, np.ndarray]:
     return np.polynomial.legendre.leggauss(m)
 
 
-def _basis(y: np.ndarray, n: int, l: float):
+def _basis(y: np.ndarray, n: int, l: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """phi, phi', phi'' of the basis at points y: arrays of shape (n+1, len(y))."""
     i = np.arange(1, n + 1)[:, None]
     k = (2 * i - 1) * np.pi / l
@@ -164,7 +169,7 @@ class SleeperFRF:
     modes: int
 
 
-def sleeper_frf(track, omega: np.ndarray, modes: int | None = None) -> SleeperFRF:
+def sleeper_frf(track: Track, omega: np.ndarray, modes: int | None = None) -> SleeperFRF:
     """Half-sleeper FRFs per unit rail-seat force at angular frequencies ``omega`` [rad/s].
 
     Bending moments use a static correction (mode acceleration): the exact static moment of the
@@ -189,7 +194,7 @@ def sleeper_frf(track, omega: np.ndarray, modes: int | None = None) -> SleeperFR
     return SleeperFRF(W2, ground, ms, mc, r.n - 1)
 
 
-def static_moments(track) -> tuple[float, float]:
+def static_moments(track: Track) -> tuple[float, float]:
     """Exact static bending moments [N m per N] of the half sleeper at the rail seat and centre.
 
     Solves E2 I2 w'''' - c2 w'' + k2 w = delta(y - y_s) on 0 <= y <= l/2 with the free-end
@@ -197,9 +202,10 @@ def static_moments(track) -> tuple[float, float]:
     centre (w' = w''' = 0), by transfer matrices of the first-order system (matrix exponential).
     """
     sl = track.sleeper
+    beam = sl.beam
     k2, _ = _ballast_per_sleeper_length(track)
-    return _static_moments(sl.youngs_modulus * sl.second_moment, k2, sl.shear_stiffness,
-                           sl.length, sl.rail_seat_distance)
+    return _static_moments(beam.youngs_modulus * beam.second_moment, k2, sl.shear_stiffness,
+                           beam.length, beam.rail_seat_distance)
 
 
 @functools.lru_cache(maxsize=64)
@@ -225,7 +231,7 @@ def _static_moments(EI: float, k2: float, c2: float, l: float, e: float) -> tupl
     return float(-EI * s_seat[2]), float(-EI * s_end[2])
 
 
-def converged_sleeper_frf(track, omega: np.ndarray, check: np.ndarray) -> SleeperFRF:
+def converged_sleeper_frf(track: Track, omega: np.ndarray, check: np.ndarray) -> SleeperFRF:
     """Sleeper FRFs with ``modes = auto``: terms added until every output changes < tolerance.
 
     Parameters
@@ -247,12 +253,10 @@ def converged_sleeper_frf(track, omega: np.ndarray, check: np.ndarray) -> Sleepe
     while True:
         n_new = 2 * n
         cur = sleeper_frf(track, check, n_new)
-        change = max(
-            relative_change(cur.W2, prev.W2),
-            relative_change(cur.ground, prev.ground),
-            relative_change(cur.moment_seat, prev.moment_seat),
-            relative_change(cur.moment_centre, prev.moment_centre),
-        )
+        pairs = ((cur.W2, prev.W2), (cur.ground, prev.ground),
+                 (cur.moment_seat, prev.moment_seat), (cur.moment_centre, prev.moment_centre))
+        # the beam sleeper always has both moments (None only for the rigid one, handled above)
+        change = max(relative_change(c, p) for c, p in pairs if c is not None and p is not None)
         n, prev = n_new, cur
         if change < sl.tolerance or n >= 192:
             break

@@ -9,11 +9,18 @@ validated before any is solved, so a bad value fails at once, naming the key and
 from __future__ import annotations
 
 import itertools
-from typing import Any
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from frequency.scenario import ScenarioError, apply_overrides, scenario_from_dict
+from frequency.typing import ArrayLike
+
+if TYPE_CHECKING:
+    import xarray as xr
+
+    from frequency.results import FrequencyResult
 
 __all__ = ["sweep_cases", "run_sweep", "parse_param"]
 
@@ -67,7 +74,7 @@ def sweep_cases(data: dict[str, Any], parameters: dict[str, list[Any]],
 
 
 def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = None,
-              mode: str | None = None, progress: bool = False):
+              mode: str | None = None, progress: bool = False) -> xr.Dataset:
     """Solve every variant and return an xarray Dataset of sigmas and design forces.
 
     Parameters
@@ -105,6 +112,7 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
         raise ScenarioError("all sweep cases must have the same number of wheels")
     names = [n for n in results[0].names if all(n in r.quantities for r in results)]
     keys = list(params)
+    coords: dict[str, Any]  # xarray coordinates: (dim, values, attrs) tuples or plain values
     if mode == "grid":
         dims = [k.replace(".", "__") for k in keys]
         shape = [len(params[k]) for k in keys]
@@ -117,13 +125,14 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
     wheels = [f"w{i + 1}" for i in range(p)]
     coords["wheel"] = wheels
 
-    def stack(fn) -> np.ndarray:
+    def stack(fn: Callable[[FrequencyResult], ArrayLike]) -> np.ndarray:
         return np.array([fn(r) for r in results]).reshape(*shape, p)
 
-    data_vars = {}
+    data_vars: dict[str, tuple[list[str], np.ndarray, dict[str, str]]] = {}
     for n in names:
         q = results[0].quantity(n)
-        data_vars[f"sigma_{n}"] = (dims + ["wheel"], stack(lambda r, n=n: r.sigma(n)),
+        # stack() calls the lambda at once, inside this iteration: n is bound correctly
+        data_vars[f"sigma_{n}"] = (dims + ["wheel"], stack(lambda r: r.sigma(n)),
                                    {"units": q.unit, "description": q.description})
     data_vars["design_force"] = (dims + ["wheel"], stack(
         lambda r: np.asarray(r.design_forces()["design_force_N"])), {"units": "N"})

@@ -24,7 +24,13 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from frequency.scenario import G_ACCEL, Scenario
+from frequency.scenario import (
+    G_ACCEL,
+    FourAxleBogieVehicle,
+    OneAxleVehicle,
+    Scenario,
+    TwoAxleVehicle,
+)
 
 __all__ = [
     "VehicleMatrices",
@@ -109,7 +115,8 @@ class _Builder:
         )
 
 
-def vehicle_matrices(vehicle, tag: str = "1") -> VehicleMatrices:
+def vehicle_matrices(vehicle: OneAxleVehicle | TwoAxleVehicle | FourAxleBogieVehicle,
+                     tag: str = "1") -> VehicleMatrices:
     """Matrices of one vehicle (eq. 2.4), wheels numbered from the leading one.
 
     Parameters
@@ -132,7 +139,7 @@ def vehicle_matrices(vehicle, tag: str = "1") -> VehicleMatrices:
         zc = b.dof(f"body{tag}.z", vehicle.body_mass)
         tc = b.dof(f"body{tag}.pitch", vehicle.body_pitch_inertia, translational=False)
         xs = [0.5 * vehicle.axle_base, -0.5 * vehicle.axle_base]
-        wheels = []
+        wheels: list[int] = []
         for i, x in enumerate(xs, start=1):
             zw = b.dof(f"wheel{tag}_{i}.z", vehicle.axle_mass)
             b.spring({zc: 1.0, tc: x, zw: -1.0}, pr.stiffness, pr.damping)
@@ -142,7 +149,8 @@ def vehicle_matrices(vehicle, tag: str = "1") -> VehicleMatrices:
     se = vehicle.secondary
     zc = b.dof(f"body{tag}.z", vehicle.body_mass)
     tc = b.dof(f"body{tag}.pitch", vehicle.body_pitch_inertia, translational=False)
-    wheels, xw = [], []
+    wheels = []
+    xw: list[float] = []
     k = 0
     for j, xb in enumerate((0.5 * vehicle.bogie_base, -0.5 * vehicle.bogie_base), start=1):
         zb = b.dof(f"bogie{tag}_{j}.z", vehicle.bogie_mass)
@@ -167,7 +175,7 @@ def train_matrices(scenario: Scenario) -> VehicleMatrices:
     The first wheel of each following vehicle stands ``gap`` [m] behind the last wheel of the
     vehicle before it.
     """
-    parts = []
+    parts: list[tuple[VehicleMatrices, float]] = []
     offset = 0.0
     for i, (veh, gap) in enumerate(scenario.vehicles(), start=1):
         vm = vehicle_matrices(veh, tag=str(i))
@@ -180,7 +188,10 @@ def train_matrices(scenario: Scenario) -> VehicleMatrices:
     M = scipy.linalg.block_diag(*[p.M for p, _ in parts])
     B = scipy.linalg.block_diag(*[p.B for p, _ in parts])
     K = scipy.linalg.block_diag(*[p.K for p, _ in parts])
-    wd, wp, names, grav = [], [], [], []
+    wd: list[int] = []
+    wp: list[float] = []
+    names: list[str] = []
+    grav: list[np.ndarray] = []
     base = 0
     for vm, off in parts:
         wd.extend((vm.wheel_dofs + base).tolist())
@@ -192,7 +203,7 @@ def train_matrices(scenario: Scenario) -> VehicleMatrices:
                            np.concatenate(grav))
 
 
-def static_wheel_loads(scenario_or_matrices) -> np.ndarray:
+def static_wheel_loads(scenario_or_matrices: Scenario | VehicleMatrices) -> np.ndarray:
     """Static wheel loads [N] from the vehicles' weight (wheels held at the rail level).
 
     Solves the static equilibrium of the sprung DOFs with the wheels fixed and returns the

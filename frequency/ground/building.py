@@ -28,6 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from frequency.typing import ArrayLike
+
 __all__ = ["Building", "column_transfer", "slab_transfer", "floor_transfer", "floor_psd"]
 
 
@@ -87,7 +89,7 @@ class Building:
         return k, np.eye(n) * self.floor_mass
 
 
-def column_transfer(building: Building, f_hz) -> np.ndarray:
+def column_transfer(building: Building, f_hz: ArrayLike) -> np.ndarray:
     """Vertical motion of each floor level per unit foundation motion, shape (nf, N) [-].
 
     Solves ``(K* - w^2 M) u = e_1 k* u_g`` batched over frequency.
@@ -101,20 +103,20 @@ def column_transfer(building: Building, f_hz) -> np.ndarray:
     return np.linalg.solve(a, rhs[..., None])[..., 0]
 
 
-def slab_transfer(f_hz, slab_frequency: float, slab_damping: float) -> np.ndarray:
+def slab_transfer(f_hz: ArrayLike, slab_frequency: float, slab_damping: float) -> np.ndarray:
     """Mid-span slab motion per unit support motion (SDOF base excitation) [-]."""
     r = np.asarray(f_hz, dtype=float) / slab_frequency
     c = 2j * slab_damping * r
     return (1 + c) / (1 - r * r + c)
 
 
-def floor_transfer(building: Building, f_hz) -> np.ndarray:
+def floor_transfer(building: Building, f_hz: ArrayLike) -> np.ndarray:
     """Floor mid-span motion per unit free-field ground motion, shape (nf, N) [-]."""
     ts = slab_transfer(f_hz, building.slab_frequency, building.slab_damping)
     return column_transfer(building, f_hz) * ts[:, None]
 
 
-def floor_psd(building: Building, f_hz, ground_psd) -> np.ndarray:
+def floor_psd(building: Building, f_hz: ArrayLike, ground_psd: ArrayLike) -> np.ndarray:
     """Floor PSDs |T_j|^2 S_g for each receiver, shape (nf, nr, N) [unit^2/Hz].
 
     Parameters

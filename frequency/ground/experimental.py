@@ -52,6 +52,7 @@ from scipy import signal
 
 from frequency.ground.halfspace import rayleigh_speed_ratio
 from frequency.ground.records import Record, RecordError, check_pair
+from frequency.typing import ArrayLike
 
 __all__ = [
     "GroundWarning",
@@ -172,10 +173,12 @@ def cross_spectra(
             f"{n} samples give {nseg} Welch segments of {nperseg}, need {min_averages} "
             f"({need} samples = {need / fs:.4g} s); coarsen the resolution or record longer"
         )
-    kw = dict(fs=fs, window=window, nperseg=nperseg, noverlap=noverlap, detrend="constant")
-    f, sxx = signal.welch(x.data, **kw)
-    _, syy = signal.welch(y.data, **kw)
-    _, sxy = signal.csd(x.data, y.data, **kw)
+    f, sxx = signal.welch(x.data, fs=fs, window=window, nperseg=nperseg, noverlap=noverlap,
+                          detrend="constant")
+    _, syy = signal.welch(y.data, fs=fs, window=window, nperseg=nperseg, noverlap=noverlap,
+                          detrend="constant")
+    _, sxy = signal.csd(x.data, y.data, fs=fs, window=window, nperseg=nperseg, noverlap=noverlap,
+                        detrend="constant")
     return CrossSpectra(f, sxx, syy, sxy, nseg, nperseg, window, float(fs))
 
 
@@ -220,7 +223,8 @@ def frf_estimates(cs: CrossSpectra) -> FrfEstimates:
     return FrfEstimates(cs.f_hz, h1, h2, coh, hp, rel)
 
 
-def _band(f, coh, fmin, fmax, coh_min) -> np.ndarray:
+def _band(f: np.ndarray, coh: np.ndarray, fmin: float | None, fmax: float | None,
+          coh_min: float) -> np.ndarray:
     """Indices of the longest contiguous run with coherence >= coh_min in [fmin, fmax]."""
     ok = (f >= (fmin if fmin is not None else 0.0) * (1 - 1e-12))
     ok &= f <= (fmax if fmax is not None else np.inf)
@@ -393,7 +397,7 @@ class AttenuationFit:
     f_hi: float
     estimator: str
 
-    def alpha(self, f_hz) -> np.ndarray:
+    def alpha(self, f_hz: ArrayLike) -> np.ndarray:
         """Bornitz attenuation coefficient alpha(f) [1/m]."""
         return self.alpha_per_hz * np.asarray(f_hz, dtype=float)
 

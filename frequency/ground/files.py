@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -25,7 +26,7 @@ def write_csv(path: str | Path, columns: dict[str, np.ndarray]) -> Path:
     return p
 
 
-def _plain(obj):
+def _plain(obj: Any) -> Any:
     if isinstance(obj, dict):
         return {str(k): _plain(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
@@ -42,7 +43,7 @@ def _plain(obj):
     return obj
 
 
-def write_json(path: str | Path, data: dict) -> Path:
+def write_json(path: str | Path, data: dict[str, Any]) -> Path:
     """Write a JSON summary (numpy values converted; NaN/inf become null)."""
     p = Path(path)
     p.write_text(json.dumps(_plain(data), indent=2) + "\n")

@@ -16,7 +16,11 @@ track axis; receivers lie on the surface at ``(0, y_r)`` with ``y_r`` outside th
 """
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
+
+from frequency.typing import ArrayLike
 
 __all__ = ["gauss_rectangle", "gauss_order", "footprint_green"]
 
@@ -30,7 +34,8 @@ def gauss_order(size: float, k_max: float, minimum: int = 2) -> int:
     return int(max(minimum, np.ceil(0.5 * k_max * size + 2)))
 
 
-def gauss_rectangle(length: float, width: float, n_length: int, n_width: int):
+def gauss_rectangle(length: float, width: float, n_length: int, n_width: int
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Gauss points of a centred rectangle with weights that sum to one.
 
     Parameters
@@ -57,7 +62,9 @@ def gauss_rectangle(length: float, width: float, n_length: int, n_width: int):
     return x, y, w
 
 
-def footprint_green(green, f_hz, sleeper_x, receiver_y, length, width, k_max):
+def footprint_green(green: Callable[[np.ndarray, np.ndarray], np.ndarray], f_hz: ArrayLike,
+                    sleeper_x: ArrayLike, receiver_y: ArrayLike, length: float, width: float,
+                    k_max: float) -> np.ndarray:
     """Footprint-averaged receptance from sleepers at ``sleeper_x`` to receivers at ``receiver_y``.
 
     Parameters

@@ -58,6 +58,8 @@ import numpy as np
 from scipy import special
 from scipy.interpolate import CubicSpline
 
+from frequency.typing import ArrayLike
+
 __all__ = [
     "SoilError",
     "Soil",
@@ -127,6 +129,8 @@ class Soil:
         if self.compression_wave_speed is not None:
             return float(self.compression_wave_speed)
         nu = self.poisson_ratio
+        if nu is None:  # excluded by __post_init__ (exactly one of the two is given)
+            raise SoilError("give exactly one of poisson_ratio [-] or compression_wave_speed [m/s]")
         return float(self.shear_wave_speed * np.sqrt((2 - 2 * nu) / (1 - 2 * nu)))
 
     @property
@@ -134,7 +138,10 @@ class Soil:
         """Poisson ratio nu [-]."""
         if self.poisson_ratio is not None:
             return float(self.poisson_ratio)
-        q = (self.shear_wave_speed / self.compression_wave_speed) ** 2
+        cp = self.compression_wave_speed
+        if cp is None:  # excluded by __post_init__ (exactly one of the two is given)
+            raise SoilError("give exactly one of poisson_ratio [-] or compression_wave_speed [m/s]")
+        q = (self.shear_wave_speed / cp) ** 2
         return float((1 - 2 * q) / (2 - 2 * q))
 
     @property
@@ -187,7 +194,7 @@ def rayleigh_speed_ratio(nu: float) -> float:
     return float(np.sqrt(real.min()))
 
 
-def _nu(z: np.ndarray) -> np.ndarray:
+def _nu(z: ArrayLike) -> np.ndarray:
     """Square root with Re >= 0 and, on the cut, the outgoing branch +i sqrt(|z|) (exp(+i w t))."""
     z = np.asarray(z, dtype=complex)
     s = np.sqrt(z)
@@ -405,7 +412,7 @@ def normalized_green(
     return out.reshape(a0.shape)
 
 
-def _axes(soil: Soil, f_hz, r) -> tuple[np.ndarray, np.ndarray]:
+def _axes(soil: Soil, f_hz: ArrayLike, r: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     f = np.atleast_1d(np.asarray(f_hz, dtype=float))
     rr = np.atleast_1d(np.asarray(r, dtype=float))
     if np.any(f <= 0) or np.any(~np.isfinite(f)):
@@ -415,7 +422,7 @@ def _axes(soil: Soil, f_hz, r) -> tuple[np.ndarray, np.ndarray]:
     return f, rr
 
 
-def surface_green(soil: Soil, f_hz, r, accuracy: float = 1.0) -> np.ndarray:
+def surface_green(soil: Soil, f_hz: ArrayLike, r: ArrayLike, accuracy: float = 1.0) -> np.ndarray:
     """Vertical surface receptance of the half-space for a vertical point load [m/N].
 
     Parameters
@@ -444,7 +451,7 @@ def surface_green(soil: Soil, f_hz, r, accuracy: float = 1.0) -> np.ndarray:
     return normalized_green(a0, hs2, hp2, accuracy) / (soil.mu * rr[None, :])
 
 
-def boussinesq(soil: Soil, r) -> np.ndarray:
+def boussinesq(soil: Soil, r: ArrayLike) -> np.ndarray:
     """Static vertical surface displacement per unit point load, (1 - nu) / (2 pi mu r) [m/N].
 
     Uses the complex shear modulus (correspondence principle) when damping is given;
@@ -460,7 +467,7 @@ def boussinesq(soil: Soil, r) -> np.ndarray:
     return hs2**2 / (2 * (hs2 - hp2)) / (2 * np.pi * soil.mu * rr)
 
 
-def rayleigh_far_field(soil: Soil, f_hz, r) -> np.ndarray:
+def rayleigh_far_field(soil: Soil, f_hz: ArrayLike, r: ArrayLike) -> np.ndarray:
     """Rayleigh-wave (pole) part of the surface receptance [m/N], the far field for k_R r >> 1.
 
     ``G_R = -(i / 4) B k_s / mu * H0^(2)(k_R r)`` with the residue ``B`` of the dimensionless
@@ -513,7 +520,7 @@ class GreenInterpolator:
         self._im = CubicSpline(self._x, env.imag)
         self._a0_min, self._a0_max = a0_min, float(grid[-1])
 
-    def normalized(self, a0) -> np.ndarray:
+    def normalized(self, a0: ArrayLike) -> np.ndarray:
         """W(a0) = mu r w / P [-] by interpolation."""
         a0 = np.asarray(a0, dtype=float)
         if np.any(a0 > self._a0_max * (1 + 1e-12)):
@@ -522,7 +529,7 @@ class GreenInterpolator:
         env = self._re(x) + 1j * self._im(x)
         return env * np.exp(-1j * self._kern.xi_r * a0)
 
-    def __call__(self, f_hz, r) -> np.ndarray:
+    def __call__(self, f_hz: ArrayLike, r: ArrayLike) -> np.ndarray:
         """Receptance G [m/N] broadcast over ``f_hz`` and ``r`` (any broadcastable shapes)."""
         f = np.asarray(f_hz, dtype=float)
         rr = np.asarray(r, dtype=float)

@@ -47,6 +47,7 @@ import numpy as np
 from scipy import special
 
 from frequency.ground.halfspace import Soil, _gauss, _nu, surface_green
+from frequency.typing import ArrayLike
 
 __all__ = ["Layer", "surface_kernel", "layered_surface_green", "LayeredGreenTable"]
 
@@ -71,14 +72,14 @@ class Layer:
             raise ValueError(f"layer thickness must be > 0 [m], got {self.thickness}")
 
 
-def _moduli(soil: Soil, omega: float):
+def _moduli(soil: Soil, omega: float) -> tuple[complex, complex, complex]:
     """Complex mu*, k_s*^2, k_p*^2 [Pa, 1/m^2, 1/m^2]."""
     mu = soil.mu_complex
     m = soil.density * soil.cp**2 * (1 + 2j * soil.compression_damping)
     return mu, soil.density * omega**2 / mu, soil.density * omega**2 / m
 
 
-def _waves(k, soil: Soil, omega: float, scale: float):
+def _waves(k: np.ndarray, soil: Soil, omega: float, scale: float) -> tuple[np.ndarray, ...]:
     """Partial waves of a layer, in a basis free of cancellation at large k.
 
     Returns ``(pd, spd, pu, spu, nup, nus)``: the P waves ``pd`` (down, s = -nu_p), ``pu`` (up)
@@ -100,7 +101,8 @@ def _waves(k, soil: Soil, omega: float, scale: float):
     return pd, spd, pu, spu, nup, nus
 
 
-def _layer_matrices(k, lay: Layer, omega: float, scale: float):
+def _layer_matrices(k: np.ndarray, lay: Layer, omega: float, scale: float
+                    ) -> tuple[np.ndarray, np.ndarray]:
     """Top and bottom (..., 4, 4) matrices of a layer: columns [P_d, S_d+P_d, P_u, S_u-P_u]."""
     pd, spd, pu, spu, nup, nus = _waves(k, lay.soil, omega, scale)
     h = lay.thickness
@@ -115,7 +117,7 @@ def _layer_matrices(k, lay: Layer, omega: float, scale: float):
     return top, bot
 
 
-def surface_kernel(k, layers: list[Layer], halfspace: Soil, omega: float) -> np.ndarray:
+def surface_kernel(k: ArrayLike, layers: list[Layer], halfspace: Soil, omega: float) -> np.ndarray:
     """Hankel-domain vertical surface displacement U_z(k) per unit point load [m/N * m^2].
 
     ``w(r) = int_0^inf U_z(k) J0(k r) k dk``; for an empty ``layers`` list this is the
@@ -141,7 +143,7 @@ def surface_kernel(k, layers: list[Layer], halfspace: Soil, omega: float) -> np.
     nl = len(layers)
     n = 4 * nl + 2
     mat = np.zeros(k.shape + (n, n), dtype=complex)
-    top_cols = None
+    top_cols: np.ndarray  # the first layer's top, or the half-space's without layers
     for i, lay in enumerate(layers):
         top, bot = _layer_matrices(k, lay, omega, scale)
         c0 = 4 * i
@@ -165,7 +167,8 @@ def surface_kernel(k, layers: list[Layer], halfspace: Soil, omega: float) -> np.
     return np.einsum("...j,...j->...", top_cols[..., 1, :], amp[..., :width])
 
 
-def _path(x1: float, delta: float, x_max: float, panel: float, n_gl: int = 16):
+def _path(x1: float, delta: float, x_max: float, panel: float, n_gl: int = 16
+          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Nodes k and weights dk on the lifted path 0 -> x1 (sine bump) -> x_max (real)."""
     g, w = _gauss(n_gl)
     edges = np.unique(np.concatenate([np.linspace(0, x1, max(2, int(np.ceil(x1 / panel)) + 1)),
@@ -181,7 +184,7 @@ def _path(x1: float, delta: float, x_max: float, panel: float, n_gl: int = 16):
     return k, dk, lift
 
 
-def layered_surface_green(layers: list[Layer], halfspace: Soil, f_hz, r,
+def layered_surface_green(layers: list[Layer], halfspace: Soil, f_hz: ArrayLike, r: ArrayLike,
                           accuracy: float = 1.0) -> np.ndarray:
     """Vertical surface receptance of layered soil for a vertical point load [m/N].
 
@@ -235,7 +238,7 @@ def layered_surface_green(layers: list[Layer], halfspace: Soil, f_hz, r,
 
 
 def _real_axis_nodes(omega: float, layers: list[Layer], halfspace: Soil, r_max: float,
-                     accuracy: float = 1.0):
+                     accuracy: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     """Real-axis Gauss nodes for damped soils [rad/m].
 
     Geometric panels (width zeta x) where the poles and branch points lie, uniform panels of
@@ -285,7 +288,8 @@ class LayeredGreenTable:
         Distance range needed [m].
     """
 
-    def __init__(self, layers: list[Layer], halfspace: Soil, f_hz, r_min: float, r_max: float):
+    def __init__(self, layers: list[Layer], halfspace: Soil, f_hz: ArrayLike, r_min: float,
+                 r_max: float):
         from scipy.interpolate import CubicSpline
 
         from frequency.ground.halfspace import GreenInterpolator
@@ -315,7 +319,7 @@ class LayeredGreenTable:
             self._splines.append(CubicSpline(rg, np.column_stack([dg.real, dg.imag])))
         self._r_range = (r_lo, r_hi)
 
-    def __call__(self, f_hz, r) -> np.ndarray:
+    def __call__(self, f_hz: ArrayLike, r: ArrayLike) -> np.ndarray:
         """Receptance [m/N] broadcast over ``f_hz`` (values of the table) and ``r``."""
         f, rr = np.broadcast_arrays(np.asarray(f_hz, dtype=float), np.asarray(r, dtype=float))
         if rr.min() < self._r_range[0] or rr.max() > self._r_range[1]:

@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from frequency.typing import ArrayLike
+
 __all__ = [
     "V_REF",
     "A_REF",
@@ -49,7 +51,7 @@ KB_F0 = 5.6
 """Corner frequency of the DIN 4150-2 KB weighting [Hz]."""
 
 
-def _check(f_hz, psd) -> tuple[np.ndarray, np.ndarray]:
+def _check(f_hz: ArrayLike, psd: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     f = np.asarray(f_hz, dtype=float)
     s = np.asarray(psd, dtype=float)
     if f.ndim != 1 or f.size < 2 or np.any(np.diff(f) <= 0):
@@ -61,7 +63,7 @@ def _check(f_hz, psd) -> tuple[np.ndarray, np.ndarray]:
     return f, s
 
 
-def rms(f_hz, psd) -> np.ndarray:
+def rms(f_hz: ArrayLike, psd: ArrayLike) -> np.ndarray:
     """Root-mean-square value sqrt(int S(f) df) over the given axis (trapezoidal rule).
 
     Parameters
@@ -80,7 +82,7 @@ def rms(f_hz, psd) -> np.ndarray:
     return np.sqrt(np.trapezoid(s, f, axis=0))
 
 
-def derivative_psds(f_hz, psd_displacement) -> tuple[np.ndarray, np.ndarray]:
+def derivative_psds(f_hz: ArrayLike, psd_displacement: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Velocity and acceleration PSDs from a displacement PSD: w^2 S_w, w^4 S_w.
 
     Returns
@@ -122,7 +124,7 @@ def _cumulative_at(f: np.ndarray, s: np.ndarray, x: np.ndarray) -> np.ndarray:
     return cum[k] + s[k] * d + (s[k + 1] - s[k]) * d * d / (2 * h)
 
 
-def band_powers(f_hz, psd, lower, upper) -> np.ndarray:
+def band_powers(f_hz: ArrayLike, psd: ArrayLike, lower: ArrayLike, upper: ArrayLike) -> np.ndarray:
     """Mean-square value in each band [lower, upper]: exact integral of the interpolated PSD.
 
     Bands not fully inside the frequency axis give NaN.
@@ -140,13 +142,15 @@ def band_powers(f_hz, psd, lower, upper) -> np.ndarray:
     return out
 
 
-def level_db(value_rms, reference: float) -> np.ndarray:
+def level_db(value_rms: ArrayLike, reference: float) -> np.ndarray:
     """Level 20 log10(value_rms / reference) [dB re reference] (-inf for zero)."""
     with np.errstate(divide="ignore"):
         return 20 * np.log10(np.asarray(value_rms, dtype=float) / reference)
 
 
-def third_octave_levels(f_hz, psd, reference: float, f_lo=None, f_hi=None) -> dict:
+def third_octave_levels(f_hz: ArrayLike, psd: ArrayLike, reference: float,
+                        f_lo: float | None = None, f_hi: float | None = None
+                        ) -> dict[str, np.ndarray]:
     """One-third-octave band levels of a PSD [dB re ``reference``].
 
     Parameters
@@ -173,7 +177,7 @@ def third_octave_levels(f_hz, psd, reference: float, f_lo=None, f_hi=None) -> di
     return bands
 
 
-def kb_weighting(f_hz) -> np.ndarray:
+def kb_weighting(f_hz: ArrayLike) -> np.ndarray:
     """Magnitude of the DIN 4150-2 KB weighting of velocity, 1 / sqrt(1 + (5.6 Hz / f)^2) [-].
 
     References
@@ -185,7 +189,7 @@ def kb_weighting(f_hz) -> np.ndarray:
     return 1.0 / np.sqrt(1.0 + (KB_F0 / f) ** 2)
 
 
-def kb_eff(f_hz, psd_velocity) -> np.ndarray:
+def kb_eff(f_hz: ArrayLike, psd_velocity: ArrayLike) -> np.ndarray:
     """KB-weighted rms velocity (DIN 4150-2) from a velocity PSD [m/s].
 
     Returns

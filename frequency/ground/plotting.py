@@ -5,13 +5,21 @@ results and returns a Figure; nothing is computed here beyond unit conversion fo
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+if TYPE_CHECKING:
+    from frequency.ground.experimental import CrossSpectra, FrfEstimates
+    from frequency.ground.records import Record
 
 __all__ = [
     "green_figure",
@@ -25,11 +33,11 @@ __all__ = [
 ]
 
 
-def _labels(distances) -> list[str]:
+def _labels(distances: np.ndarray | Sequence[float]) -> list[str]:
     return [f"{d:g} m" for d in distances]
 
 
-def _finish(fig, ax, xlabel: str, ylabel: str, title: str):
+def _finish(fig: Figure, ax: Axes, xlabel: str, ylabel: str, title: str) -> Figure:
     """Common axis labels, grid, legend and layout of the single-axis spectra figures."""
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
@@ -40,7 +48,8 @@ def _finish(fig, ax, xlabel: str, ylabel: str, title: str):
     return fig
 
 
-def green_figure(f_hz, distances, green, h_eq31=None):
+def green_figure(f_hz: np.ndarray, distances: np.ndarray | Sequence[float], green: np.ndarray,
+                 h_eq31: np.ndarray | None = None) -> Figure:
     """Magnitude and phase of the soil receptance (and optionally of H of eq. 3.1)."""
     rows = 3 if h_eq31 is not None else 2
     fig, ax = plt.subplots(rows, 1, figsize=(7, 2.6 * rows), sharex=True)
@@ -62,7 +71,8 @@ def green_figure(f_hz, distances, green, h_eq31=None):
     return fig
 
 
-def psd_figure(f_hz, distances, psd, quantity: str, unit: str):
+def psd_figure(f_hz: np.ndarray, distances: np.ndarray | Sequence[float], psd: np.ndarray,
+               quantity: str, unit: str) -> Figure:
     """PSDs at the receivers on log axes."""
     fig, ax = plt.subplots(figsize=(7, 4))
     for j, lab in enumerate(_labels(distances)):
@@ -71,7 +81,8 @@ def psd_figure(f_hz, distances, psd, quantity: str, unit: str):
                    f"Ground surface {quantity} PSD during the passage (one-sided)")
 
 
-def third_octave_figure(bands: dict, distances, reference_label: str):
+def third_octave_figure(bands: dict[str, np.ndarray], distances: np.ndarray | Sequence[float],
+                        reference_label: str) -> Figure:
     """One-third-octave band levels as grouped bars."""
     fig, ax = plt.subplots(figsize=(9, 4))
     n = len(distances)
@@ -89,7 +100,8 @@ def third_octave_figure(bands: dict, distances, reference_label: str):
     return fig
 
 
-def records_figure(x, y, labels=("input", "output"), unit: str = "m/s^2"):
+def records_figure(x: Record, y: Record, labels: Sequence[str] = ("input", "output"),
+                   unit: str = "m/s^2") -> Figure:
     """Time histories of two records (the paper's Fig. 3.1, top)."""
     fig, ax = plt.subplots(2, 1, figsize=(8, 4.5), sharex=True)
     for a, rec, lab in zip(ax, (x, y), labels):
@@ -101,7 +113,8 @@ def records_figure(x, y, labels=("input", "output"), unit: str = "m/s^2"):
     return fig
 
 
-def record_psd_figure(cs, labels=("input", "output"), unit: str = "(m/s^2)^2/Hz"):
+def record_psd_figure(cs: CrossSpectra, labels: Sequence[str] = ("input", "output"),
+                      unit: str = "(m/s^2)^2/Hz") -> Figure:
     """Welch PSDs at both points (Fig. 3.1, middle)."""
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.semilogy(cs.f_hz, cs.sxx, label=labels[0])
@@ -110,7 +123,7 @@ def record_psd_figure(cs, labels=("input", "output"), unit: str = "(m/s^2)^2/Hz"
                    f"Welch, {cs.window} window, {cs.nperseg} samples, {cs.n_averages} averages")
 
 
-def frf_figure(est, band=None):
+def frf_figure(est: FrfEstimates, band: tuple[float, float] | None = None) -> Figure:
     """|H|^2 of the paper, |H1|^2, |H2|^2 and the coherence (Fig. 3.1, bottom)."""
     fig, ax = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
     ax[0].semilogy(est.f_hz, est.h2_paper, label="|H|^2 = S_yy/S_xx (paper)")
@@ -131,7 +144,8 @@ def frf_figure(est, band=None):
     return fig
 
 
-def floors_figure(f_hz, distances, ground_psd_v, floor_psd_v):
+def floors_figure(f_hz: np.ndarray, distances: np.ndarray | Sequence[float],
+                  ground_psd_v: np.ndarray, floor_psd_v: np.ndarray) -> Figure:
     """Floor velocity PSDs of the building at the nearest receiver, with the free field."""
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.loglog(f_hz, ground_psd_v[:, 0], "k", lw=1.5, label="free field")
@@ -141,7 +155,7 @@ def floors_figure(f_hz, distances, ground_psd_v, floor_psd_v):
                    f"Building at {distances[0]:g} m: floor mid-span response")
 
 
-def save(fig, path: str | Path) -> Path:
+def save(fig: Figure, path: str | Path) -> Path:
     """Write a figure as PNG and close it."""
     p = Path(path)
     fig.savefig(p, dpi=120)

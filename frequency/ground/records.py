@@ -62,17 +62,19 @@ def _rate_from_time(t: np.ndarray, where: str) -> float:
 
 
 def _merge_rate(fs_file: float | None, fs: float | None, where: str) -> float:
-    if fs_file is None and fs is None:
+    given = fs_file if fs_file is not None else fs
+    if given is None:
         raise RecordError(f"{where}: no time column; give the sampling rate (fs [Hz])")
     if fs_file is not None and fs is not None and abs(fs_file - fs) > 1e-3 * fs:
         raise RecordError(f"{where}: time column gives {fs_file:.6g} Hz but fs = {fs:.6g} Hz")
-    rate = float(fs_file if fs_file is not None else fs)
+    rate = float(given)
     if not (np.isfinite(rate) and rate > 0):
         raise RecordError(f"{where}: sampling rate must be > 0 [Hz], got {rate}")
     return rate
 
 
-def _read_csv(p: Path, fs, column):
+def _read_csv(p: Path, fs: float | None, column: str | int | None
+              ) -> tuple[np.ndarray, float, str]:
     with p.open(newline="") as fh:
         rows = list(csv.reader(row for row in fh if row.strip() and not row.startswith("#")))
     if len(rows) < 2:
@@ -101,7 +103,8 @@ def _read_csv(p: Path, fs, column):
     return table[:, idx], _merge_rate(fs_file, fs, str(p)), f"{p.name}:{header[idx]}"
 
 
-def _read_wav(p: Path, fs, column, scale):
+def _read_wav(p: Path, fs: float | None, column: str | int | None, scale: float
+              ) -> tuple[np.ndarray, float, str]:
     from scipy.io import wavfile
 
     try:
@@ -121,7 +124,8 @@ def _read_wav(p: Path, fs, column, scale):
     return data * scale, _merge_rate(float(rate), fs, str(p)), p.name
 
 
-def _read_npy(p: Path, fs, column):
+def _read_npy(p: Path, fs: float | None, column: str | int | None
+              ) -> tuple[np.ndarray, float, str]:
     try:
         arr = np.load(p, allow_pickle=False)
     except (ValueError, OSError) as exc:
@@ -135,7 +139,8 @@ def _read_npy(p: Path, fs, column):
     raise RecordError(f"{p}: expected a 1-D array or 2-D [time, signal...], got {arr.shape}")
 
 
-def read_record(path, fs: float | None = None, column=None, scale: float = 1.0) -> Record:
+def read_record(path: str | Path, fs: float | None = None, column: str | int | None = None,
+                scale: float = 1.0) -> Record:
     """Read one record from a CSV, WAV or .npy file.
 
     Parameters

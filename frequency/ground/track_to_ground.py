@@ -38,7 +38,7 @@ the response is the stationary equivalent over the passage time.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -52,6 +52,11 @@ from frequency.ground.levels import (
     rms,
     third_octave_levels,
 )
+from frequency.typing import ArrayLike
+
+if TYPE_CHECKING:
+    from frequency.results import FrequencyResult
+    from frequency.sections.ground import GroundSection, SoilProperties
 
 __all__ = [
     "RAIL_SEATS",
@@ -69,7 +74,8 @@ RAIL_SEATS = 2
 """Rail seats per sleeper whose forces Q2 add coherently (left and right rails) [-]."""
 
 
-def passage_positions(wheel_positions, spacing: float, margin: float = 0.0) -> np.ndarray:
+def passage_positions(wheel_positions: ArrayLike, spacing: float, margin: float = 0.0
+                      ) -> np.ndarray:
     """Leading-wheel positions s over the passage window, one per sleeper spacing [m].
 
     Parameters
@@ -89,7 +95,8 @@ def passage_positions(wheel_positions, spacing: float, margin: float = 0.0) -> n
     return spacing * np.arange(n0, n1 + 1)
 
 
-def source_sleepers(wheel_positions, positions, spacing: float):
+def source_sleepers(wheel_positions: ArrayLike, positions: ArrayLike, spacing: float
+                    ) -> tuple[np.ndarray, np.ndarray]:
     """Sleeper loaded by each wheel at each leading-wheel position.
 
     Returns
@@ -161,7 +168,7 @@ def psd_from_sleeper_displacement(h: np.ndarray, s_v2: np.ndarray) -> np.ndarray
     return np.abs(h) ** 2 * np.asarray(s_v2)[:, None]
 
 
-def soil_from_section(ground) -> Soil:
+def soil_from_section(ground: SoilProperties) -> Soil:
     """:class:`Soil` from a ``[ground]`` section or one of its layers (``SoilProperties``)."""
     return Soil(
         shear_wave_speed=ground.shear_wave_speed,
@@ -217,7 +224,8 @@ class GroundPrediction:
         }
 
 
-def predict(res, ground, sleeper_length: float | None = None) -> GroundPrediction:
+def predict(res: FrequencyResult, ground: GroundSection, sleeper_length: float | None = None
+            ) -> GroundPrediction:
     """Ground vibration at the ``[ground]`` distances from a frequency-domain solution.
 
     Parameters
@@ -259,7 +267,8 @@ def predict(res, ground, sleeper_length: float | None = None) -> GroundPredictio
         stack = [Layer(lay.thickness, soil_from_section(lay)) for lay in layers]
         k_max = 2 * np.pi * f[-1] / min([lay.soil.shear_wave_speed for lay in stack]
                                         + [soil.shear_wave_speed])
-        table = LayeredGreenTable(stack, soil, f, r_min=y.min() - length / 2, r_max=r_max)
+        table: LayeredGreenTable | GreenInterpolator = LayeredGreenTable(
+            stack, soil, f, r_min=y.min() - length / 2, r_max=r_max)
     else:
         table = GreenInterpolator(soil, a0_max=k_max * r_max * 1.01)
     gfp = footprint_green(table, f, xk, y, length, width, k_max)
@@ -286,7 +295,7 @@ def predict(res, ground, sleeper_length: float | None = None) -> GroundPredictio
         "damping_convention": "mu* = mu (1 + 2 i zeta), zeta = damping ratio (loss factor 2 zeta)",
     }
     floors = None
-    if getattr(ground, "building", None) is not None:
+    if ground.building is not None:
         from frequency.ground.building import Building, floor_psd
 
         b = Building(**ground.building.model_dump())
