@@ -7,10 +7,18 @@ ballast, end zones), :mod:`railmbs.contact` (moving Hertz contact user functions
 :mod:`railmbs.plotting` (figures). Exudyn is imported lazily, inside the functions that need it.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from frequency.scenario import Scenario
+    from railmbs.results import TimeResult
+
 __all__ = ["simulate"]
 
 
-def simulate(scenario, **kwargs):
+def simulate(scenario: Scenario, **kwargs: Any) -> TimeResult:
     """Run one passage; see :func:`railmbs.simulate.simulate`."""
     from railmbs.simulate import simulate as _simulate
 

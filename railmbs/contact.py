@@ -30,7 +30,32 @@ coordinates (34 for four wheels on the 10-DOF vehicle).
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any, Protocol
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from railmbs.plan import PassagePlan
+    from railmbs.track_assembly import TrackModel
+
+#: object coordinates handed to a user function: Exudyn declares ndarray and passes a list
+Coordinates = Sequence[float] | np.ndarray
+
+
+class ForceFunction(Protocol):
+    """Exudyn's ``forceUserFunction`` of an ``ObjectGenericODE2``: generalised forces [N]."""
+
+    def __call__(self, mbs: Any, t: float, itemNumber: int, q: Coordinates,
+                 q_t: Coordinates) -> list[float]: ...
+
+
+class JacobianFunction(Protocol):
+    """Exudyn's ``jacobianUserFunction``: fODE2 df/dq + fODE2_t df/dq_t, a MatrixContainer."""
+
+    def __call__(self, mbs: Any, t: float, itemNumber: int, q: Coordinates, q_t: Coordinates,
+                 fODE2: float, fODE2_t: float) -> Any: ...
+
 
 __all__ = ["MovingContact"]
 
@@ -59,7 +84,8 @@ class MovingContact:
         Coordinates of the contact object, N + 6 p.
     """
 
-    def __init__(self, plan, track, wheel_dofs: np.ndarray, n_vehicle: int) -> None:
+    def __init__(self, plan: PassagePlan, track: TrackModel, wheel_dofs: np.ndarray,
+                 n_vehicle: int) -> None:
         self.x0 = np.asarray(plan.x0, dtype=float)
         self.speed = float(plan.speed)
         self.moving = False  # False: static solve (speed 0, r at t = 0)
@@ -81,14 +107,14 @@ class MovingContact:
         self.calls_force = 0
         self.calls_jac = 0
         self.jac_span = 0.0  # look-ahead of the averaged Jacobian [m], set by the simulation
-        self._exu = None
+        self._exu: Any = None  # the exudyn module, set by railmbs.model (no type information)
         self.n_nodes = self.n_el + 1
         if self.n_nodes < 3 * self.p:
             raise ValueError("contact: the rail has fewer than 3 nodes per wheel")
         self.n = self.nv + 6 * self.p
-        self.loc: dict = {}
-        self.nodes: list = []
-        self._base = None
+        self.loc: dict[int, int] = {}
+        self.nodes: list[int] = []
+        self._base: tuple[int, ...] | None = None
         self._prepare_scalars()
         self.follow(0.0)
 
@@ -101,15 +127,15 @@ class MovingContact:
         """
         vt = self.speed * t if self.moving else 0.0
         top = self.n_nodes - 3
-        base = []
+        elems = []
         for x0 in self._x0:
             e = int((x0 + vt) * self.inv_le)
-            base.append(0 if e < 0 else (top if e > top else e))
-        base = tuple(base)
+            elems.append(0 if e < 0 else (top if e > top else e))
+        base = tuple(elems)
         if base == self._base:
             return False
         self._base = base
-        need = set()
+        need: set[int] = set()
         for e in base:
             need.update((e, e + 1, e + 2))
         free = (i for i in range(self.n_nodes) if i not in need)
@@ -155,7 +181,7 @@ class MovingContact:
             (0.0, -0.5 * c * L * ph, -c * L * (1 - 0.5 * ph), c * L),
         )
 
-    def _rough_list(self, t: float):
+    def _rough_list(self, t: float) -> list[float]:
         rows = self._rows
         if not self.moving:
             return rows[0]
@@ -167,7 +193,8 @@ class MovingContact:
         a, b = rows[i], rows[i + 1]
         return [ai + (bi - ai) * f for ai, bi in zip(a, b)]
 
-    def _wheel(self, j: int, t: float, q, r, loc):
+    def _wheel(self, j: int, t: float, q: Coordinates, r: list[float], loc: dict[int, int]
+               ) -> tuple[int, tuple[float, float, float, float], float, float]:
         """Local element base index, shape functions, force and dF/dp of wheel j."""
         x = self._x0[j] + self.speed * t if self.moving else self._x0[j]
         u = x * self.inv_le
@@ -197,7 +224,7 @@ class MovingContact:
             k = 0.0
         return b, (N0, N1, N2, N3), F, k
 
-    def force_function(self):
+    def force_function(self) -> ForceFunction:
         """``forceUserFunction`` of the contact object: generalised forces on its coordinates.
 
         Written out for speed (one closure, locals only, ~2 us per wheel and call): the same
@@ -211,9 +238,10 @@ class MovingContact:
         inv_le, last, v, linear = self.inv_le, self.n_el - 1, self.speed, self.linear
         rough, stat = self._rough_list, self
         zero = [0.0] * n
-        memo = [None, None]  # roughness of the last t (Newton calls again at the same t)
+        memo: list[Any] = [None, None]  # roughness of the last t (Newton calls again at the same t)
 
-        def force(mbs, t, itemNumber, q, q_t):
+        def force(mbs: Any, t: float, itemNumber: int, q: Coordinates, q_t: Coordinates
+                  ) -> list[float]:
             stat.calls_force += 1
             out = zero[:]  # a list: item updates cost a fraction of numpy's
             if memo[0] == t and stat.moving:
@@ -250,7 +278,7 @@ class MovingContact:
             return out
         return force
 
-    def jacobian_function(self):
+    def jacobian_function(self) -> JacobianFunction:
         """``jacobianUserFunction`` of the contact object: fODE2 sum_j k_j g g^T, sparse triplets.
 
         With ``jac_span`` > 0 [m] the contact part is averaged (Simpson) over the positions the
@@ -259,10 +287,12 @@ class MovingContact:
         """
         loc, n = self.loc, self.n
 
-        def jacobian(mbs, t, itemNumber, q, q_t, fODE2, fODE2_t):
+        def jacobian(mbs: Any, t: float, itemNumber: int, q: Coordinates, q_t: Coordinates,
+                     fODE2: float, fODE2_t: float) -> Any:
             self.calls_jac += 1
             r = self._rough_list(t)
-            acc: dict = {}
+            acc: dict[tuple[int, int], float] = {}
+            samples: tuple[tuple[float, float], ...]
             if self.jac_span > 0.0 and self.moving:
                 dt = self.jac_span / self.speed
                 samples = ((t, 1 / 6), (t + 0.5 * dt, 4 / 6), (t + dt, 1 / 6))

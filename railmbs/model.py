@@ -22,13 +22,18 @@ A ``SystemContainer`` cannot be pickled: call :func:`build_model` inside each wo
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from railmbs.contact import MovingContact
+from railmbs.contact import Coordinates, JacobianFunction, MovingContact
 from railmbs.track_assembly import TrackModel, build_track
+
+if TYPE_CHECKING:
+    from frequency.scenario import Scenario
+    from railmbs.plan import PassagePlan
 
 __all__ = ["BuiltModel", "build_model", "static_guess"]
 
@@ -50,18 +55,20 @@ class BuiltModel:
         Linearised static solution over [vehicle, rail, sleeper] coordinates [m, rad].
     """
 
-    SC: object
-    mbs: object
+    SC: Any  # exudyn objects: the package publishes no type information
+    mbs: Any
     track: TrackModel
     contact: MovingContact | None
-    nodes: dict
+    nodes: dict[str, Any]
     n_vehicle: int
     q_guess: np.ndarray
     contact_object: int = -1
-    rail_node_numbers: list = field(default_factory=list)
+    rail_node_numbers: list[Any] = field(default_factory=list)
 
-    def contact_nodes(self) -> list:
+    def contact_nodes(self) -> list[Any]:
         """Exudyn node numbers of the contact object: vehicle node, then its rail nodes."""
+        if self.contact is None:
+            raise ValueError("the floor model (floor=True) has no contact object")
         return [self.nodes["vehicle"]] + [self.rail_node_numbers[g] for g in self.contact.nodes]
 
     def follow(self, t: float) -> bool:
@@ -82,7 +89,7 @@ class BuiltModel:
         return self.n_vehicle + self.track.n_coords
 
 
-def _sparse_container(exu, A: sp.spmatrix):
+def _sparse_container(exu: Any, A: sp.csr_matrix) -> Any:
     mc = exu.MatrixContainer()
     A = sp.csr_matrix(A)
     A.eliminate_zeros()
@@ -90,13 +97,13 @@ def _sparse_container(exu, A: sp.spmatrix):
     return mc
 
 
-def _empty_container(exu, n: int):
+def _empty_container(exu: Any, n: int) -> Any:
     mc = exu.MatrixContainer()
     mc.SetWithSparseMatrixCSR(n, n, np.zeros((0, 3)), useDenseMatrix=False)
     return mc
 
 
-def static_guess(plan, track: TrackModel, floor: bool = False) -> np.ndarray:
+def static_guess(plan: PassagePlan, track: TrackModel, floor: bool = False) -> np.ndarray:
     """Linear static solution with contact springs k_lin at the static loads (scipy).
 
     Unknowns [vehicle (N), track]; the contact spring of wheel j acts between z_j and the rail
@@ -108,7 +115,9 @@ def static_guess(plan, track: TrackModel, floor: bool = False) -> np.ndarray:
     N = vm.n_dof
     n = N + track.n_coords
     idx, Nsh = track.shape(plan.x0)
-    rows, cols, vals = [], [], []
+    rows: list[np.ndarray] = []
+    cols: list[np.ndarray] = []
+    vals: list[np.ndarray] = []
     f = np.zeros(n)
     f[:N] = vm.gravity_load
     for j, wd in enumerate(vm.wheel_dofs):
@@ -131,7 +140,7 @@ def static_guess(plan, track: TrackModel, floor: bool = False) -> np.ndarray:
     return spla.spsolve(sp.csc_matrix(K), f)
 
 
-def build_model(scenario, plan, floor: bool = False) -> BuiltModel:
+def build_model(scenario: Scenario, plan: PassagePlan, floor: bool = False) -> BuiltModel:
     """Create the Exudyn system of a passage (not yet assembled).
 
     Parameters
@@ -154,7 +163,7 @@ def build_model(scenario, plan, floor: bool = False) -> BuiltModel:
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
 
-    def node(q):
+    def node(q: np.ndarray) -> Any:
         n = q.size
         return mbs.AddNode(NodeGenericODE2(
             referenceCoordinates=[0.0] * n, initialCoordinates=q.tolist(),
@@ -165,10 +174,11 @@ def build_model(scenario, plan, floor: bool = False) -> BuiltModel:
     rail_nodes = [node(q0[N + 2 * i:N + 2 * i + 2]) for i in range(nr // 2)]
     n_sl = node(q0[N + nr:])
 
-    def empty_jac(n):
+    def empty_jac(n: int) -> JacobianFunction:
         cont = _empty_container(exu, n)
 
-        def jac(mbs, t, itemNumber, q, q_t, fODE2, fODE2_t):
+        def jac(mbs: Any, t: float, itemNumber: int, q: Coordinates, q_t: Coordinates,
+                fODE2: float, fODE2_t: float) -> Any:
             return cont
         return jac
 
@@ -189,7 +199,7 @@ def build_model(scenario, plan, floor: bool = False) -> BuiltModel:
         stiffnessMatrix=_sparse_container(exu, track.K),
         dampingMatrix=_sparse_container(exu, track.D), forceVector=[0.0] * nt,
         jacobianUserFunction=empty_jac(nt), visualization=vis))
-    mc = None
+    mc: MovingContact | None = None
     bm = BuiltModel(SC=SC, mbs=mbs, track=track, contact=None,
                     nodes={"vehicle": n_veh, "rail": rail_nodes[0], "sleeper": n_sl},
                     n_vehicle=N, q_guess=q0, rail_node_numbers=rail_nodes)
@@ -202,12 +212,15 @@ def build_model(scenario, plan, floor: bool = False) -> BuiltModel:
             nodeNumbers=bm.contact_nodes(),
             massMatrix=_empty_container(exu, nc), stiffnessMatrix=_empty_container(exu, nc),
             dampingMatrix=_empty_container(exu, nc), forceVector=[0.0] * nc,
-            forceUserFunction=mc.force_function(), jacobianUserFunction=mc.jacobian_function(),
-            visualization=vis))
+            # Exudyn's protocol says the force function returns an ndarray; it takes any
+            # sequence (StdVector), and the user function returns a list on purpose (speed)
+            forceUserFunction=mc.force_function(),  # type: ignore[arg-type]
+            jacobianUserFunction=mc.jacobian_function(), visualization=vis))
     return bm
 
 
-def solver_settings(plan, end_time: float | None = None, n_steps: int | None = None):
+def solver_settings(plan: PassagePlan, end_time: float | None = None,
+                    n_steps: int | None = None) -> Any:
     """Exudyn simulation settings for the passage (generalized-alpha, sparse LU, no files).
 
     Modified Newton with a Jacobian update per step: the contact stiffness sits on the element

@@ -18,11 +18,19 @@ equilibrium at t = 0 is exact and no start-up transient reaches the evaluation w
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from frequency.defects import dipped_joint_profile, validate_defect, wheel_flat_profile
+
+if TYPE_CHECKING:
+    from frequency.scenario import Scenario
+    from frequency.sections.simulation import DippedJoint, WheelFlat
+    from frequency.vehicle import VehicleMatrices
+    from railmbs.rail_fe import RailProperties
 
 __all__ = ["PlanError", "PassagePlan", "make_plan", "round_step"]
 
@@ -105,8 +113,8 @@ class PassagePlan:
     newton_tolerance: float
     spectral_radius: float
     seed: int | np.random.SeedSequence
-    vehicle: object = field(repr=False, default=None)
-    rail: object = field(repr=False, default=None)
+    vehicle: VehicleMatrices = field(repr=False)
+    rail: RailProperties = field(repr=False)
 
     @property
     def end_time(self) -> float:
@@ -119,7 +127,8 @@ class PassagePlan:
         return self.h * np.arange(self.n_steps + 1)
 
 
-def _defects(scenario, defects):
+def _defects(scenario: Scenario, defects: Sequence[dict[str, Any] | WheelFlat | DippedJoint] | None
+             ) -> list[WheelFlat | DippedJoint]:
     from pydantic import TypeAdapter, ValidationError
 
     from frequency.sections.simulation import Defect
@@ -139,8 +148,10 @@ def _defects(scenario, defects):
     return out
 
 
-def make_plan(scenario, seed: int | np.random.SeedSequence | None = None,
-              contact: str | None = None, defects=None) -> PassagePlan:
+def make_plan(scenario: Scenario, seed: int | np.random.SeedSequence | None = None,
+              contact: str | None = None,
+              defects: Sequence[dict[str, Any] | WheelFlat | DippedJoint] | None = None
+              ) -> PassagePlan:
     """Resolve and check the numerical plan of a passage.
 
     Parameters
@@ -201,7 +212,7 @@ def make_plan(scenario, seed: int | np.random.SeedSequence | None = None,
     w_c = math.sqrt(float(np.max(k_lin)) * (1.0 / m_w + 1.0 / m_r))
     f_contact = w_c / (2.0 * math.pi)
     h_auto = round_step(min(1.0 / (20.0 * f_max), 1.0 / (5.0 * f_contact)))
-    h = h_auto if sim.time_step == "auto" else float(sim.time_step)
+    h = h_auto if sim.time_step == "auto" or sim.time_step is None else float(sim.time_step)
     if h > 1.0 / (2.5 * f_contact):
         raise PlanError(
             f"time step {h:g} s is too coarse for the contact: the wheel-rail contact resonance "
@@ -292,7 +303,7 @@ def make_plan(scenario, seed: int | np.random.SeedSequence | None = None,
     )
 
 
-def _wheel_radii(scenario, p: int) -> np.ndarray:
+def _wheel_radii(scenario: Scenario, p: int) -> np.ndarray:
     radii = []
     for veh, _ in scenario.vehicles():
         n = {"one_axle": 1, "two_axle": 2, "four_axle_bogie": 4}[veh.type]

@@ -8,11 +8,17 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from railmbs.results import TimeResult
 
 __all__ = ["save_figures"]
 
 
-def _save(fig, path: Path) -> Path:
+def _save(fig: Figure, path: Path) -> Path:
     import matplotlib.pyplot as plt
 
     fig.tight_layout()
@@ -21,7 +27,7 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
-def save_figures(res, outdir) -> list[Path]:
+def save_figures(res: TimeResult, outdir: str | Path) -> list[Path]:
     """Write the three PNG figures of a :class:`railmbs.results.TimeResult`; return the paths."""
     import matplotlib
 

@@ -20,9 +20,15 @@ References
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse as sp
+
+from frequency.typing import ArrayLike
+
+if TYPE_CHECKING:
+    from frequency.scenario import Scenario
 
 __all__ = [
     "RailProperties",
@@ -62,7 +68,7 @@ class RailProperties:
     beam: str
 
 
-def rail_properties(scenario) -> RailProperties:
+def rail_properties(scenario: Scenario) -> RailProperties:
     """Rail section properties from ``[track.rail]`` and ``[simulation]`` (beam theory, shear).
 
     ``simulation.rail_beam = "scenario"`` keeps the scenario's beam theory (Euler or Rayleigh, as in
@@ -174,7 +180,7 @@ def shear_parameter(props: RailProperties, L: float) -> float:
     return 0.0 if not np.isfinite(props.kGA) else 12.0 * props.EI / (props.kGA * L * L)
 
 
-def hermite(xi, L: float, phi: float = 0.0) -> np.ndarray:
+def hermite(xi: ArrayLike, L: float, phi: float = 0.0) -> np.ndarray:
     """Deflection shape functions of the element at local coordinate ``xi`` in [0, 1].
 
     w(xi) = N @ [w1, theta1, w2, theta2]: cubic Hermite functions for ``phi = 0`` (Euler,
@@ -207,7 +213,7 @@ def hermite(xi, L: float, phi: float = 0.0) -> np.ndarray:
     ], axis=-1)
 
 
-def hermite_curvature(xi, L: float, phi: float = 0.0) -> np.ndarray:
+def hermite_curvature(xi: ArrayLike, L: float, phi: float = 0.0) -> np.ndarray:
     """Curvature shape functions of the element at local coordinate ``xi`` in [0, 1] [1/m].
 
     kappa(xi) = B @ [w1, theta1, w2, theta2] with kappa = d theta / dx, the derivative of the

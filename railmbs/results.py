@@ -20,8 +20,12 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 __all__ = ["TimeResult", "UNITS"]
 
@@ -85,7 +89,8 @@ class TimeResult:
         a = (self.wheel if where == "wheel" else self.sleeper)[name][self.window]
         return a.std(axis=0)
 
-    def psd(self, name: str, where: str = "wheel", nperseg: int | None = None):
+    def psd(self, name: str, where: str = "wheel", nperseg: int | None = None
+            ) -> tuple[np.ndarray, np.ndarray]:
         """One-sided Welch PSD per Hz over the evaluation window.
 
         Returns
@@ -129,7 +134,7 @@ class TimeResult:
             "run": self.info,
         }
 
-    def to_xarray(self):
+    def to_xarray(self) -> xr.Dataset:
         """An ``xarray.Dataset`` with coordinates time, wheel and sleeper."""
         import xarray as xr
 
@@ -150,7 +155,7 @@ class TimeResult:
                          "conventions": "displacements down, forces compression, roughness up"})
         return ds
 
-    def save(self, outdir, figures: bool = True) -> list[Path]:
+    def save(self, outdir: str | Path, figures: bool = True) -> list[Path]:
         """Write netCDF, CSV, ``summary.json`` and figures to ``outdir``; return the paths."""
         out = Path(outdir)
         out.mkdir(parents=True, exist_ok=True)
@@ -179,7 +184,7 @@ def _write_csv(path: Path, t: np.ndarray, table: dict) -> None:
     np.savetxt(path, data, delimiter=",", header=",".join(cols), comments="", fmt="%.9g")
 
 
-def _jsonable(o):
+def _jsonable(o: object) -> Any:
     """JSON fallback: numpy scalars and arrays as numbers and lists, anything else as text."""
     if isinstance(o, np.generic):
         return o.item()

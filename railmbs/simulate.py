@@ -22,11 +22,20 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from frequency.typing import ArrayLike
 from railmbs.plan import PassagePlan, PlanError, make_plan
 from railmbs.results import TimeResult
+
+if TYPE_CHECKING:
+    from frequency.scenario import Scenario
+    from frequency.sections.simulation import DippedJoint, WheelFlat
+    from railmbs.model import BuiltModel
+    from railmbs.track_assembly import TrackModel
 
 __all__ = ["simulate", "SimulationError", "run_passage"]
 
@@ -61,7 +70,7 @@ def _layer_stencil(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 class _Recorder:
     """Precomputed per-step gather indices and the recorded arrays."""
 
-    def __init__(self, plan: PassagePlan, bm, offsets: dict[str, int]) -> None:
+    def __init__(self, plan: PassagePlan, bm: BuiltModel, offsets: dict[str, int]) -> None:
         tr = bm.track
         nt = plan.n_steps + 1
         t = plan.t
@@ -74,7 +83,7 @@ class _Recorder:
         N = bm.n_vehicle
         na = tr.n_alpha
 
-        def g_track(i):  # track coordinate index -> global ODE2 index
+        def g_track(i: ArrayLike) -> np.ndarray:  # track coordinate index -> global ODE2 index
             i = np.asarray(i)
             return np.where(i < tr.n_rail, o_r + i, o_s + (i - tr.n_rail))
 
@@ -99,7 +108,8 @@ class _Recorder:
         self.rec = rec
         self.rec_x = sx[rec]
 
-        def seat_cols(s):  # (..., 1 + na): rail w of the seat node, then alpha
+        # (..., 1 + na): rail w of the seat node, then alpha
+        def seat_cols(s: np.ndarray) -> np.ndarray:
             w = 2 * tr.seat_node[s][..., None]
             a = tr.alpha_index(np.ravel(s)).reshape(np.shape(s) + (na,))
             return np.concatenate([w, a], axis=-1)
@@ -116,9 +126,9 @@ class _Recorder:
         cols_a = [g_track(tr.alpha_index(self.stencil.ravel())).reshape(nt, -1),
                   np.broadcast_to(g_track(tr.alpha_index(rec)).ravel(), (nt, rec.size * na))]
         self.IA = np.ascontiguousarray(np.concatenate(cols_a, axis=1), dtype=np.int64)
-        self.Rq = np.full(self.IQ.shape, np.nan)
-        self.Rv = np.full(self.IV.shape, np.nan)
-        self.Ra = np.full(self.IA.shape, np.nan)
+        self.Rq: np.ndarray = np.full(self.IQ.shape, np.nan)  # (nt, n_q) recorded coordinates
+        self.Rv: np.ndarray = np.full(self.IV.shape, np.nan)
+        self.Ra: np.ndarray = np.full(self.IA.shape, np.nan)
         self.layout = dict(N=N, p=p, na=na, nrec=rec.size, ns=ns)
 
     def record(self, k: int, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> None:
@@ -138,9 +148,10 @@ class _Recorder:
         return nb
 
 
-def run_passage(scenario, plan: PassagePlan, floor: bool = False, progress: bool = False,
-                jacobian_distance: float | None = None, record: bool = True,
-                n_steps: int | None = None, lookahead: bool = True):
+def run_passage(scenario: Scenario, plan: PassagePlan, floor: bool = False,
+                progress: bool = False, jacobian_distance: float | None = None,
+                record: bool = True, n_steps: int | None = None,
+                lookahead: bool = True) -> dict[str, Any]:
     """Build, statically equilibrate and integrate one passage.
 
     Parameters
@@ -208,7 +219,7 @@ def run_passage(scenario, plan: PassagePlan, floor: bool = False, progress: bool
         state["shown"] = 0
     Cur = exu.ConfigurationType.Current
 
-    def pre_step(mbs, t):
+    def pre_step(mbs: Any, t: float) -> bool:
         # called before the step to t (= t_{n+1}); the current coordinates are those at the end
         # of the previous step, i.e. at the t of the previous call (0 at the first call)
         u = t * inv_h
@@ -233,7 +244,8 @@ def run_passage(scenario, plan: PassagePlan, floor: bool = False, progress: bool
     mbs.SetPreStepUserFunction(pre_step)
     t0 = time.perf_counter()
     try:
-        ok = solver.SolveSystem(mbs, ss)
+        # exudyn's __init__.pyi declares SolveSystem(mainSystem, simulationSettings) without self
+        ok = solver.SolveSystem(mbs, ss)  # type: ignore[call-arg, misc]
     except Exception as exc:
         raise SimulationError(f"time integration failed: {exc}") from None
     finally:
@@ -262,7 +274,8 @@ def run_passage(scenario, plan: PassagePlan, floor: bool = False, progress: bool
     }
 
 
-def _outputs(plan: PassagePlan, run: dict) -> tuple[dict, dict]:
+def _outputs(plan: PassagePlan, run: dict[str, Any]
+             ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """Wheel and sleeper output arrays from the recorded coordinates."""
     bm, rec = run["model"], run["recorder"]
     tr = bm.track
@@ -272,7 +285,7 @@ def _outputs(plan: PassagePlan, run: dict) -> tuple[dict, dict]:
     nt = rec.nt
     blk = 1 + na
 
-    def split(R, sizes):
+    def split(R: np.ndarray, sizes: list[tuple[int, ...]]) -> list[np.ndarray]:
         out, o = [], 0
         for shape in sizes:
             n = int(np.prod(shape))
@@ -294,7 +307,8 @@ def _outputs(plan: PassagePlan, run: dict) -> tuple[dict, dict]:
     else:
         Q = plan.static_loads + plan.k_lin * (z - v1 + r - plan.p_static)
 
-    def seat_quantities(qs, vs, s):
+    def seat_quantities(qs: np.ndarray, vs: np.ndarray, s: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         w, al = qs[..., 0], qs[..., 1:]
         wt, alt = vs[..., 0], vs[..., 1:]
         v2 = al @ tr.seat
@@ -303,7 +317,8 @@ def _outputs(plan: PassagePlan, run: dict) -> tuple[dict, dict]:
         Q2 = al @ tr.ground_force + alt @ tr.ground_force_damping
         return Q1, v2, Q2
 
-    def at_wheel(a, vec):  # sleeper-layer read-out at the wheel through the stencil weights
+    # sleeper-layer read-out at the wheel through the stencil weights
+    def at_wheel(a: np.ndarray, vec: np.ndarray) -> np.ndarray:
         return np.einsum("tpk,tpk->tp", a @ vec, rec.wst)
 
     v2 = at_wheel(qs, tr.seat)
@@ -331,7 +346,8 @@ def _outputs(plan: PassagePlan, run: dict) -> tuple[dict, dict]:
     return wheel, sleeper
 
 
-def _moment(plan: PassagePlan, tr, rec: _Recorder, q4, Q, Q1) -> np.ndarray:
+def _moment(plan: PassagePlan, tr: TrackModel, rec: _Recorder, q4: np.ndarray, Q: np.ndarray,
+            Q1: np.ndarray) -> np.ndarray:
     """Rail bending moment under each wheel M1 = -EI w'' (sagging positive) [N m].
 
     -EI B . q_e (:func:`railmbs.rail_fe.hermite_curvature`) is linear within the element, while
@@ -354,8 +370,10 @@ def _moment(plan: PassagePlan, tr, rec: _Recorder, q4, Q, Q1) -> np.ndarray:
             - q1 * le**2 * (6.0 * xi - 6.0 * xi**2 - 1.0) / 12.0)
 
 
-def simulate(scenario, seed: int | np.random.SeedSequence | None = None,
-             contact: str | None = None, defects=None, progress: bool = True,
+def simulate(scenario: Scenario, seed: int | np.random.SeedSequence | None = None,
+             contact: str | None = None,
+             defects: Sequence[dict[str, Any] | WheelFlat | DippedJoint] | None = None,
+             progress: bool = True,
              jacobian_distance: float | None = None) -> TimeResult:
     """Simulate one passage of the scenario's train over the track.
 
@@ -417,7 +435,7 @@ def simulate(scenario, seed: int | np.random.SeedSequence | None = None,
     )
 
 
-def _seed_info(seed):
+def _seed_info(seed: int | np.random.SeedSequence) -> int | str:
     """JSON-able seed: the int, or entropy and spawn key of a ``SeedSequence``."""
     if isinstance(seed, np.random.SeedSequence):
         return f"SeedSequence(entropy={seed.entropy}, spawn_key={tuple(seed.spawn_key)})"

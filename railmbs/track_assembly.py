@@ -33,12 +33,17 @@ otherwise reflect from the free rail ends.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse as sp
 
 from railmbs.rail_fe import (RailProperties, assemble_rail, hermite, hermite_curvature,
                              shear_parameter)
+
+if TYPE_CHECKING:
+    from frequency.scenario import Scenario
+    from frequency.typing import ArrayLike
 
 __all__ = ["TrackModel", "build_track", "static_foundation_stiffness"]
 
@@ -135,7 +140,7 @@ class TrackModel:
         return idx, hermite_curvature(xi, self.le, self.phi)
 
 
-def static_foundation_stiffness(scenario) -> float:
+def static_foundation_stiffness(scenario: Scenario) -> float:
     """Static stiffness of the continuous foundation per metre of rail, k_eff(0) [N/m^2].
 
     k_eff = k1 / (1 + k1 d W2(0)) with k1 the railpad stiffness per metre and W2(0) the static
@@ -153,7 +158,7 @@ def static_foundation_stiffness(scenario) -> float:
 
 
 def build_track(
-    scenario,
+    scenario: Scenario,
     props: RailProperties,
     length: float,
     le: float,
@@ -217,7 +222,7 @@ def build_track(
 
     rows, cols, kv, cv, mv = [], [], [], [], []
 
-    def add(r, c, k, cc, m):
+    def add(r: ArrayLike, c: ArrayLike, k: ArrayLike, cc: ArrayLike, m: ArrayLike) -> None:
         rows.append(np.ravel(r))
         cols.append(np.ravel(c))
         kv.append(np.ravel(k))

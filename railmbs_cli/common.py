@@ -3,6 +3,10 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TypeAlias
+
+#: the object ``parser.add_subparsers()`` returns, passed to each command's ``add_parser``
+Subparsers: TypeAlias = "argparse._SubParsersAction[argparse.ArgumentParser]"
 
 
 def add_scenario_args(p: argparse.ArgumentParser, default_out: str) -> None:

@@ -3,10 +3,10 @@ from __future__ import annotations
 
 import argparse
 
-from railmbs_cli.common import add_scenario_args, out_dir
+from railmbs_cli.common import Subparsers, add_scenario_args, out_dir
 
 
-def add_parser(sub) -> None:
+def add_parser(sub: Subparsers) -> None:
     """Register the ``frf`` sub-command."""
     p = sub.add_parser(
         "frf", help="frequency-domain train-track solution (eq. 2.6-2.12)",

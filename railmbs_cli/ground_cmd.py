@@ -11,14 +11,14 @@ import argparse
 
 import numpy as np
 
-from railmbs_cli.common import add_scenario_args, out_dir
+from railmbs_cli.common import Subparsers, add_scenario_args, out_dir
 
 
 class GroundInputError(ValueError):
     """The scenario cannot be used for a ground prediction (one-line cause)."""
 
 
-def add_parser(sub) -> None:
+def add_parser(sub: Subparsers) -> None:
     """Register the ``ground`` sub-command."""
     p = sub.add_parser(
         "ground", help="ground-borne vibration at the [ground] distances (eq. 3.1)",
@@ -111,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
             "weighting": "DIN 4150-2:1999 KB (1/sqrt(1+(5.6 Hz/f)^2)), KB_eff from the PSD",
         },
     }
-    if pred.floor_psd_v is not None:
+    if pred.floor_psd_v is not None and sc.ground.building is not None:  # floors need one
         from frequency.ground.levels import kb_eff, rms
 
         cols = {"f_hz": f}

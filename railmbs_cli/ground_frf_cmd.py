@@ -14,8 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
+from railmbs_cli.common import Subparsers
 
-def add_parser(sub) -> None:
+
+def add_parser(sub: Subparsers) -> None:
     """Register the ``ground-frf`` sub-command."""
     p = sub.add_parser(
         "ground-frf", help="ground FRF, Rayleigh speed and damping from two records (Fig. 3.1)",
@@ -57,7 +59,7 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _column(text):
+def _column(text: str | None) -> str | int | None:
     if text is None:
         return None
     return int(text) if text.lstrip("-").isdigit() else text

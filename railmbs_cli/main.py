@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+from types import ModuleType
 
 #: sub-command name -> module implementing it (imported only when needed)
 COMMANDS: dict[str, str] = {
@@ -20,7 +21,7 @@ COMMANDS: dict[str, str] = {
 }
 
 
-def _available() -> dict[str, object]:
+def _available() -> dict[str, ModuleType]:
     mods = {}
     for name, modname in COMMANDS.items():
         try:

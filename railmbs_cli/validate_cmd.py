@@ -4,10 +4,14 @@ from __future__ import annotations
 import argparse
 import importlib
 import shutil
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
+
+from railmbs_cli.common import Subparsers
 
 
-def add_parser(sub) -> None:
+def add_parser(sub: Subparsers) -> None:
     """Register the ``validate`` sub-command."""
     p = sub.add_parser(
         "validate", help="validate the time-domain model against eq. 2.10 (ensembles, report)",
@@ -57,7 +61,7 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _passage_fn(spec: str | None):
+def _passage_fn(spec: str | None) -> Callable[..., Any]:
     from validation.passages import td_passage
 
     if not spec:
