@@ -17,11 +17,18 @@ Tolerances (:data:`TOLERANCES`) are stated per quantity with the reason.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from validation import statistics as st
+
+if TYPE_CHECKING:
+    from frequency.scenario import Scenario
+    from validation.prediction import FDPrediction
+    from validation.records import PassageRecord
 
 __all__ = ["Tolerance", "TOLERANCES", "deterministic", "statistical", "sleeper_passing",
            "analysis_band", "notch_lines", "passing_lines", "discretisation_lines"]
@@ -80,7 +87,8 @@ TOLERANCES = {
 DISCRETE_SIGMA_TOL = 0.10
 
 
-def analysis_band(pred, records, segment: int) -> tuple[float, float]:
+def analysis_band(pred: FDPrediction, records: Sequence[PassageRecord], segment: int
+                  ) -> tuple[float, float]:
     """PSD comparison band [Hz]: the roughness band at the train speed within the predicted one.
 
     Low end: the longest roughness wavelength's frequency and three Welch bins; high end:
@@ -100,7 +108,8 @@ def passing_lines(speed: float, length: float, f_top: float) -> list[float]:
     return [k * f1 for k in range(1, int(f_top // f1) + 1)]
 
 
-def discretisation_lines(scenario, speed: float, element_length, f_top: float) -> list[float]:
+def discretisation_lines(scenario: Scenario, speed: float, element_length: float | None,
+                         f_top: float) -> list[float]:
     """Passing lines of the time-domain model [Hz], with harmonics up to ``f_top``.
 
     Rail nodes at v/l_e and, on discrete support, sleepers at v/d.
@@ -112,14 +121,14 @@ def discretisation_lines(scenario, speed: float, element_length, f_top: float) -
     return lines
 
 
-def _window_len(records) -> int:
+def _window_len(records: Sequence[PassageRecord]) -> int:
     n = {int(np.count_nonzero(r.window)) for r in records}
     if len(n) != 1:
         raise ValueError(f"passages have different evaluation windows ({sorted(n)} samples)")
     return n.pop()
 
 
-def notch_lines(x: np.ndarray, dt: float, lines_hz, width_hz: float) -> np.ndarray:
+def notch_lines(x: np.ndarray, dt: float, lines_hz: Sequence[float], width_hz: float) -> np.ndarray:
     """Remove narrow bands of +-``width_hz`` around ``lines_hz`` from records x (n, p) by FFT."""
     n = x.shape[0]
     X = np.fft.rfft(x, axis=0)
@@ -129,8 +138,9 @@ def notch_lines(x: np.ndarray, dt: float, lines_hz, width_hz: float) -> np.ndarr
     return np.fft.irfft(X, n, axis=0)
 
 
-def deterministic(records, pred, kind: str, names, lines_hz=(), line_width_hz: float = 3.0
-                  ) -> dict:
+def deterministic(records: Sequence[PassageRecord], pred: FDPrediction, kind: str,
+                  names: Sequence[str], lines_hz: Sequence[float] = (),
+                  line_width_hz: float = 3.0) -> dict[str, dict[str, Any]]:
     """Same-realisation comparison of every passage with its filtered roughness.
 
     Parameters
@@ -157,9 +167,11 @@ def deterministic(records, pred, kind: str, names, lines_hz=(), line_width_hz: f
         ``per_passage`` (list), ``sigma_td``, ``sigma_fd`` (pooled rms over the windows, per
         wheel), ``example`` (time, td, fd of the first passage, leading wheel).
     """
-    out = {n: {"num": 0.0, "den": 0.0, "per_passage": [], "ss_td": 0.0, "ss_fd": 0.0, "n": 0,
-               "num_nl": 0.0, "den_nl": 0.0} for n in names}
-    example = {}
+    # per quantity: accumulated sums (floats, arrays per wheel) and the per-passage list
+    out: dict[str, dict[str, Any]] = {
+        n: {"num": 0.0, "den": 0.0, "per_passage": [], "ss_td": 0.0, "ss_fd": 0.0, "n": 0,
+            "num_nl": 0.0, "den_nl": 0.0} for n in names}
+    example: dict[str, dict[str, np.ndarray]] = {}
     for k, rec in enumerate(records):
         y = pred.predict(rec.wheel["r"], kind, names)
         w = rec.window
@@ -196,9 +208,10 @@ def deterministic(records, pred, kind: str, names, lines_hz=(), line_width_hz: f
     return res
 
 
-def statistical(records, pred, kind: str, names, confidence: float = 0.95,
-                segment: int | None = None, window: str = "hann", lines_hz=(),
-                line_width_hz: float = 3.0) -> dict:
+def statistical(records: Sequence[PassageRecord], pred: FDPrediction, kind: str,
+                names: Sequence[str], confidence: float = 0.95, segment: int | None = None,
+                window: str = "hann", lines_hz: Sequence[float] = (),
+                line_width_hz: float = 3.0) -> dict[str, Any]:
     """Ensemble sigma and Welch PSD against eq. 2.10 over the same band.
 
     Parameters
@@ -237,8 +250,10 @@ def statistical(records, pred, kind: str, names, confidence: float = 0.95,
     seg = segment or n_win // 2
     band = analysis_band(pred, records, seg)
     weight = lambda f: st.mean_removal_weight(f, n_win, dt)  # noqa: E731
-    res = {"band_hz": band, "welch": {"window": window, "nperseg": seg, "noverlap": seg // 2,
-                                      "fs_hz": fs}, "quantities": {}}
+    res: dict[str, Any] = {
+        "band_hz": band,
+        "welch": {"window": window, "nperseg": seg, "noverlap": seg // 2, "fs_hz": fs},
+        "quantities": {}}
     for n in names:
         dyn = [r.dynamic(n) for r in records]
         var = np.array([d.var(axis=0) for d in dyn])  # (N, p)
@@ -277,8 +292,9 @@ def statistical(records, pred, kind: str, names, confidence: float = 0.95,
     return res
 
 
-def sleeper_passing(records, pred, kind: str, names, spacing: float, harmonics: int = 4,
-                    segment: int | None = None) -> dict:
+def sleeper_passing(records: Sequence[PassageRecord], pred: FDPrediction, kind: str,
+                    names: Sequence[str], spacing: float, harmonics: int = 4,
+                    segment: int | None = None) -> dict[str, Any]:
     """Sleeper-passing excitation on discrete support: share of variance and PSD lines.
 
     The ensemble-mean record m(t) (over passages, same wheel position relative to the sleepers
@@ -298,7 +314,7 @@ def sleeper_passing(records, pred, kind: str, names, spacing: float, harmonics: 
     seg = segment or n_win // 2
     fp = pred.speed / spacing
     N = len(records)
-    out = {"f_pass_hz": fp, "quantities": {}}
+    out: dict[str, Any] = {"f_pass_hz": fp, "quantities": {}}
     for n in names:
         dyn = np.stack([r.dynamic(n)[:, 0] for r in records])  # (N, nw)
         total = float(dyn.var(axis=1).mean())

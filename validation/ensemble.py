@@ -17,14 +17,20 @@ import hashlib
 import json
 import os
 import time
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from collections.abc import Iterable, Iterator, Mapping
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
+from typing import Callable, ParamSpec, TypeVar
 
 import numpy as np
 
 from validation.records import PassageRecord, load_record, save_record
+
+_P = ParamSpec("_P")
+_T = TypeVar("_T")
+#: ``task(index, seed) -> PassageRecord``, picklable
+Task = Callable[[int, int], PassageRecord]
 
 __all__ = ["passage_seed", "passage_seeds", "EnsembleStore", "EnsembleRun", "make_executor",
            "run_ensemble", "run_ensembles", "fingerprint", "BLAS_ENV"]
@@ -46,7 +52,7 @@ def passage_seeds(root: int, n: int) -> list[int]:
     return [int(k.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1)) for k in kids]
 
 
-def fingerprint(obj) -> str:
+def fingerprint(obj: object) -> str:
     """Short stable hash of a JSON-able description of an ensemble [-]."""
     text = json.dumps(obj, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:12]
@@ -95,7 +101,7 @@ class EnsembleStore:
         """Write one passage (atomically)."""
         return save_record(rec, self.path(rec.index))
 
-    def load(self, indices) -> list[PassageRecord]:
+    def load(self, indices: Iterable[int]) -> list[PassageRecord]:
         """Read passages ``indices`` (sorted)."""
         return [load_record(self.path(i)) for i in sorted(indices)]
 
@@ -118,16 +124,16 @@ class EnsembleRun:
         Kind of executor used.
     """
 
-    records: list
-    computed: list
-    reused: list
-    failed: dict = field(default_factory=dict)
+    records: list[PassageRecord]
+    computed: list[int]
+    reused: list[int]
+    failed: dict[int, str] = field(default_factory=dict)
     wall: float = 0.0
     executor: str = "process"
 
 
 @contextlib.contextmanager
-def _blas_single_thread():
+def _blas_single_thread() -> Iterator[None]:
     old = {k: os.environ.get(k) for k in BLAS_ENV}
     os.environ.update(BLAS_ENV)
     try:
@@ -142,7 +148,7 @@ def _blas_single_thread():
 
 @contextlib.contextmanager
 def make_executor(kind: str = "process", workers: int | None = None,
-                  scheduler: str | None = None):
+                  scheduler: str | None = None) -> Iterator[tuple[Executor, str]]:
     """Context manager yielding ``(executor, label)``.
 
     Parameters
@@ -199,10 +205,9 @@ def _worker_init() -> None:
 class _SerialExecutor(Executor):
     """Runs each task at submission (debugging, tiny ensembles)."""
 
-    def submit(self, fn, /, *args, **kwargs):
-        from concurrent.futures import Future
-
-        fut = Future()
+    def submit(self, fn: Callable[_P, _T], /, *args: _P.args, **kwargs: _P.kwargs
+               ) -> Future[_T]:
+        fut: Future[_T] = Future()
         try:
             fut.set_result(fn(*args, **kwargs))
         except BaseException as exc:  # noqa: BLE001 - delivered through the future
@@ -210,14 +215,14 @@ class _SerialExecutor(Executor):
         return fut
 
 
-def _run_task(task: Callable, index: int, seed: int) -> PassageRecord:
+def _run_task(task: Task, index: int, seed: int) -> PassageRecord:
     t0 = time.perf_counter()
     rec = task(index, seed)
     rec.info["wall_passage"] = time.perf_counter() - t0
     return rec
 
 
-def run_ensemble(task: Callable[[int, int], PassageRecord], n: int, seed: int,
+def run_ensemble(task: Task, n: int, seed: int,
                  store: EnsembleStore, executor: Executor | None = None,
                  kind: str = "process", workers: int | None = None, scheduler: str | None = None,
                  progress: bool = True, desc: str = "passages") -> EnsembleRun:
@@ -245,9 +250,10 @@ def run_ensemble(task: Callable[[int, int], PassageRecord], n: int, seed: int,
                          progress, desc)["_"]
 
 
-def run_ensembles(specs: dict, executor: Executor | None = None, kind: str = "process",
+def run_ensembles(specs: Mapping[str, tuple[Task, int, int, EnsembleStore]],
+                  executor: Executor | None = None, kind: str = "process",
                   workers: int | None = None, scheduler: str | None = None,
-                  progress: bool = True, desc: str = "passages") -> dict:
+                  progress: bool = True, desc: str = "passages") -> dict[str, EnsembleRun]:
     """Run several ensembles through one executor at once (no idle workers between them).
 
     Parameters
@@ -272,8 +278,8 @@ def run_ensembles(specs: dict, executor: Executor | None = None, kind: str = "pr
         plan[key] = (task, n, seeds, store, have, todo)
         total += n
         todo_count += len(todo)
-    computed = {k: [] for k in specs}
-    failed = {k: {} for k in specs}
+    computed: dict[str, list[int]] = {k: [] for k in specs}
+    failed: dict[str, dict[int, str]] = {k: {} for k in specs}
     label = "none"
     if todo_count:
         ctx = contextlib.nullcontext((executor, "given")) if executor is not None else \

@@ -17,20 +17,27 @@ wheel flat (``wheel_flat_length``) with both contact laws (peak forces, loss of 
 from __future__ import annotations
 
 import functools
+from collections.abc import Sequence
+from concurrent.futures import Executor
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from validation import statistics as st
 from validation.ensemble import EnsembleStore, run_ensembles
-from validation.passages import td_passage
+from validation.passages import PassageFunction, td_passage
+
+if TYPE_CHECKING:
+    from frequency.scenario import Scenario
 
 __all__ = ["run_linearity", "scenario_at"]
 
 
-def scenario_at(scenario, speed: float | None = None, scale: float | None = None):
+def scenario_at(scenario: Scenario, speed: float | None = None, scale: float | None = None
+                ) -> Scenario:
     """Copy of ``scenario`` at another speed [m/s] and/or roughness amplitude factor [-]."""
-    upd = {}
+    upd: dict[str, Any] = {}
     if speed is not None:
         upd.update({"speed": float(speed), "speed_kmh": None})
     if scale is not None:
@@ -38,13 +45,13 @@ def scenario_at(scenario, speed: float | None = None, scale: float | None = None
     return scenario.model_copy(update=upd)
 
 
-def without_roughness(scenario):
+def without_roughness(scenario: Scenario) -> Scenario:
     """Copy of ``scenario`` without roughness (``simulation.roughness_source = "none"``)."""
     sim = scenario.simulation.model_copy(update={"roughness_source": "none"})
     return scenario.model_copy(update={"simulation": sim})
 
 
-def _fd_sigma_q(scenario, n_window: int, dt: float) -> float:
+def _fd_sigma_q(scenario: Scenario, n_window: int, dt: float) -> float:
     import frequency
 
     res = frequency.solve(scenario)
@@ -52,14 +59,17 @@ def _fd_sigma_q(scenario, n_window: int, dt: float) -> float:
     return float(np.sqrt(np.trapezoid(res.quantity("Q").psd[:, 0] * w, res.f_hz)))
 
 
-def _store(outdir, key, sc, contact, defects, engine):
+def _store(outdir: str | Path, key: str, sc: Scenario, contact: str,
+           defects: list[dict[str, Any]], engine: str) -> EnsembleStore:
     return EnsembleStore(Path(outdir) / "passages" / key,
                          {"scenario": sc.model_dump(mode="json"), "contact": contact,
                           "defects": defects, "engine": engine})
 
 
-def run_linearity(scenario, outdir, executor=None, passage_fn=td_passage, progress=True,
-                  speeds=None, scales=None, passages=None, flat=True) -> dict:
+def run_linearity(scenario: Scenario, outdir: str | Path, executor: Executor | None = None,
+                  passage_fn: PassageFunction = td_passage, progress: bool = True,
+                  speeds: Sequence[float] | None = None, scales: Sequence[float] | None = None,
+                  passages: int | None = None, flat: bool = True) -> dict[str, Any]:
     """Run the linearity study and return its summary (JSON-ready).
 
     Parameters
@@ -86,7 +96,8 @@ def run_linearity(scenario, outdir, executor=None, passage_fn=td_passage, progre
     scales = list(scales or vs.linearity_scales)
     n = int(passages or vs.linearity_passages)
     engine = f"{passage_fn.__module__}.{passage_fn.__qualname__}"
-    flat_def = [{"kind": "wheel_flat", "length": vs.wheel_flat_length, "wheel": 1}]
+    flat_def: list[dict[str, Any]] = [{"kind": "wheel_flat", "length": vs.wheel_flat_length,
+                                       "wheel": 1}]
     specs = {}
     for v in speeds:
         sv = scenario_at(scenario, v, 1.0)
@@ -113,8 +124,8 @@ def run_linearity(scenario, outdir, executor=None, passage_fn=td_passage, progre
                                                "linear_over_fd", "loss_fraction", "loss_gaussian",
                                                "skewness", "peak_factor", "sigma_fd")}
     node_sigma = [np.nan] * len(speeds)
-    failed = {}
-    rows = []
+    failed: dict[str, str] = {}
+    rows: list[dict[str, float]] = []
     for i, v in enumerate(speeds):
         lin = runs[f"lin-v{v:g}-linear-x1"]
         failed.update({f"lin-v{v:g}-linear-x1/{k}": e for k, e in lin.failed.items()})
@@ -162,7 +173,7 @@ def run_linearity(scenario, outdir, executor=None, passage_fn=td_passage, progre
                              "loss_hertz": float(np.mean(qa <= 0.0)),
                              "sigma_ratio": float(a.dynamic("Q").std() / b.dynamic("Q").std())})
     valid = np.abs(res["hertz_over_linear"] - 1.0) <= vs.validity_tolerance
-    out = {k: np.where(np.isfinite(a), a, np.nan).tolist() for k, a in res.items()}
+    out: dict[str, Any] = {k: np.where(np.isfinite(a), a, np.nan).tolist() for k, a in res.items()}
     out.update({"speeds": speeds, "scales": scales, "passages": n, "valid": valid.tolist(),
                 "node_passing_sigma": node_sigma,
                 "tolerance": vs.validity_tolerance, "failed": failed,

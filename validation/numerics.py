@@ -10,27 +10,34 @@ baseline comes from; one that changes nothing is converged.
 from __future__ import annotations
 
 import functools
+from collections.abc import Sequence
+from concurrent.futures import Executor
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from validation import compare as cmp
 from validation.ensemble import EnsembleStore, run_ensembles
-from validation.passages import td_passage
+from validation.passages import PassageFunction, td_passage
 from validation.prediction import build_prediction
 from validation.records import WHEEL_QUANTITIES
+
+if TYPE_CHECKING:
+    from frequency.scenario import Scenario
 
 __all__ = ["variants", "run_numerics"]
 
 
-def variants(scenario, contact: str = "linear") -> dict:
+def variants(scenario: Scenario, contact: str = "linear"
+             ) -> dict[str, tuple[Scenario, dict[str, float]]]:
     """Baseline and refined copies of ``scenario`` (``[simulation]`` changed) by label."""
     from railmbs.plan import make_plan
 
     plan = make_plan(scenario, seed=0, contact=contact)
     sim = scenario.simulation
     base = {"time_step": plan.h, "element_length": plan.le, "track_length": plan.track_length}
-    changes = {
+    changes: dict[str, dict[str, float]] = {
         "baseline": {},
         "time step / 2": {"time_step": plan.h / 2},
         "element length / 2": {"element_length": plan.le / 2},
@@ -46,8 +53,10 @@ def variants(scenario, contact: str = "linear") -> dict:
     return out
 
 
-def run_numerics(scenario, outdir, executor=None, passage_fn=td_passage, passages: int = 3,
-                 progress: bool = True, names=tuple(WHEEL_QUANTITIES)) -> dict:
+def run_numerics(scenario: Scenario, outdir: str | Path, executor: Executor | None = None,
+                 passage_fn: PassageFunction = td_passage, passages: int = 3,
+                 progress: bool = True, names: Sequence[str] = tuple(WHEEL_QUANTITIES)
+                 ) -> dict[str, Any]:
     """Run the variants and compare each with its frequency-domain prediction.
 
     Returns
@@ -71,7 +80,7 @@ def run_numerics(scenario, outdir, executor=None, passage_fn=td_passage, passage
                         passages, vs.seed, store)
     runs = run_ensembles(specs, executor, progress=progress, desc="numerics passages")
     ref = "moving" if scenario.track.support == "continuous" else "standing"
-    out = {"reference": ref, "passages": passages, "variants": {}}
+    out: dict[str, Any] = {"reference": ref, "passages": passages, "variants": {}}
     for label, (sc, ch) in var.items():
         recs = runs[label].records
         if not recs:
@@ -82,7 +91,7 @@ def run_numerics(scenario, outdir, executor=None, passage_fn=td_passage, passage
         le = recs[0].info.get("element_length")
         lines = cmp.discretisation_lines(sc, pred.speed, le, pred.f_hz[-1])
         det = cmp.deterministic(recs, pred, ref, list(names), lines_hz=lines)
-        walls = [r.info.get("wall_passage") for r in recs if r.info.get("wall_passage")]
+        walls = [w for r in recs if (w := r.info.get("wall_passage"))]
         out["variants"][label] = {
             "changes": ch, "failed": runs[label].failed,
             "wall_per_passage_s": float(np.mean(walls)) if walls else None,

@@ -7,13 +7,24 @@ scenario object is pickled to the worker; the Exudyn system is built there (an E
 """
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
+
 from validation.records import PassageRecord, from_time_result
 
-__all__ = ["td_passage"]
+if TYPE_CHECKING:
+    from frequency.scenario import Scenario
+    from frequency.sections.simulation import DippedJoint, WheelFlat
+
+__all__ = ["td_passage", "PassageFunction"]
+
+#: ``fn(scenario, index, seed, **options) -> PassageRecord``
+PassageFunction = Callable[..., PassageRecord]
 
 
-def td_passage(scenario, index: int, seed: int, contact: str = "linear",
-               defects=None) -> PassageRecord:
+def td_passage(scenario: Scenario, index: int, seed: int, contact: str = "linear",
+               defects: Sequence[dict[str, Any] | WheelFlat | DippedJoint] | None = None
+               ) -> PassageRecord:
     """One time-domain passage of the Exudyn model (:func:`railmbs.simulate.simulate`).
 
     Parameters

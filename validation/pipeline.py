@@ -22,17 +22,24 @@ import json
 import math
 import platform
 import time
+from collections.abc import Sequence
+from concurrent.futures import Executor
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from validation import compare as cmp
 from validation import statistics as st
 from validation.ensemble import EnsembleStore, make_executor, run_ensemble
-from validation.passages import td_passage
+from validation.passages import PassageFunction, td_passage
 from validation.prediction import build_prediction, generator_variance_factor
 from railmbs.results import _jsonable
 from validation.records import WHEEL_QUANTITIES
+
+if TYPE_CHECKING:
+    from frequency.scenario import Scenario
+    from frequency.sections.validation import ValidationSection
 
 __all__ = ["ACCEPTANCE_SCENARIO", "software_versions", "window_plan", "size_ensemble",
            "run_case", "validate", "validate_linearity", "case_summary"]
@@ -45,7 +52,8 @@ def software_versions() -> dict:
     """Versions of Python and the libraries used [-]."""
     import importlib.metadata as md
 
-    out = {"python": platform.python_version(), "platform": platform.platform()}
+    out: dict[str, str | None] = {"python": platform.python_version(),
+                                  "platform": platform.platform()}
     for pkg in ("railmbs", "numpy", "scipy", "exudyn", "dask", "distributed", "matplotlib",
                 "pydantic", "xarray"):
         try:
@@ -55,7 +63,7 @@ def software_versions() -> dict:
     return out
 
 
-def window_plan(scenario, contact: str = "linear") -> dict:
+def window_plan(scenario: Scenario, contact: str = "linear") -> dict:
     """Time step and evaluation window of the scenario's passages (:mod:`railmbs.plan`).
 
     Returns ``dt`` [s], ``n_samples`` and ``n_window`` [-], ``window_s`` [s].
@@ -69,7 +77,7 @@ def window_plan(scenario, contact: str = "linear") -> dict:
             "window_s": nw * float(plan.h), "element_length": float(plan.le)}
 
 
-def size_ensemble(scenario, window: dict, vs) -> dict:
+def size_ensemble(scenario: Scenario, window: dict[str, Any], vs: ValidationSection) -> dict:
     """Number of passages giving a sigma_Q interval of about +-``vs.target_halfwidth``.
 
     The equivalent bandwidth B_e of the eq. 2.10 PSD of Q (weighted by the window's mean
@@ -91,15 +99,17 @@ def size_ensemble(scenario, window: dict, vs) -> dict:
                                                         vs.confidence)}
 
 
-def _description(scenario, contact, defects, engine) -> dict:
+def _description(scenario: Scenario, contact: str, defects: Sequence[dict[str, Any]] | None,
+                 engine: str) -> dict:
     return {"scenario": scenario.model_dump(mode="json"), "contact": contact,
             "defects": defects, "engine": engine}
 
 
-def run_case(name: str, scenario, outdir: Path, *, contact: str = "linear", defects=None,
-             passages: int | None = None, executor=None, passage_fn=td_passage,
-             progress: bool = True, window: dict | None = None, names=None,
-             prediction=True) -> dict:
+def run_case(name: str, scenario: Scenario, outdir: Path, *, contact: str = "linear",
+             defects: Sequence[dict[str, Any]] | None = None, passages: int | None = None,
+             executor: Executor | None = None, passage_fn: PassageFunction = td_passage,
+             progress: bool = True, window: dict | None = None,
+             names: Sequence[str] | None = None, prediction: bool = True) -> dict:
     """Run (or resume) one ensemble and compare it with the frequency domain.
 
     Parameters
@@ -142,7 +152,8 @@ def run_case(name: str, scenario, outdir: Path, *, contact: str = "linear", defe
                           _description(scenario, contact, defects, engine))
     task = functools.partial(passage_fn, scenario, contact=contact, defects=defects)
     sizing = None
-    if passages is None and vs.passages is None:
+    given = passages if passages is not None else vs.passages
+    if given is None:
         if window is None:
             pilot = store.done()
             if not pilot:
@@ -154,10 +165,11 @@ def run_case(name: str, scenario, outdir: Path, *, contact: str = "linear", defe
         sizing = size_ensemble(scenario, window, vs)
         n = sizing["passages"]
     else:
-        n = int(passages if passages is not None else vs.passages)
+        n = int(given)
     t0 = time.perf_counter()
     ens = run_ensemble(task, n, vs.seed, store, executor=executor, progress=progress,
                        desc=f"{name} passages")
+    out: dict[str, Any]  # the case: records, prediction, comparisons
     out = {"name": name, "scenario": scenario, "contact": contact, "defects": defects,
            "records": ens.records, "sizing": sizing,
            "ensemble": {"passages": n, "computed": len(ens.computed), "reused": len(ens.reused),
@@ -292,11 +304,12 @@ def case_summary(case: dict) -> dict:
     return out
 
 
-def validate(scenario=None, outdir="validation-out", *, overrides=None, support: str = "both",
+def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-out", *,
+             overrides: list[str] | None = None, support: str = "both",
              passages: int | None = None, discrete_passages: int | None = None,
              kind: str = "process", workers: int | None = None, scheduler: str | None = None,
-             passage_fn=td_passage, progress: bool = True, figures: bool = True,
-             scenario_path: str | None = None, linearity: bool = False,
+             passage_fn: PassageFunction = td_passage, progress: bool = True,
+             figures: bool = True, scenario_path: str | None = None, linearity: bool = False,
              numerics: bool = False) -> dict:
     """Run the validation of a scenario (default: the acceptance case) and write the report.
 
@@ -371,7 +384,7 @@ def validate(scenario=None, outdir="validation-out", *, overrides=None, support:
             num = _num.run_numerics(_with_support(scenario, "continuous")
                                     if support != "scenario" else scenario, out, executor=ex,
                                     passage_fn=passage_fn, progress=progress)
-    summary = {
+    summary: dict[str, Any] = {
         "scenario": _scenario_info(scenario, scenario_path),
         "software": software_versions(),
         "cases": results,
@@ -408,7 +421,8 @@ def _linearity_figures(lin: dict, out: Path) -> list[str]:
     return names
 
 
-def _prepare(scenario, overrides, scenario_path, outdir):
+def _prepare(scenario: Scenario | None, overrides: list[str] | None, scenario_path: str | None,
+             outdir: str | Path) -> tuple[Scenario, str | None, Path]:
     """Default (acceptance) scenario if none is given, and the output directory."""
     import frequency
 
@@ -420,14 +434,14 @@ def _prepare(scenario, overrides, scenario_path, outdir):
     return scenario, scenario_path, out
 
 
-def _scenario_info(scenario, source) -> dict:
+def _scenario_info(scenario: Scenario, source: str | None) -> dict:
     """Scenario identification for the report: name, source, speed, the whole scenario."""
     return {"name": scenario.name, "source": source, "speed_m_per_s": scenario.speed_ms,
             "validation": scenario.validation.model_dump(mode="json"),
             "scenario": scenario.model_dump(mode="json")}
 
 
-def _with_support(scenario, support: str):
+def _with_support(scenario: Scenario, support: str) -> Scenario:
     tr = scenario.track.model_copy(update={"support": support})
     return scenario.model_copy(update={"track": tr})
 
@@ -453,10 +467,14 @@ def _acceptance(results: dict, acceptance_scenario: bool = True) -> dict:
             "load_motion_effect_Q": c.get("load_motion_effect", {}).get("Q")}
 
 
-def validate_linearity(scenario=None, outdir="validation-linearity", *, overrides=None,
+def validate_linearity(scenario: Scenario | None = None,
+                       outdir: str | Path = "validation-linearity", *,
+                       overrides: list[str] | None = None,
                        kind: str = "process", workers: int | None = None,
-                       scheduler: str | None = None, passage_fn=td_passage,
-                       progress: bool = True, figures: bool = True, speeds=None, scales=None,
+                       scheduler: str | None = None, passage_fn: PassageFunction = td_passage,
+                       progress: bool = True, figures: bool = True,
+                       speeds: Sequence[float] | None = None,
+                       scales: Sequence[float] | None = None,
                        passages: int | None = None, flat: bool = True,
                        scenario_path: str | None = None) -> dict:
     """Run the linearity study (:mod:`validation.linearity`) and write its report.
@@ -478,7 +496,7 @@ def validate_linearity(scenario=None, outdir="validation-linearity", *, override
                                       progress=progress, speeds=speeds, scales=scales,
                                       passages=passages, flat=flat)
     lin["executor"] = label
-    summary = {
+    summary: dict[str, Any] = {
         "scenario": _scenario_info(scenario, scenario_path),
         "software": software_versions(), "cases": {}, "acceptance": {"evaluated": False},
         "linearity": lin,

@@ -5,11 +5,14 @@ saves them as PNG.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 
 __all__ = ["psd_overlay", "time_overlay", "sigma_bars", "validity_map", "linearity_curves"]
 
@@ -17,7 +20,7 @@ _LABEL = {"Q": "Q [N]", "Q1": "Q1 [N]", "Q2": "Q2 [N]", "v1": "v1 [m]", "v2": "v
           "z": "z [m]", "M1": "M1 [N m]", "a2": "a2 [m/s^2]"}
 
 
-def psd_overlay(stat: dict, title: str = ""):
+def psd_overlay(stat: dict, title: str = "") -> Figure:
     """Ensemble Welch PSD of each quantity against the expected eq. 2.10 PSD and its band."""
     names = list(stat["quantities"])
     ncol = 3
@@ -43,7 +46,8 @@ def psd_overlay(stat: dict, title: str = ""):
     return fig
 
 
-def time_overlay(det: dict, names=("Q", "v1", "Q1"), title: str = ""):
+def time_overlay(det: dict, names: Sequence[str] = ("Q", "v1", "Q1"), title: str = ""
+                 ) -> Figure:
     """Time history of one passage: simulated against filtered roughness, and the difference."""
     names = [n for n in names if n in det and det[n].get("example")]
     fig, axes = plt.subplots(len(names), 1, figsize=(11, 2.8 * len(names)), squeeze=False)
@@ -63,7 +67,7 @@ def time_overlay(det: dict, names=("Q", "v1", "Q1"), title: str = ""):
     return fig
 
 
-def sigma_bars(quantities: dict, title: str = ""):
+def sigma_bars(quantities: dict, title: str = "") -> Figure:
     """Ratio sigma_TD / sigma_FD with its confidence interval and tolerance, per quantity."""
     names = list(quantities)
     x = np.arange(len(names))
@@ -88,7 +92,7 @@ def sigma_bars(quantities: dict, title: str = ""):
     return fig
 
 
-def validity_map(study: dict, tolerance: float):
+def validity_map(study: dict, tolerance: float) -> Figure:
     """Where linear theory holds: |sigma_Q,Hertz / sigma_Q,linear - 1| over speed and scale."""
     speeds = np.array(study["speeds"], dtype=float)
     scales = np.array(study["scales"], dtype=float)
@@ -114,7 +118,7 @@ def validity_map(study: dict, tolerance: float):
     return fig
 
 
-def linearity_curves(study: dict):
+def linearity_curves(study: dict) -> Figure:
     """Contact-loss fraction against the Gaussian prediction, skewness and peak factor."""
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
     scales = np.array(study["scales"], dtype=float)

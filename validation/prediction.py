@@ -23,18 +23,27 @@ Statistical use: one-sided PSDs S_xi(f) |sum_j H_ij rho_j|^2 (eq. 2.10-2.12).
 """
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from frequency import roughness as _rough
+from frequency.typing import ArrayLike
 from validation.records import WHEEL_QUANTITIES
+
+if TYPE_CHECKING:
+    from frequency.scenario import Scenario
+
+#: band weight w(f) [-] of frequencies [Hz]
+Weight = Callable[[np.ndarray], np.ndarray]
 
 __all__ = ["FDPrediction", "build_prediction", "fft_length", "band_taper",
            "generator_variance_factor"]
 
 
-def _interp_complex(f, fc, H):
+def _interp_complex(f: np.ndarray, fc: np.ndarray, H: np.ndarray) -> np.ndarray:
     """Linear interpolation of complex (nc, p, p) FRFs onto f."""
     out = np.empty((f.size,) + H.shape[1:], dtype=complex)
     for i in range(H.shape[1]):
@@ -44,8 +53,8 @@ def _interp_complex(f, fc, H):
     return out
 
 
-def generator_variance_factor(pred, kind: str, name: str, period: float, dx: float,
-                              weight=None) -> np.ndarray:
+def generator_variance_factor(pred: FDPrediction, kind: str, name: str, period: float, dx: float,
+                              weight: Weight | None = None) -> np.ndarray:
     """Variance of the generated profile's response relative to eq. 2.10 (per wheel) [-].
 
     :func:`frequency.roughness.generate_profile` draws lines at F_k = k / (n dx) (n dx >= period)
@@ -61,6 +70,8 @@ def generator_variance_factor(pred, kind: str, name: str, period: float, dx: flo
     ft = F * pred.speed
     F = F[ft <= pred.f_hz[-1]]
     ft = ft[: F.size]
+    if pred.scenario is None:
+        raise ValueError("generator_variance_factor needs the prediction's scenario")
     S_lines = _rough.bin_power(pred.scenario.roughness, F, dF)  # [m^2] per line, as generated
     u = pred.phasor(kind, name)
     u2 = np.stack([np.interp(ft, pred.f_hz, np.abs(u[:, i]) ** 2) for i in range(u.shape[1])],
@@ -72,7 +83,7 @@ def generator_variance_factor(pred, kind: str, name: str, period: float, dx: flo
     return lines / cont
 
 
-def band_taper(f_hz, roughness_psd, fraction: float = 0.1) -> np.ndarray:
+def band_taper(f_hz: ArrayLike, roughness_psd: ArrayLike, fraction: float = 0.1) -> np.ndarray:
     """Cosine taper to zero at the top of the predicted band [-].
 
     It starts above the roughness band (where the input has no power, so nothing in the band is
@@ -124,11 +135,11 @@ class FDPrediction:
     f_hz: np.ndarray
     speed: float
     wheel_positions: np.ndarray
-    frf: dict
+    frf: dict[str, dict[str, np.ndarray]]
     roughness_psd: np.ndarray
-    sigma_eq210: dict
+    sigma_eq210: dict[str, np.ndarray]
     taper: np.ndarray | None = None
-    scenario: object = None
+    scenario: Scenario | None = None
 
     def __post_init__(self) -> None:
         if self.taper is None:
@@ -149,14 +160,15 @@ class FDPrediction:
         """One-sided PSD under each wheel (eq. 2.10), shape (K, p) [unit^2/Hz]."""
         return self.roughness_psd[:, None] * np.abs(self.phasor(kind, name)) ** 2
 
-    def sigma(self, kind: str, name: str, weight=None) -> np.ndarray:
+    def sigma(self, kind: str, name: str, weight: Weight | None = None) -> np.ndarray:
         """Standard deviation per wheel with an optional band weight w(f) [unit]."""
         S = self.psd(kind, name)
         if weight is not None:
             S = S * weight(self.f_hz)[:, None]
         return np.sqrt(np.trapezoid(S, self.f_hz, axis=0))
 
-    def predict(self, r: np.ndarray, kind: str, names=None) -> dict:
+    def predict(self, r: np.ndarray, kind: str, names: Sequence[str] | None = None
+                ) -> dict[str, np.ndarray]:
         """Dynamic response to roughness records r (nt, p) seen by each wheel [m].
 
         Returns name -> (nt, p) predicted dynamic part (zero static value at t = 0).
@@ -175,7 +187,9 @@ class FDPrediction:
         x[nt:nt + m] = (2.0 * x[nt - 1] - x[nt - 1 - k]) * ramp[:, None]
         R = np.fft.rfft(x, axis=0)  # (n_fft/2 + 1, p)
         K = self.f_hz.size
-        R[1:K + 1] *= self.taper[:, None]
+        taper = (self.taper if self.taper is not None  # set by __post_init__
+                 else band_taper(self.f_hz, self.roughness_psd))
+        R[1:K + 1] *= taper[:, None]
         out = {}
         for name in (names or self.frf[kind]):
             H = self.frf[kind][name]
@@ -186,9 +200,10 @@ class FDPrediction:
         return out
 
 
-def build_prediction(scenario, dt: float, n_samples: int, f_top: float | None = None,
+def build_prediction(scenario: Scenario, dt: float, n_samples: int, f_top: float | None = None,
                      pad_time: float = 6.0, moving: bool | None = None,
-                     names=tuple(WHEEL_QUANTITIES), moving_grid: int = 600) -> FDPrediction:
+                     names: Sequence[str] = tuple(WHEEL_QUANTITIES),
+                     moving_grid: int = 600) -> FDPrediction:
     """Frequency-domain FRFs on the FFT grid of passages with step ``dt`` and ``n_samples``.
 
     Parameters

@@ -13,10 +13,14 @@ import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from railmbs.results import _jsonable
+
+if TYPE_CHECKING:
+    from railmbs.results import TimeResult
 
 __all__ = ["PassageRecord", "WHEEL_QUANTITIES", "from_time_result", "save_record", "load_record"]
 
@@ -83,11 +87,11 @@ class PassageRecord:
         return a - a.mean(axis=0)
 
 
-def from_time_result(res, index: int, seed: int) -> PassageRecord:
+def from_time_result(res: TimeResult, index: int, seed: int) -> PassageRecord:
     """Convert a :class:`railmbs.results.TimeResult` into a :class:`PassageRecord`."""
     wheel = {k: np.asarray(v, dtype=float) for k, v in res.wheel.items()
              if k in WHEEL_QUANTITIES or k == "r"}
-    info = {k: v for k, v in dict(res.info).items()
+    info: dict[str, Any] = {k: v for k, v in dict(res.info).items()
             if isinstance(v, (int, float, str, bool)) or v is None}
     try:
         info["contact_statistics"] = res.contact_statistics()

@@ -7,11 +7,15 @@ from __future__ import annotations
 import html
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["write", "markdown", "to_html", "write_figures"]
 
 
-def _fmt(x, unit=""):
+def _fmt(x: float | None, unit: str = "") -> str:
     if x is None:
         return "-"
     if isinstance(x, bool):
@@ -43,7 +47,7 @@ def write_figures(summary: dict, raw: dict, out: Path) -> dict:
     return figs
 
 
-def _save(fig, path: Path) -> str:
+def _save(fig: Figure, path: Path) -> str:
     import matplotlib.pyplot as plt
 
     fig.savefig(path, dpi=110)
@@ -51,7 +55,8 @@ def _save(fig, path: Path) -> str:
     return path.name
 
 
-def markdown(summary: dict, figs: dict | None = None, linearity_figs=None) -> str:
+def markdown(summary: dict, figs: dict | None = None, linearity_figs: list[str] | None = None
+             ) -> str:
     """The text of ``report.md``."""
     L = []
     sc = summary["scenario"]
@@ -209,7 +214,7 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs=None) -> st
     return "\n".join(L)
 
 
-def _pct(x):
+def _pct(x: float | None) -> str:
     return "-" if x is None else f"{100 * x:.2f} %"
 
 
@@ -278,7 +283,7 @@ def _inline(text: str) -> str:
 
 
 def write(summary: dict, raw: dict, out: Path, figures: bool = True,
-          linearity_figs=None) -> list[Path]:
+          linearity_figs: list[str] | None = None) -> list[Path]:
     """Write the figures, ``report.md`` and ``report.html`` into ``out``."""
     out = Path(out)
     figs = write_figures(summary, raw, out) if figures else {}

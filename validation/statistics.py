@@ -29,11 +29,14 @@ References
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.signal
 import scipy.stats
+
+from frequency.typing import ArrayLike
 
 __all__ = [
     "SigmaEstimate", "equivalent_bandwidth", "chi2_sigma_interval", "ensemble_sigma",
@@ -67,14 +70,15 @@ class SigmaEstimate:
     method: str
 
 
-def equivalent_bandwidth(f_hz, S) -> float:
+def equivalent_bandwidth(f_hz: ArrayLike, S: ArrayLike) -> float:
     """Equivalent bandwidth B_e = (int S df)^2 / int S^2 df [Hz] of a one-sided PSD."""
     f_hz = np.asarray(f_hz, dtype=float)
     S = np.asarray(S, dtype=float)
     return float(np.trapezoid(S, f_hz) ** 2 / np.trapezoid(S**2, f_hz))
 
 
-def chi2_sigma_interval(sigma: float, dof: float, confidence: float = 0.95):
+def chi2_sigma_interval(sigma: float, dof: float, confidence: float = 0.95
+                        ) -> tuple[float, float]:
     """Interval of sigma from a variance estimate with ``dof`` chi-square degrees of freedom.
 
     Returns ``(low, high)`` with sigma^2 dof / chi2_{1-a/2} <= sigma_true^2 <= ... / chi2_{a/2}.
@@ -85,7 +89,7 @@ def chi2_sigma_interval(sigma: float, dof: float, confidence: float = 0.95):
     return float(lo), float(hi)
 
 
-def ensemble_sigma(variances, confidence: float = 0.95, bandwidth: float | None = None,
+def ensemble_sigma(variances: ArrayLike, confidence: float = 0.95, bandwidth: float | None = None,
                    duration: float | None = None) -> SigmaEstimate:
     """Ensemble standard deviation from the passage variances, with a confidence interval.
 
@@ -182,7 +186,7 @@ class WelchEstimate:
     fs: float
 
 
-def ensemble_welch(records, fs: float, nperseg: int, window: str = "hann",
+def ensemble_welch(records: Sequence[ArrayLike], fs: float, nperseg: int, window: str = "hann",
                    noverlap: int | None = None) -> WelchEstimate:
     """Welch PSD averaged over independent records of equal length (one window for all).
 
@@ -200,11 +204,13 @@ def ensemble_welch(records, fs: float, nperseg: int, window: str = "hann",
         Overlap [samples], default half a segment.
     """
     noverlap = nperseg // 2 if noverlap is None else int(noverlap)
-    acc = None
+    acc: np.ndarray | None = None
     for x in records:
         f, S = scipy.signal.welch(np.asarray(x, dtype=float), fs=fs, window=window,
                                   nperseg=nperseg, noverlap=noverlap, detrend="constant", axis=0)
         acc = S if acc is None else acc + S
+    if acc is None:
+        raise ValueError("ensemble_welch needs at least one record")
     n_rec = len(records)
     n = np.asarray(records[0]).shape[0]
     K = 1 + (n - nperseg) // (nperseg - noverlap)
@@ -215,7 +221,8 @@ def ensemble_welch(records, fs: float, nperseg: int, window: str = "hann",
                          noverlap, n_rec, K, window, fs)
 
 
-def chi2_band(expected, dof: float, confidence: float = 0.95):
+def chi2_band(expected: ArrayLike, dof: float, confidence: float = 0.95
+              ) -> tuple[np.ndarray, np.ndarray]:
     """(low, high) band of a PSD estimate with ``dof`` degrees of freedom around ``expected``."""
     a = 1.0 - confidence
     e = np.asarray(expected, dtype=float)
@@ -223,7 +230,8 @@ def chi2_band(expected, dof: float, confidence: float = 0.95):
             e * scipy.stats.chi2.ppf(1 - a / 2, dof) / dof)
 
 
-def expected_welch(f_model, S_model, f_bins, fs: float, nperseg: int, window: str = "hann",
+def expected_welch(f_model: ArrayLike, S_model: ArrayLike, f_bins: ArrayLike, fs: float,
+                   nperseg: int, window: str = "hann",
                    pad: int = 16) -> np.ndarray:
     """Expectation of a Welch estimate of a process with one-sided PSD ``S_model``.
 
@@ -268,7 +276,7 @@ def expected_welch(f_model, S_model, f_bins, fs: float, nperseg: int, window: st
     return out[:, 0] if one else out
 
 
-def mean_removal_weight(f_hz, n: int, dt: float) -> np.ndarray:
+def mean_removal_weight(f_hz: ArrayLike, n: int, dt: float) -> np.ndarray:
     """Fraction of the power at f kept by the variance of an n-sample record about its mean.
 
     E[(1/n) sum (x_i - xbar)^2] = int S(f) (1 - |D_n(f)|^2) df with the Dirichlet kernel
@@ -281,19 +289,19 @@ def mean_removal_weight(f_hz, n: int, dt: float) -> np.ndarray:
     return 1.0 - D**2
 
 
-def gaussian_loss_fraction(static_load, sigma_q):
+def gaussian_loss_fraction(static_load: ArrayLike, sigma_q: ArrayLike) -> np.ndarray:
     """Gaussian prediction of the contact-loss fraction P(Q < 0) = Phi(-Q_static/sigma_Q) [-]."""
     return scipy.stats.norm.cdf(-np.asarray(static_load, dtype=float)
                                 / np.asarray(sigma_q, dtype=float))
 
 
-def peak_factor(x) -> np.ndarray:
+def peak_factor(x: ArrayLike) -> np.ndarray:
     """Largest |x - mean| over the standard deviation, per column [-]."""
     x = np.asarray(x, dtype=float)
     d = x - x.mean(axis=0)
     return np.max(np.abs(d), axis=0) / d.std(axis=0)
 
 
-def skewness(x) -> np.ndarray:
+def skewness(x: ArrayLike) -> np.ndarray:
     """Sample skewness per column [-]."""
     return scipy.stats.skew(np.asarray(x, dtype=float), axis=0)
