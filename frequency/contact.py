@@ -17,10 +17,9 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 import scipy.optimize
 import scipy.special
-
-from frequency.typing import ArrayLike
 
 if TYPE_CHECKING:
     from frequency.scenario import Contact

@@ -29,8 +29,7 @@ import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-
-from frequency.typing import ArrayLike
+from numpy.typing import ArrayLike
 
 if TYPE_CHECKING:
     from frequency.sections.simulation import DippedJoint, WheelFlat

@@ -59,14 +59,14 @@ References
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from frequency import sleeper as _sleeper
-from frequency.typing import ArrayLike
 
 if TYPE_CHECKING:
     from frequency.scenario import Rail, Scenario, Track

@@ -27,8 +27,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-
-from frequency.typing import ArrayLike
+from numpy.typing import ArrayLike
 
 if TYPE_CHECKING:
     from frequency.scenario import FRASpectrum, GermanSpectrum, PowerLaw, Roughness

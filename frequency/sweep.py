@@ -13,9 +13,9 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from frequency.scenario import ScenarioError, apply_overrides, scenario_from_dict
-from frequency.typing import ArrayLike
 
 if TYPE_CHECKING:
     import xarray as xr

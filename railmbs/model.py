@@ -55,7 +55,7 @@ class BuiltModel:
         Linearised static solution over [vehicle, rail, sleeper] coordinates [m, rad].
     """
 
-    SC: Any  # exudyn objects: the package publishes no type information
+    SC: Any  # exudyn handles; its stubs are wrong in places (GetODE2Coordinates -> ndarray)
     mbs: Any
     track: TrackModel
     contact: MovingContact | None

@@ -23,9 +23,8 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 import scipy.sparse as sp
-
-from frequency.typing import ArrayLike
 
 if TYPE_CHECKING:
     from frequency.scenario import Scenario

@@ -26,8 +26,8 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from frequency.typing import ArrayLike
 from railmbs.plan import PassagePlan, PlanError, make_plan
 from railmbs.results import TimeResult
 

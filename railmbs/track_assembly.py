@@ -43,7 +43,7 @@ from railmbs.rail_fe import (RailProperties, assemble_rail, hermite, hermite_cur
 
 if TYPE_CHECKING:
     from frequency.scenario import Scenario
-    from frequency.typing import ArrayLike
+    from numpy.typing import ArrayLike
 
 __all__ = ["TrackModel", "build_track", "static_foundation_stiffness"]
 

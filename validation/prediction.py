@@ -28,9 +28,9 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from frequency import roughness as _rough
-from frequency.typing import ArrayLike
 from validation.records import WHEEL_QUANTITIES
 
 if TYPE_CHECKING:

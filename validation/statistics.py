@@ -33,10 +33,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 import scipy.signal
 import scipy.stats
-
-from frequency.typing import ArrayLike
 
 __all__ = [
     "SigmaEstimate", "equivalent_bandwidth", "chi2_sigma_interval", "ensemble_sigma",

@@ -27,8 +27,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
-from frequency.typing import ArrayLike
+from numpy.typing import ArrayLike
 
 __all__ = ["Building", "column_transfer", "slab_transfer", "floor_transfer", "floor_psd"]
 

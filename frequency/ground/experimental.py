@@ -48,11 +48,11 @@ import warnings
 from dataclasses import asdict, dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import signal
 
 from frequency.ground.halfspace import rayleigh_speed_ratio
 from frequency.ground.records import Record, RecordError, check_pair
-from frequency.typing import ArrayLike
 
 __all__ = [
     "GroundWarning",

@@ -19,8 +19,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-
-from frequency.typing import ArrayLike
+from numpy.typing import ArrayLike
 
 __all__ = ["gauss_rectangle", "gauss_order", "footprint_green"]
 

@@ -55,10 +55,9 @@ from dataclasses import dataclass
 from functools import cached_property, lru_cache
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import special
 from scipy.interpolate import CubicSpline
-
-from frequency.typing import ArrayLike
 
 __all__ = [
     "SoilError",

@@ -44,10 +44,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import special
 
 from frequency.ground.halfspace import Soil, _gauss, _nu, surface_green
-from frequency.typing import ArrayLike
 
 __all__ = ["Layer", "surface_kernel", "layered_surface_green", "LayeredGreenTable"]
 

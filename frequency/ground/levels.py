@@ -23,8 +23,7 @@ stationary passage ``KB_F,max`` is typically 1.2-1.5 times ``KB_eff`` (crest of 
 from __future__ import annotations
 
 import numpy as np
-
-from frequency.typing import ArrayLike
+from numpy.typing import ArrayLike
 
 __all__ = [
     "V_REF",

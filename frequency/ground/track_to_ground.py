@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from frequency.ground.footprint import footprint_green
 from frequency.ground.halfspace import GreenInterpolator, Soil
@@ -52,7 +53,6 @@ from frequency.ground.levels import (
     rms,
     third_octave_levels,
 )
-from frequency.typing import ArrayLike
 
 if TYPE_CHECKING:
     from frequency.results import FrequencyResult
