@@ -107,7 +107,7 @@ class MovingContact:
         self.calls_force = 0
         self.calls_jac = 0
         self.jac_span = 0.0  # look-ahead of the averaged Jacobian [m], set by the simulation
-        self._exu: Any = None  # the exudyn module, set by railmbs.model (no type information)
+        self._exu: Any = None  # the exudyn module, set by railmbs.model (imported lazily)
         self.n_nodes = self.n_el + 1
         if self.n_nodes < 3 * self.p:
             raise ValueError("contact: the rail has fewer than 3 nodes per wheel")
