@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import fnmatch
 import typing
+from typing import Any
 
 import annotated_types
 from pydantic import BaseModel
@@ -16,8 +17,8 @@ from frequency import scenario as scn
 from frequency.plausibility import TYPICAL_RANGES
 
 
-def _models_in(ann) -> list[type[BaseModel]]:
-    out = []
+def _models_in(ann: Any) -> list[type[BaseModel]]:
+    out: list[type[BaseModel]] = []
     if isinstance(ann, type) and issubclass(ann, BaseModel):
         out.append(ann)
     for a in typing.get_args(ann):
@@ -25,7 +26,7 @@ def _models_in(ann) -> list[type[BaseModel]]:
     return out
 
 
-def _type_name(ann) -> str:
+def _type_name(ann: Any) -> str:
     models = _models_in(ann)
     if models:
         names = " or ".join(m.__name__ for m in models)
@@ -62,7 +63,7 @@ def reference_markdown() -> str:
              "Generated from the schema by `python -m frequency.scenario_doc`; every value is SI.",
              ""]
     todo: list[tuple[str, str, type[BaseModel]]] = [("(top level)", "", scn.Scenario)]
-    seen = set()
+    seen: set[type[BaseModel]] = set()
     while todo:
         path, plain, model = todo.pop(0)
         if model in seen:
@@ -74,7 +75,7 @@ def reference_markdown() -> str:
                   "| description |", "|---|---|---|---|---|---|"]
         for name, f in model.model_fields.items():
             default = "required" if f.is_required() else repr(
-                f.default_factory() if f.default_factory is not None else f.default)
+                f.get_default(call_default_factory=True))
             if len(default) > 40:
                 default = "(section defaults)"
             key = f"{plain}.{name}" if plain else name
