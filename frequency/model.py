@@ -32,7 +32,7 @@ from frequency import vehicle as _vehicle
 from frequency.results import FrequencyResult, Quantity, QUANTITY_INFO
 from frequency.scenario import Scenario
 
-__all__ = ["solve", "frequency_axis", "half_length", "track_receptances"]
+__all__ = ["solve", "frequency_axis", "half_length", "track_receptances", "support_stiffness"]
 
 #: the paper's rail half length (section 2.1.2) [m], kept beyond the outer wheels by ``auto``
 PAPER_HALF_LENGTH = 12.12
@@ -74,16 +74,30 @@ def track_receptances(scenario: Scenario, f_hz: np.ndarray, x: np.ndarray, L: fl
     sl = sleeper_frf if sleeper_frf is not None else _sleeper.converged_sleeper_frf(
         tr, omega, 2.0 * np.pi * _check_freqs(np.asarray(f_hz)))
     d = tr.sleeper.spacing
+    N = modes if modes is not None else 16
+    k_s = support_stiffness(scenario, omega, sl)
+    if tr.support == "continuous":
+        return sl, _rail.rail_continuous(tr.rail, L, N, x, omega, k_s, d * k_s)
+    xs = _rail.sleeper_positions(L, d, x[0], tr.discrete.wheel_offset)
+    return sl, _rail.rail_discrete(tr.rail, L, N, x, omega, k_s, xs)
+
+
+def support_stiffness(scenario: Scenario, omega: np.ndarray, sl) -> np.ndarray:
+    """Railpad in series with the sleeper: the support of the rail [N/m^2 or N/m], (nf,).
+
+    Continuous support: k_f = k1* / (1 + k1* d W2) per metre of rail, k1* = k1 + i w b1 per
+    metre; discrete support: K_s = k* / (1 + k* W2) per rail seat, k* = k + i w b per seat
+    (``docs/frequency_model.md``, Rail). ``sl`` is the :class:`frequency.sleeper.SleeperFRF` at
+    the angular frequencies ``omega`` [rad/s].
+    """
+    tr = scenario.track
+    d = tr.sleeper.spacing
     kp, cp = tr.railpad.per_seat(d)
     kstar_seat = kp + 1j * omega * cp
-    N = modes if modes is not None else 16
     if tr.support == "continuous":
         kstar = kstar_seat / d  # per metre of rail
-        k_f = kstar / (1.0 + kstar * d * sl.W2)
-        return sl, _rail.rail_continuous(tr.rail, L, N, x, omega, k_f, d * k_f)
-    xs = _rail.sleeper_positions(L, d, x[0], tr.discrete.wheel_offset)
-    K_s = kstar_seat / (1.0 + kstar_seat * sl.W2)
-    return sl, _rail.rail_discrete(tr.rail, L, N, x, omega, K_s, xs)
+        return kstar / (1.0 + kstar * d * sl.W2)
+    return kstar_seat / (1.0 + kstar_seat * sl.W2)
 
 
 def _converged_rail_modes(scenario: Scenario, f_hz: np.ndarray, x: np.ndarray, L: float,

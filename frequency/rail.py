@@ -32,7 +32,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["RailFRF", "rail_continuous", "rail_discrete", "bending_wavenumber", "sleeper_positions"]
+__all__ = [
+    "RailFRF", "rail_continuous", "rail_continuous_field", "rail_discrete", "bending_wavenumber",
+    "sleeper_positions",
+]
 
 
 @dataclass(frozen=True)
@@ -49,12 +52,19 @@ class RailFRF:
         Railpad force (per rail seat) under wheel i per unit force at wheel j [N/N].
     modes : int
         Number N of sine modes.
+    support_forces : ndarray (nf, ns, p) or None
+        Discrete support only: railpad force at every sleeper per unit force at wheel j [N/N]
+        (the sleepers at ``support_positions``); None for a continuous support.
+    support_positions : ndarray (ns,) or None
+        Sleeper positions on the beam of ``support_forces`` [m].
     """
 
     receptance: np.ndarray
     moment: np.ndarray
     seat_force: np.ndarray
     modes: int
+    support_forces: np.ndarray | None = None
+    support_positions: np.ndarray | None = None
 
 
 def bending_wavenumber(rail, omega: float) -> float:
@@ -97,16 +107,24 @@ def _modal_sum(dh: np.ndarray, Pa: np.ndarray, Pb: np.ndarray) -> np.ndarray:
 
 
 def _corrected_sums(h: np.ndarray, k: np.ndarray, EI: float, Pa: np.ndarray, Pb: np.ndarray,
-                    L: float, g4: np.ndarray, g2: np.ndarray):
+                    L: float, g4: np.ndarray, g2: np.ndarray | None):
     """Deflection and moment receptances from modal receptances h (nf, N) with static correction.
 
     h_n = 1 / D_n is the modal receptance (mode normalised with int phi^2 = L); the static modal
-    receptance is 1 / (EI k_n^4).
+    receptance is 1 / (EI k_n^4). ``g2 = None`` skips the moment (returned as None).
     """
     dh = (h - 1.0 / (EI * k**4)) / L  # (nf, N)
     W = g4[None] + _modal_sum(dh, Pa, Pb)
-    M = g2[None] + EI * _modal_sum(dh * k**2, Pa, Pb)
+    M = None if g2 is None else g2[None] + EI * _modal_sum(dh * k**2, Pa, Pb)
     return W, M
+
+
+def _supported_modal_stiffness(rail, k: np.ndarray, omega: np.ndarray,
+                               k_found: np.ndarray) -> np.ndarray:
+    """Modal dynamic stiffness E I k^4 - rho I w^2 k^2 - mu w^2 + k_f of the supported rail."""
+    EI = rail.youngs_modulus * rail.second_moment
+    w2 = np.asarray(omega)[:, None] ** 2
+    return EI * k**4 - _rotary(rail) * w2 * k**2 - rail.mass_per_length * w2 + k_found[:, None]
 
 
 def rail_continuous(rail, L: float, N: int, x: np.ndarray, omega: np.ndarray,
@@ -132,11 +150,50 @@ def rail_continuous(rail, L: float, N: int, x: np.ndarray, omega: np.ndarray,
     """
     EI = rail.youngs_modulus * rail.second_moment
     k, P = _modes(L, N, x)
-    w2 = np.asarray(omega)[:, None] ** 2
-    D = EI * k**4 - _rotary(rail) * w2 * k**2 - rail.mass_per_length * w2 + k_found[:, None]
+    D = _supported_modal_stiffness(rail, k, omega, k_found)
     g4, g2 = _static_greens(x, x, L, EI)
     W, M = _corrected_sums(1.0 / D, k, EI, P, P, L, g4, g2)
     return RailFRF(W, M, seat_per_length[:, None, None] * W, N)
+
+
+def rail_continuous_field(rail, L: float, N: int, x_field: np.ndarray, x_load: np.ndarray,
+                          omega: np.ndarray, k_found: np.ndarray) -> np.ndarray:
+    """Deflection line of the rail on a continuous support: W(x_field) per unit force at x_load.
+
+    The same modal sum with static correction as :func:`rail_continuous` (which is the special
+    case ``x_field = x_load``), evaluated between two different sets of points.
+
+    Parameters
+    ----------
+    rail : Rail
+        Scenario rail section.
+    L : float
+        Half length [m].
+    N : int
+        Number of sine modes.
+    x_field : ndarray (na,)
+        Points where the deflection is wanted [m].
+    x_load : ndarray (nb,)
+        Load (wheel) positions [m].
+    omega : ndarray (nf,)
+        Angular frequencies [rad/s].
+    k_found : ndarray (nf,)
+        Complex foundation stiffness per metre of rail k_f(w) [N/m^2].
+
+    Returns
+    -------
+    ndarray (nf, na, nb), complex
+        Receptance [m/N]; ``k_found * W`` is the foundation force per metre of rail [N/m per N].
+    """
+    EI = rail.youngs_modulus * rail.second_moment
+    xa = np.asarray(x_field, dtype=float)
+    xb = np.asarray(x_load, dtype=float)
+    k, Pa = _modes(L, N, xa)
+    _, Pb = _modes(L, N, xb)
+    D = _supported_modal_stiffness(rail, k, omega, k_found)
+    g4, _ = _static_greens(xa, xb, L, EI)
+    W, _ = _corrected_sums(1.0 / D, k, EI, Pa, Pb, L, g4, None)
+    return W
 
 
 def sleeper_positions(L: float, spacing: float, x_first_wheel: float, offset: float) -> np.ndarray:
@@ -174,8 +231,9 @@ def rail_discrete(rail, L: float, N: int, x: np.ndarray, omega: np.ndarray,
     if omega.size > block:
         parts = [rail_discrete(rail, L, N, x, omega[i:i + block], K_support[i:i + block], xs)
                  for i in range(0, omega.size, block)]
-        return RailFRF(*(np.concatenate([getattr(p, a) for p in parts])
-                         for a in ("receptance", "moment", "seat_force")), N)
+        r, m, sf, fs = (np.concatenate([getattr(p, a) for p in parts])
+                        for a in ("receptance", "moment", "seat_force", "support_forces"))
+        return RailFRF(r, m, sf, N, fs, xs)
     EI = rail.youngs_modulus * rail.second_moment
     k, Px = _modes(L, N, x)
     _, Ps = _modes(L, N, xs)
@@ -203,7 +261,7 @@ def rail_discrete(rail, L: float, N: int, x: np.ndarray, omega: np.ndarray,
     W = Wxx - Wxs @ F
     M = Mxx - Mxs @ F
     seat = np.einsum("as,fsb->fab", _interp_matrix(x, xs), F)
-    return RailFRF(W, M, seat, N)
+    return RailFRF(W, M, seat, N, F, xs)
 
 
 _NEAR_MODE = 1e-9

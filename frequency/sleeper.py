@@ -31,7 +31,7 @@ import numpy as np
 
 __all__ = [
     "SleeperRitz", "ritz_matrices", "SleeperFRF", "sleeper_frf", "converged_sleeper_frf",
-    "static_moments", "relative_change",
+    "static_moments", "relative_change", "ballast_pressure",
 ]
 
 
@@ -174,9 +174,7 @@ def sleeper_frf(track, omega: np.ndarray, modes: int | None = None) -> SleeperFR
     """
     r = ritz_matrices(track, modes)
     omega = np.asarray(omega, dtype=float)
-    w = omega[:, None, None]
-    D = r.K[None] + 1j * w * r.C[None] - w**2 * r.M[None]
-    alpha = np.linalg.solve(D, np.broadcast_to(r.seat, (w.shape[0], r.n))[..., None])[..., 0]
+    alpha = _ritz_coordinates(r, omega)
     W2 = alpha @ r.seat
     ground = alpha @ r.ground_force + 1j * omega * (alpha @ r.ground_force_damping)
     if r.curvature_seat is None:
@@ -187,6 +185,58 @@ def sleeper_frf(track, omega: np.ndarray, modes: int | None = None) -> SleeperFR
     ms = ms0 - EI * ((alpha - alpha0) @ r.curvature_seat)
     mc = mc0 - EI * ((alpha - alpha0) @ r.curvature_centre)
     return SleeperFRF(W2, ground, ms, mc, r.n - 1)
+
+
+def _ritz_coordinates(r: SleeperRitz, omega: np.ndarray) -> np.ndarray:
+    """Generalised coordinates alpha (nf, n) per unit rail-seat force: (K + i w C - w^2 M) alpha = seat."""
+    w = omega[:, None, None]
+    D = r.K[None] + 1j * w * r.C[None] - w**2 * r.M[None]
+    return np.linalg.solve(D, np.broadcast_to(r.seat, (w.shape[0], r.n))[..., None])[..., 0]
+
+
+def ballast_pressure(track, omega: np.ndarray, u: np.ndarray,
+                     modes: int | None = None) -> np.ndarray:
+    """Ballast force per metre of sleeper along the sleeper, per unit rail-seat force [1/m].
+
+    The Ritz sleeper (eq. 2.1-2.2) loaded symmetrically at both rail seats (both rails in phase,
+    as the per-rail track model assumes): ``p(u) = (k2 + i w b2) v2(u)`` with the deflected
+    shape ``v2 = sum alpha_n phi_n``. Its integral over the half sleeper is the force into the
+    ground Q2/Q1 of :func:`sleeper_frf` (``SleeperFRF.ground``). A rigid sleeper gives a uniform
+    ``p = (Q2/Q1) / (l/2)``.
+
+    Parameters
+    ----------
+    track : Track
+        Scenario track section (``sleeper.length`` required).
+    omega : ndarray (nf,)
+        Angular frequencies [rad/s].
+    u : ndarray (nu,)
+        Positions along the sleeper from its centre, ``|u| <= l/2`` [m].
+    modes : int, optional
+        Number of sine terms, as in :func:`sleeper_frf` (use ``FrequencyResult.modes["sleeper"]``).
+
+    Returns
+    -------
+    ndarray (nf, nu), complex
+        Pressure line load per unit rail-seat force [N/m per N].
+    """
+    sl = track.sleeper
+    if sl.length is None:
+        raise ValueError("the ballast pressure along the sleeper needs track.sleeper.length [m]")
+    omega = np.asarray(omega, dtype=float)
+    l = sl.length
+    u = np.asarray(u, dtype=float)
+    if np.any(np.abs(u) > 0.5 * l * (1 + 1e-12)):
+        raise ValueError(f"positions along the sleeper must satisfy |u| <= {0.5 * l:g} m")
+    r = ritz_matrices(track, modes)
+    alpha = _ritz_coordinates(r, omega)
+    if sl.model == "rigid":
+        g = alpha @ r.ground_force + 1j * omega * (alpha @ r.ground_force_damping)
+        return np.broadcast_to((g / (0.5 * l))[:, None], (omega.size, u.size)).copy()
+    k2, b2 = _ballast_per_sleeper_length(track)
+    y = 0.5 * l - np.abs(u)                     # half-sleeper coordinate from the sleeper end
+    phi, _, _ = _basis(y, r.n - 1, l)           # (n, nu)
+    return (k2 + 1j * omega[:, None] * b2) * (alpha @ phi)
 
 
 def static_moments(track) -> tuple[float, float]:

@@ -1,8 +1,10 @@
 """Load spread over the sleeper footprint.
 
-The force a sleeper transmits to the soil is taken as a **uniform pressure** over the rectangular
-footprint ``length`` (across the track, along the sleeper) x ``width`` (along the track): the
-flexible-footprint assumption. The surface displacement at a receiver is the footprint average
+The force a sleeper transmits to the soil is spread over the rectangular footprint ``length``
+(across the track, along the sleeper) x ``width`` (along the track): uniformly (the
+flexible-footprint assumption), or, along the sleeper, with a frequency-dependent pressure
+shape ``p(f, u)`` (the ballast pressure of the Ritz sleeper,
+:func:`frequency.sleeper.ballast_pressure`), normalised to a unit total force. The surface displacement at a receiver is the footprint average
 of the point-load Green's function,
 
     G_fp(x_r, y_r) = (1 / A) int_A G(|(x_r, y_r) - (x', y')|) dA',
@@ -16,7 +18,10 @@ track axis; receivers lie on the surface at ``(0, y_r)`` with ``y_r`` outside th
 """
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["gauss_rectangle", "gauss_order", "footprint_green"]
 
@@ -57,7 +62,10 @@ def gauss_rectangle(length: float, width: float, n_length: int, n_width: int):
     return x, y, w
 
 
-def footprint_green(green, f_hz, sleeper_x, receiver_y, length, width, k_max):
+def footprint_green(green: Callable[..., np.ndarray], f_hz: ArrayLike, sleeper_x: ArrayLike,
+                    receiver_y: ArrayLike, length: float, width: float, k_max: float,
+                    pressure: Callable[[np.ndarray], np.ndarray] | None = None,
+                    min_length_order: int = 2) -> np.ndarray:
     """Footprint-averaged receptance from sleepers at ``sleeper_x`` to receivers at ``receiver_y``.
 
     Parameters
@@ -75,6 +83,12 @@ def footprint_green(green, f_hz, sleeper_x, receiver_y, length, width, k_max):
         Footprint dimensions across and along the track [m].
     k_max : float
         Largest shear wavenumber omega / c_s on the axis [rad/m] (sets the Gauss order).
+    pressure : callable, optional
+        ``pressure(u)`` -> (nf, nu) complex pressure shape along the sleeper at the positions
+        ``u`` from its centre (|u| <= length / 2) [any unit]; normalised here so that the
+        footprint carries a unit force at every frequency. Default: uniform.
+    min_length_order : int
+        Smallest Gauss order along the sleeper (raise it to resolve the pressure shape) [-].
 
     Returns
     -------
@@ -94,14 +108,22 @@ def footprint_green(green, f_hz, sleeper_x, receiver_y, length, width, k_max):
             f"receivers must lie outside the sleeper footprint: distances > {length / 2:g} m "
             f"(half the footprint length), got {yr.min():g} m"
         )
-    gx, gy, gw = gauss_rectangle(length, width, gauss_order(length, k_max),
+    gx, gy, gw = gauss_rectangle(length, width,
+                                 gauss_order(length, k_max, max(2, min_length_order)),
                                  gauss_order(width, k_max))
     dx = xs[:, None, None] + gx[None, None, :]           # (ns, 1, ng)
     dy = yr[None, :, None] - gy[None, None, :]           # (1, nr, ng)
     r = np.sqrt(dx**2 + dy**2)                           # (ns, nr, ng)
+    weights: np.ndarray = np.broadcast_to(gw, (f.size, gw.size))
+    if pressure is not None:
+        p = np.asarray(pressure(gy), dtype=complex)
+        if p.shape != (f.size, gy.size):
+            raise ValueError(f"pressure(u) must return shape {(f.size, gy.size)}, got {p.shape}")
+        wp = gw[None, :] * p
+        weights = wp / wp.sum(axis=1, keepdims=True)
     out = np.empty((f.size, xs.size, yr.size), dtype=complex)
     for i in range(0, f.size, 64):  # blocks bound memory; vectorised inside each block
         fb = f[i:i + 64]
         g = green(fb[:, None, None, None], r[None])     # (nb, ns, nr, ng)
-        out[i:i + 64] = g @ gw
+        out[i:i + 64] = np.einsum("fsrg,fg->fsr", g, weights[i:i + 64])
     return out

@@ -37,11 +37,14 @@ the response is the stationary equivalent over the passage time.
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from frequency import sleeper as _sleeper
+from frequency.ground import source as _source
 from frequency.ground.footprint import footprint_green
 from frequency.ground.halfspace import GreenInterpolator, Soil
 from frequency.ground.levels import (
@@ -52,12 +55,14 @@ from frequency.ground.levels import (
     rms,
     third_octave_levels,
 )
+from frequency.ground.source import rail_factor
 
 __all__ = [
     "RAIL_SEATS",
     "passage_positions",
     "source_sleepers",
     "passage_psd",
+    "passage_psd_transfer",
     "sleeper_to_surface_frf",
     "psd_from_sleeper_displacement",
     "GroundPrediction",
@@ -104,9 +109,38 @@ def source_sleepers(wheel_positions, positions, spacing: float):
     return uniq * spacing, inv.reshape(k.shape)
 
 
+def passage_psd_transfer(h: np.ndarray, s_in: np.ndarray,
+                         correlation: str = "cross_spectral") -> np.ndarray:
+    """Passage-averaged surface PSD ``< sum_ij h_i S_ij conj(h_j) >_s`` [m^2/Hz].
+
+    Parameters
+    ----------
+    h : ndarray (nf, npos, p, nr) complex
+        Receiver displacement per unit input ``i`` (a wheel's contact force, or its sleeper
+        force) at each passage position [m/N].
+    s_in : ndarray (nf, p, p) complex
+        Cross-PSD matrix E[X_i conj(X_j)] of the inputs [N^2/Hz].
+    correlation : {"cross_spectral", "incoherent"}
+        Use the full matrix or its diagonal only (wheels uncorrelated).
+
+    Returns
+    -------
+    ndarray (nf, nr)
+        One-sided displacement PSD [m^2/Hz], the mean over the positions.
+    """
+    if correlation not in ("cross_spectral", "incoherent"):
+        raise ValueError(f"correlation must be cross_spectral or incoherent, got {correlation!r}")
+    if correlation == "incoherent":
+        diag = np.real(np.einsum("fii->fi", s_in))
+        out = np.einsum("fmir,fi->fr", np.abs(h) ** 2, diag)
+    else:
+        out = np.real(np.einsum("fmir,fij,fmjr->fr", h, s_in, np.conj(h), optimize=True))
+    return np.maximum(out, 0.0) / h.shape[1]
+
+
 def passage_psd(gfp: np.ndarray, index: np.ndarray, s_ff: np.ndarray,
                 correlation: str = "cross_spectral") -> np.ndarray:
-    """Passage-averaged surface PSD from sleeper receptances and the force cross-PSD matrix.
+    """Passage-averaged surface PSD with each wheel's force on one sleeper.
 
     Parameters
     ----------
@@ -122,17 +156,10 @@ def passage_psd(gfp: np.ndarray, index: np.ndarray, s_ff: np.ndarray,
     Returns
     -------
     ndarray (nf, nr)
-        One-sided displacement PSD [m^2/Hz].
+        One-sided displacement PSD [m^2/Hz] (:func:`passage_psd_transfer` with
+        ``h = gfp[:, index, :]``).
     """
-    if correlation not in ("cross_spectral", "incoherent"):
-        raise ValueError(f"correlation must be cross_spectral or incoherent, got {correlation!r}")
-    g = gfp[:, index, :]                                   # (nf, npos, p, nr)
-    if correlation == "incoherent":
-        diag = np.real(np.einsum("fii->fi", s_ff))
-        out = np.einsum("fmir,fi->fr", np.abs(g) ** 2, diag)
-    else:
-        out = np.real(np.einsum("fmir,fij,fmjr->fr", g, s_ff, np.conj(g), optimize=True))
-    return np.maximum(out, 0.0) / index.shape[0]
+    return passage_psd_transfer(gfp[:, index, :], s_ff, correlation)
 
 
 def sleeper_to_surface_frf(gfp_below: np.ndarray, q2_phasor: np.ndarray,
@@ -217,42 +244,107 @@ class GroundPrediction:
         }
 
 
-def predict(res, ground, sleeper_length: float | None = None) -> GroundPrediction:
+def _sleeper_pressure(res: Any, ground: Any, f: np.ndarray,
+                      length: float) -> tuple[Callable[[np.ndarray], np.ndarray] | None, int, str]:
+    """Pressure shape along the footprint, the Gauss order it needs, and its description."""
+    tr = res.scenario.track
+    if ground.footprint_pressure == "uniform":
+        return None, 2, "uniform"
+    if tr.sleeper.model != "ritz_beam":
+        return None, 2, "uniform (rigid sleeper on a Winkler ballast)"
+    if ground.footprint_length is not None and not np.isclose(ground.footprint_length,
+                                                              tr.sleeper.length):
+        raise ValueError(
+            f"ground.footprint_length = {ground.footprint_length:g} m differs from "
+            f"track.sleeper.length = {tr.sleeper.length:g} m: the sleeper_model pressure acts "
+            f"along the sleeper; set ground.footprint_pressure = \"uniform\" for another footprint"
+        )
+    n = int(res.modes["sleeper"])
+    omega = 2.0 * np.pi * f
+
+    def pressure(u: np.ndarray) -> np.ndarray:
+        return _sleeper.ballast_pressure(tr, omega, np.clip(u, -0.5 * length, 0.5 * length), n)
+
+    # the highest sine term (2n - 1) pi u / l: ~3 Gauss points per half wave, plus two
+    return pressure, 2 * n + 2, f"Ritz sleeper ballast pressure ({n} sine terms)"
+
+
+def _analysis_band(res: Any, ground: Any) -> tuple[np.ndarray, list[str]]:
+    """Frequencies of the ground analysis: [min_hz, max_hz] where the roughness has energy."""
+    f_all = np.asarray(res.f_hz, dtype=float)
+    band = (f_all >= ground.min_hz) & (f_all <= ground.max_hz)
+    notes = []
+    excited = np.asarray(res.roughness_psd) > 0
+    if np.any(band & ~excited) and np.any(band & excited):
+        fe = f_all[band & excited]
+        notes.append(
+            f"the roughness has no energy outside {fe[0]:.4g}-{fe[-1]:.4g} Hz (roughness "
+            f"wavelengths {res.scenario.roughness.wavelength_min:g}-"
+            f"{res.scenario.roughness.wavelength_max:g} m at {res.speed:.4g} m/s): the ground "
+            f"band {ground.min_hz:g}-{ground.max_hz:g} Hz is cut there"
+        )
+    band &= excited
+    if band.sum() < 2:
+        raise ValueError(
+            f"ground.min_hz..max_hz = {ground.min_hz}..{ground.max_hz} Hz leaves fewer than two "
+            f"frequencies of the solution axis {f_all[0]:g}..{f_all[-1]:g} Hz where the "
+            f"roughness has energy"
+        )
+    return band, notes
+
+
+def predict(res: Any, ground: Any, sleeper_length: float | None = None) -> GroundPrediction:
     """Ground vibration at the ``[ground]`` distances from a frequency-domain solution.
 
     Parameters
     ----------
     res : FrequencyResult
-        From :func:`frequency.solve` (uses f_hz, wheel_positions, sleeper_spacing,
-        ``psd_matrix("Q2")`` and the Q2, v2 phasors).
+        From :func:`frequency.solve`.
     ground : GroundSection
-        Soil, receivers, footprint, correlation and frequency band.
+        Soil, receivers, source model, footprint, rails, correlation and frequency band.
     sleeper_length : float, optional
         Footprint length when ``ground.footprint_length`` is not given [m].
 
     Returns
     -------
     GroundPrediction
+        ``info["warnings"]`` lists the settings that make the result doubtful.
+
+    Notes
+    -----
+    ``source_model = "all_sleepers"`` (default): every sleeper's ground force from every wheel
+    (:mod:`frequency.ground.source`), ``S_ww = <h^H S_QQ h>_s`` with ``h_j(s)`` the receiver
+    displacement per contact force at wheel j; ``"single_sleeper_eq31"``: the paper's form,
+    the force Q2 under each wheel into its nearest sleeper alone. The analysis band is
+    ``[min_hz, max_hz]`` cut to the frequencies where the roughness has energy.
     """
     soil = soil_from_section(ground)
-    f_all = np.asarray(res.f_hz, dtype=float)
-    band = (f_all >= ground.min_hz) & (f_all <= ground.max_hz)
-    if band.sum() < 2:
-        raise ValueError(
-            f"ground.min_hz..max_hz = {ground.min_hz}..{ground.max_hz} Hz leaves fewer than two "
-            f"frequencies of the solution axis {f_all[0]:g}..{f_all[-1]:g} Hz"
-        )
-    f = f_all[band]
+    band, notes = _analysis_band(res, ground)
+    warns: list[str] = []
+    f = np.asarray(res.f_hz, dtype=float)[band]
     y = np.asarray(ground.distances, dtype=float)
     length = ground.footprint_length or sleeper_length or 2.6
     width = ground.footprint_width
     spacing = float(res.sleeper_spacing)
     a = np.asarray(res.wheel_positions, dtype=float)
-    pos = passage_positions(a, spacing, ground.passage_margin)
-    xk, index = source_sleepers(a, pos, spacing)
+    factor = rail_factor(ground.rails, ground.rail_coherence)
+    if ground.source_model == "all_sleepers":
+        forces = _source.sleeper_forces(res, band, ground.bay_positions)
+        top = _source.grid_extent(forces, a, spacing, ground.passage_margin)
+        xk = spacing * np.arange(top + 1)
+    else:
+        pos = passage_positions(a, spacing, ground.passage_margin)
+        xk, index = source_sleepers(a, pos, spacing)
+        warns.append(
+            "source_model = single_sleeper_eq31: each wheel loads only the sleeper under it (the "
+            "paper's eq. 3.1 form); the rail spreads the wheel force over several sleepers, so "
+            "this underestimates the ground vibration (about 8-10 dB on the default scenario)"
+        )
+    pressure, n_len, pressure_txt = _sleeper_pressure(res, ground, f, length)
     k_max = 2 * np.pi * f[-1] / soil.shear_wave_speed
     r_max = np.hypot(np.abs(xk).max() + width, y.max() + length)
     layers = list(getattr(ground, "layers", None) or [])
+    table: Callable[..., np.ndarray]
     if layers:
         from frequency.ground.layered import Layer, LayeredGreenTable
 
@@ -262,28 +354,55 @@ def predict(res, ground, sleeper_length: float | None = None) -> GroundPredictio
         table = LayeredGreenTable(stack, soil, f, r_min=y.min() - length / 2, r_max=r_max)
     else:
         table = GreenInterpolator(soil, a0_max=k_max * r_max * 1.01)
-    gfp = footprint_green(table, f, xk, y, length, width, k_max)
-    s_q2 = res.psd_matrix("Q2")[band]
-    s_ff = RAIL_SEATS**2 * s_q2
-    psd_w = passage_psd(gfp, index, s_ff, ground.wheel_correlation)
+    gfp = footprint_green(table, f, xk, y, length, width, k_max, pressure, n_len)
+    info: dict[str, Any] = {}
+    if ground.source_model == "all_sleepers":
+        h, s_pos = _source.receiver_transfer(gfp, forces, a, spacing, ground.passage_margin)
+        psd_w = factor * passage_psd_transfer(h, res.psd_matrix("Q")[band],
+                                              ground.wheel_correlation)
+        k0 = 0
+        tot = np.abs(forces[0].total()[0])
+        share = np.abs(forces[0].transfer[0]).max(axis=0) / tot
+        info.update({
+            "ground_force_sum_per_wheel_force_at_lowest_frequency": tot.tolist(),
+            "largest_sleeper_share_of_ground_force_at_lowest_frequency": share.tolist(),
+            "bay_positions": len(forces),
+            "bay_offsets_m": [fc.offset for fc in forces],
+            "loaded_sleepers_per_rail": int(forces[0].index.size),
+        })
+    else:
+        s_pos = pos
+        psd_w = factor * passage_psd(gfp, index, res.psd_matrix("Q2")[band],
+                                     ground.wheel_correlation)
+        k0 = int(np.argmin(np.abs(xk)))
+        info["loaded_sleepers"] = int(xk.size)
     psd_v, psd_a = derivative_psds(f, psd_w)
-    k0 = int(np.argmin(np.abs(xk)))
     q2 = res.quantity("Q2").phasor[band, 0]
     v2 = res.quantity("v2").phasor[band, 0]
-    h = sleeper_to_surface_frf(gfp[:, k0, :], q2, v2)
+    h31 = sleeper_to_surface_frf(gfp[:, k0, :], q2, v2)
     s_v2 = res.quantity("v2").psd[band, 0]
+    window = [float(s_pos.min()), float(s_pos.max())]
     info = {
-        "rail_seats_per_sleeper": RAIL_SEATS,
+        "source_model": ground.source_model,
+        "rails": ground.rails,
+        "rail_coherence": ground.rail_coherence,
+        "rail_psd_factor": factor,
+        "footprint_pressure": pressure_txt,
         "footprint_length_m": length,
         "footprint_width_m": width,
         "sleeper_spacing_m": spacing,
-        "passage_positions": int(pos.size),
-        "loaded_sleepers": int(xk.size),
+        "passage_positions": int(s_pos.size),
+        "passage_window_leading_wheel_m": window,
+        "passage_duration_s": (window[1] - window[0]) / float(res.speed),
         "wheel_correlation": ground.wheel_correlation,
+        **info,
+        "band_hz": [float(f[0]), float(f[-1])],
+        "band_notes": notes,
         "soil_model": (f"{len(layers)} layer(s) over a half-space" if layers
                        else "homogeneous half-space"),
         "halfspace_rayleigh_speed_m_s": soil.rayleigh_speed,
         "damping_convention": "mu* = mu (1 + 2 i zeta), zeta = damping ratio (loss factor 2 zeta)",
+        "warnings": warns,
     }
     floors = None
     if getattr(ground, "building", None) is not None:
@@ -295,6 +414,7 @@ def predict(res, ground, sleeper_length: float | None = None) -> GroundPredictio
     return GroundPrediction(
         f_hz=f, distances=y, green_point=table(f[:, None], y[None, :]),
         green_footprint=gfp[:, k0, :],
-        h_eq31=h, psd_w=psd_w, psd_v=psd_v, psd_a=psd_a,
-        psd_w_eq31=psd_from_sleeper_displacement(h, s_v2), info=info, floor_psd_v=floors,
+        h_eq31=h31, psd_w=psd_w, psd_v=psd_v, psd_a=psd_a,
+        psd_w_eq31=factor / RAIL_SEATS**2 * psd_from_sleeper_displacement(h31, s_v2),
+        info=info, floor_psd_v=floors,
     )

@@ -100,6 +100,32 @@ class GroundSection(SoilProperties):
         description="wheel forces correlated through the common roughness (cross_spectral) or "
         "incoherent line of sources [-]",
     )
+    source_model: Literal["all_sleepers", "single_sleeper_eq31"] = Field(
+        "all_sleepers",
+        description="force into the ground: every sleeper loaded by every wheel along the rail's "
+        "deflection line (all_sleepers), or the paper's eq. 3.1 form from the sleeper under "
+        "each wheel alone (single_sleeper_eq31, about 8-10 dB low) [-]",
+    )
+    footprint_pressure: Literal["sleeper_model", "uniform"] = Field(
+        "sleeper_model",
+        description="pressure along the sleeper footprint: the ballast pressure of the sleeper "
+        "model (ritz_beam; uniform for a rigid sleeper) or uniform [-]",
+    )
+    rails: Literal["coherent", "incoherent", "correlated"] = Field(
+        "coherent",
+        description="how the two rails' forces add at a sleeper: coherent (upper bound, the "
+        "symmetric per-rail track model), incoherent (-3 dB) or correlated by rail_coherence [-]",
+    )
+    rail_coherence: float | None = Field(
+        None, ge=0, le=1,
+        description="real cross-rail coherence gamma of the roughness (not squared) for "
+        "rails = 'correlated': PSD factor 2 (1 + gamma) [-]",
+    )
+    bay_positions: int = Field(
+        4, ge=1, le=64,
+        description="continuous support: positions of the wheels in a sleeper bay averaged over "
+        "the passage [-]",
+    )
     passage_margin: float = Field(
         0.0, ge=0,
         description="window of the passage average beyond the first and last wheels [m]",
@@ -131,6 +157,15 @@ class GroundSection(SoilProperties):
     def _checks(self) -> "GroundSection":
         if self.min_hz >= self.max_hz:
             raise PydanticCustomError("range", "min_hz [Hz] must be < max_hz [Hz]")
+        if self.rails == "correlated" and self.rail_coherence is None:
+            raise PydanticCustomError(
+                "rails", "rails = 'correlated' needs rail_coherence (0..1) [-]"
+            )
+        if self.rails != "correlated" and self.rail_coherence is not None:
+            raise PydanticCustomError(
+                "rails", "rail_coherence [-] is used only with rails = 'correlated', got "
+                "rails = '{rails}'", {"rails": self.rails},
+            )
         if self.footprint_length is not None and self.distances[0] <= self.footprint_length / 2:
             raise PydanticCustomError(
                 "footprint", "distances [m] must exceed half the footprint_length [m]"
