@@ -8,6 +8,7 @@ for the paper's Bratislava site). Writes ``ground_frf.csv``, ``psd.csv``, ``thir
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 
@@ -22,8 +23,9 @@ def add_parser(sub) -> None:
     """Register the ``ground`` sub-command."""
     p = sub.add_parser(
         "ground", help="ground-borne vibration at the [ground] distances (eq. 3.1)",
-        description="Solve the track model, transmit the ground forces Q2 through a viscoelastic "
-        "half-space (sleeper footprint, passage of all wheels) and write the ground FRF, "
+        description="Solve the track model, transmit the force into the ground at every sleeper "
+        "from every wheel (the rail's deflection line) through a viscoelastic half-space "
+        "(sleeper footprint, passage of all wheels) and write the ground FRF, "
         "displacement/velocity/acceleration PSDs, rms, one-third-octave band levels "
         "(dB re 1e-9 m/s, ISO 1683), DIN 4150-2 KB_eff and figures. The scenario needs a "
         "[ground] section.",
@@ -96,6 +98,7 @@ def run(args: argparse.Namespace) -> int:
         "distances_m": d,
         "soil": sc.ground.model_dump(),
         "assumptions": pred.info,
+        "warnings": pred.info["warnings"],
         "rms": {
             "displacement_m": r["displacement"],
             "velocity_m_s": r["velocity"],
@@ -144,6 +147,12 @@ def run(args: argparse.Namespace) -> int:
             written.append(gp.save(gp.floors_figure(f, d, pred.psd_v, pred.floor_psd_v),
                                    out / "floors_velocity.png"))
 
+    for note in pred.info["band_notes"]:
+        print(f"note: {note}")
+    for w in pred.info["warnings"]:
+        print(f"warning: {w}", file=sys.stderr)
+    print(f"source: {pred.info['source_model']}, rails {pred.info['rails']} (PSD factor "
+          f"{pred.info['rail_psd_factor']:g}), footprint pressure {pred.info['footprint_pressure']}")
     print(f"scenario {sc.name}: {res.speed * 3.6:.1f} km/h, {res.n_wheels} wheels, "
           f"{pred.info['soil_model']} (c_s {sc.ground.shear_wave_speed:g} m/s, zeta_s "
           f"{sc.ground.shear_damping:g}), {f[0]:.4g}-{f[-1]:.4g} Hz")

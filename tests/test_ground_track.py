@@ -170,7 +170,7 @@ def _fake_result(f, a, spacing=0.6):
         return s_r[:, None, None] * ph[:, :, None] * np.conj(ph[:, None, :])
 
     return SimpleNamespace(f_hz=f, wheel_positions=a, sleeper_spacing=spacing, speed=20.0,
-                           quantity=quantity, psd_matrix=psd_matrix)
+                           quantity=quantity, psd_matrix=psd_matrix, roughness_psd=s_r)
 
 
 def test_predict_with_synthetic_result():
@@ -178,7 +178,8 @@ def test_predict_with_synthetic_result():
     f = np.linspace(0.5, 300.0, 300)
     res = _fake_result(f, np.array([0.0, 2.8, 10.3, 13.1]))
     g = GroundSection(shear_wave_speed=160.0, poisson_ratio=0.3, density=1800.0,
-                      distances=[6.0, 12.0, 30.0], max_hz=200.0)
+                      distances=[6.0, 12.0, 30.0], max_hz=200.0,
+                      source_model="single_sleeper_eq31", footprint_pressure="uniform")
     p = predict(res, g, sleeper_length=2.6)
     assert p.f_hz[0] >= 1.0 and p.f_hz[-1] <= 200.0
     w2 = (2 * np.pi * p.f_hz[:, None]) ** 2

@@ -128,7 +128,7 @@ def _band_sleeper(sl: SleeperFRF, band: np.ndarray) -> SleeperFRF:
     )
 
 
-def sleeper_forces(res: Any, band: np.ndarray, bay_positions: int = 4,
+def sleeper_forces(res: Any, band: np.ndarray, bay_positions: int = 2,
                    gauss_per_bay: int = 8) -> list[SleeperForces]:
     """Ground force of every sleeper per unit contact force at each wheel (per rail).
 

@@ -247,9 +247,9 @@ class GroundPrediction:
 def _sleeper_pressure(res: Any, ground: Any, f: np.ndarray,
                       length: float) -> tuple[Callable[[np.ndarray], np.ndarray] | None, int, str]:
     """Pressure shape along the footprint, the Gauss order it needs, and its description."""
-    tr = res.scenario.track
     if ground.footprint_pressure == "uniform":
         return None, 2, "uniform"
+    tr = res.scenario.track
     if tr.sleeper.model != "ritz_beam":
         return None, 2, "uniform (rigid sleeper on a Winkler ballast)"
     if ground.footprint_length is not None and not np.isclose(ground.footprint_length,

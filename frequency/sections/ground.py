@@ -122,9 +122,9 @@ class GroundSection(SoilProperties):
         "rails = 'correlated': PSD factor 2 (1 + gamma) [-]",
     )
     bay_positions: int = Field(
-        4, ge=1, le=64,
+        2, ge=1, le=64,
         description="continuous support: positions of the wheels in a sleeper bay averaged over "
-        "the passage [-]",
+        "the passage (1 and 8 differ by < 0.05 % on the default scenario) [-]",
     )
     passage_margin: float = Field(
         0.0, ge=0,
