@@ -82,7 +82,8 @@ def track_receptances(scenario: Scenario, f_hz: np.ndarray, x: np.ndarray, L: fl
     return sl, _rail.rail_discrete(tr.rail, L, N, x, omega, k_s, xs)
 
 
-def support_stiffness(scenario: Scenario, omega: np.ndarray, sl) -> np.ndarray:
+def support_stiffness(scenario: Scenario, omega: np.ndarray,
+                      sl: _sleeper.SleeperFRF) -> np.ndarray:
     """Railpad in series with the sleeper: the support of the rail [N/m^2 or N/m], (nf,).
 
     Continuous support: k_f = k1* / (1 + k1* d W2) per metre of rail, k1* = k1 + i w b1 per

@@ -29,8 +29,12 @@ converges slowly in plain Ritz, is thus converged with a modest N.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from frequency.scenario import Rail
 
 __all__ = [
     "RailFRF", "rail_continuous", "rail_continuous_field", "rail_discrete", "bending_wavenumber",
@@ -67,17 +71,18 @@ class RailFRF:
     support_positions: np.ndarray | None = None
 
 
-def bending_wavenumber(rail, omega: float) -> float:
+def bending_wavenumber(rail: Rail, omega: float) -> float:
     """Free bending wavenumber (mu1 w^2 / E1 I1)^(1/4) of the rail [rad/m]."""
     return float((rail.mass_per_length * omega**2 / (rail.youngs_modulus * rail.second_moment))
                  ** 0.25)
 
 
-def _rotary(rail) -> float:
+def _rotary(rail: Rail) -> float:
     return rail.density * rail.second_moment if rail.beam == "rayleigh" else 0.0
 
 
-def _static_greens(xa: np.ndarray, xb: np.ndarray, L: float, EI: float):
+def _static_greens(xa: np.ndarray, xb: np.ndarray, L: float,
+                   EI: float) -> tuple[np.ndarray, np.ndarray]:
     """Static Green's functions of the hinged beam on [-L, L].
 
     Returns deflection G4 [m/N] and moment G2 [N m/N] at xa (rows) due to a unit load at xb.
@@ -91,7 +96,7 @@ def _static_greens(xa: np.ndarray, xb: np.ndarray, L: float, EI: float):
     return g4, g2
 
 
-def _modes(L: float, N: int, x: np.ndarray):
+def _modes(L: float, N: int, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     k = np.arange(1, N + 1) * np.pi / (2.0 * L)
     return k, np.sin(np.outer(np.asarray(x) + L, k))  # (npts, N)
 
@@ -107,7 +112,8 @@ def _modal_sum(dh: np.ndarray, Pa: np.ndarray, Pb: np.ndarray) -> np.ndarray:
 
 
 def _corrected_sums(h: np.ndarray, k: np.ndarray, EI: float, Pa: np.ndarray, Pb: np.ndarray,
-                    L: float, g4: np.ndarray, g2: np.ndarray | None):
+                    L: float, g4: np.ndarray,
+                    g2: np.ndarray | None) -> tuple[np.ndarray, np.ndarray | None]:
     """Deflection and moment receptances from modal receptances h (nf, N) with static correction.
 
     h_n = 1 / D_n is the modal receptance (mode normalised with int phi^2 = L); the static modal
@@ -119,7 +125,7 @@ def _corrected_sums(h: np.ndarray, k: np.ndarray, EI: float, Pa: np.ndarray, Pb:
     return W, M
 
 
-def _supported_modal_stiffness(rail, k: np.ndarray, omega: np.ndarray,
+def _supported_modal_stiffness(rail: Rail, k: np.ndarray, omega: np.ndarray,
                                k_found: np.ndarray) -> np.ndarray:
     """Modal dynamic stiffness E I k^4 - rho I w^2 k^2 - mu w^2 + k_f of the supported rail."""
     EI = rail.youngs_modulus * rail.second_moment
@@ -127,7 +133,7 @@ def _supported_modal_stiffness(rail, k: np.ndarray, omega: np.ndarray,
     return EI * k**4 - _rotary(rail) * w2 * k**2 - rail.mass_per_length * w2 + k_found[:, None]
 
 
-def rail_continuous(rail, L: float, N: int, x: np.ndarray, omega: np.ndarray,
+def rail_continuous(rail: Rail, L: float, N: int, x: np.ndarray, omega: np.ndarray,
                     k_found: np.ndarray, seat_per_length: np.ndarray) -> RailFRF:
     """Rail on a continuous support: modal sums with static correction.
 
@@ -153,10 +159,11 @@ def rail_continuous(rail, L: float, N: int, x: np.ndarray, omega: np.ndarray,
     D = _supported_modal_stiffness(rail, k, omega, k_found)
     g4, g2 = _static_greens(x, x, L, EI)
     W, M = _corrected_sums(1.0 / D, k, EI, P, P, L, g4, g2)
+    assert M is not None  # g2 given
     return RailFRF(W, M, seat_per_length[:, None, None] * W, N)
 
 
-def rail_continuous_field(rail, L: float, N: int, x_field: np.ndarray, x_load: np.ndarray,
+def rail_continuous_field(rail: Rail, L: float, N: int, x_field: np.ndarray, x_load: np.ndarray,
                           omega: np.ndarray, k_found: np.ndarray) -> np.ndarray:
     """Deflection line of the rail on a continuous support: W(x_field) per unit force at x_load.
 
@@ -204,7 +211,7 @@ def sleeper_positions(L: float, spacing: float, x_first_wheel: float, offset: fl
     return xs[(xs > -L + 1e-9) & (xs < L - 1e-9)]
 
 
-def rail_discrete(rail, L: float, N: int, x: np.ndarray, omega: np.ndarray,
+def rail_discrete(rail: Rail, L: float, N: int, x: np.ndarray, omega: np.ndarray,
                   K_support: np.ndarray, xs: np.ndarray) -> RailFRF:
     """Rail on discrete supports (point impedances at the sleepers), Ritz by Woodbury identity.
 
@@ -251,6 +258,7 @@ def rail_discrete(rail, L: float, N: int, x: np.ndarray, omega: np.ndarray,
     _, g2xs = _static_greens(x, xs, L, EI)
     dh = (h - 1.0 / (EI * k**4)) / L  # real (nf, N)
     Wxx, Mxx = _corrected_sums(h, k, EI, Px, Px, L, g4xx, g2xx)
+    assert Mxx is not None  # g2 given
     Wsx = g4sx[None] + _modal_sum(dh, Ps, Px)
     Wxs = np.swapaxes(Wsx, 1, 2)
     Mxs = g2xs[None] + EI * _modal_sum(dh * k**2, Px, Ps)

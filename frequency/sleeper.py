@@ -26,8 +26,12 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from frequency.scenario import Track
 
 __all__ = [
     "SleeperRitz", "ritz_matrices", "SleeperFRF", "sleeper_frf", "converged_sleeper_frf",
@@ -188,13 +192,16 @@ def sleeper_frf(track, omega: np.ndarray, modes: int | None = None) -> SleeperFR
 
 
 def _ritz_coordinates(r: SleeperRitz, omega: np.ndarray) -> np.ndarray:
-    """Generalised coordinates alpha (nf, n) per unit rail-seat force: (K + i w C - w^2 M) alpha = seat."""
+    """Generalised coordinates alpha (nf, n) per unit rail-seat force.
+
+    Solves ``(K + i w C - w^2 M) alpha = seat`` for every frequency (batched).
+    """
     w = omega[:, None, None]
     D = r.K[None] + 1j * w * r.C[None] - w**2 * r.M[None]
     return np.linalg.solve(D, np.broadcast_to(r.seat, (w.shape[0], r.n))[..., None])[..., 0]
 
 
-def ballast_pressure(track, omega: np.ndarray, u: np.ndarray,
+def ballast_pressure(track: Track, omega: np.ndarray, u: np.ndarray,
                      modes: int | None = None) -> np.ndarray:
     """Ballast force per metre of sleeper along the sleeper, per unit rail-seat force [1/m].
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import Any
 
 import numpy as np
 
@@ -19,7 +20,7 @@ class GroundInputError(ValueError):
     """The scenario cannot be used for a ground prediction (one-line cause)."""
 
 
-def add_parser(sub) -> None:
+def add_parser(sub: Any) -> None:
     """Register the ``ground`` sub-command."""
     p = sub.add_parser(
         "ground", help="ground-borne vibration at the [ground] distances (eq. 3.1)",
@@ -114,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
             "weighting": "DIN 4150-2:1999 KB (1/sqrt(1+(5.6 Hz/f)^2)), KB_eff from the PSD",
         },
     }
-    if pred.floor_psd_v is not None:
+    if pred.floor_psd_v is not None and sc.ground.building is not None:
         from frequency.ground.levels import kb_eff, rms
 
         cols = {"f_hz": f}
@@ -151,8 +152,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"note: {note}")
     for w in pred.info["warnings"]:
         print(f"warning: {w}", file=sys.stderr)
-    print(f"source: {pred.info['source_model']}, rails {pred.info['rails']} (PSD factor "
-          f"{pred.info['rail_psd_factor']:g}), footprint pressure {pred.info['footprint_pressure']}")
+    info = pred.info
+    print(f"source: {info['source_model']}, rails {info['rails']} (PSD factor "
+          f"{info['rail_psd_factor']:g}), footprint pressure {info['footprint_pressure']}")
     print(f"scenario {sc.name}: {res.speed * 3.6:.1f} km/h, {res.n_wheels} wheels, "
           f"{pred.info['soil_model']} (c_s {sc.ground.shear_wave_speed:g} m/s, zeta_s "
           f"{sc.ground.shear_damping:g}), {f[0]:.4g}-{f[-1]:.4g} Hz")

@@ -7,6 +7,8 @@ interpolation table).
 """
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -21,6 +23,7 @@ from frequency.ground.source import (
 from frequency.ground.track_to_ground import passage_psd_transfer, predict, soil_from_section
 from frequency.model import support_stiffness
 from frequency.sleeper import ballast_pressure, sleeper_frf
+from railmbs_cli.main import main
 
 STATIC = ["frequency.min_hz=0.001", "frequency.max_hz=0.002", "frequency.count=8",
           "track.rail.modes=400"]
@@ -205,7 +208,7 @@ def test_rail_coherence_options_3db(small):
 
 
 def test_ritz_ballast_pressure_integrates_to_ground_force():
-    """int over the half sleeper of the Ritz ballast pressure = Q2/Q1; rigid sleeper uniform."""
+    """The Ritz ballast pressure integrates to Q2/Q1 over the half sleeper; rigid is uniform."""
     sc = load_scenario(None)
     tr = sc.track
     omega = 2 * np.pi * np.array([1.0, 60.0, 180.0])
@@ -226,3 +229,25 @@ def test_ritz_ballast_pressure_integrates_to_ground_force():
                                                       sleeper_frf(rigid, omega).ground)
     with pytest.raises(ValueError, match="positions along the sleeper"):
         ballast_pressure(tr, omega, np.array([2.0]), n)
+
+
+def test_ground_command_source_keys(tmp_path, capsys):
+    """[ground] source keys: one-line errors (exit 2); eq. 3.1 form warns on stderr and in JSON."""
+    base = ["ground", "-o", str(tmp_path / "g"), "--no-figures", "--set", "frequency.count=128",
+            "--set", "frequency.max_hz=40.0", "--set", "ground.max_hz=30.0"]
+    bad = [('ground.source_model="paper"', "ground.source_model"),
+           ('ground.rails="correlated"', "needs rail_coherence"),
+           ("ground.rail_coherence=0.4", "used only with rails = 'correlated'"),
+           ('ground.rails="correlated"', "rail_coherence"),
+           ("ground.bay_positions=0", "ground.bay_positions"),
+           ("ground.footprint_length=2.0", "set ground.footprint_pressure")]
+    for setting, text in bad:
+        extra = ["--set", "ground.rail_coherence=1.5"] if text == "rail_coherence" else []
+        assert main(base + ["--set", setting] + extra) == 2, setting
+        err = capsys.readouterr().err
+        assert text in err and len(err.strip().splitlines()) == 1, err
+    assert main(base + ["--set", 'ground.source_model="single_sleeper_eq31"']) == 0
+    cap = capsys.readouterr()
+    assert "warning: source_model = single_sleeper_eq31" in cap.err
+    s = json.loads((tmp_path / "g" / "summary.json").read_text())
+    assert s["warnings"] and s["assumptions"]["source_model"] == "single_sleeper_eq31"

@@ -4,8 +4,9 @@ The force a sleeper transmits to the soil is spread over the rectangular footpri
 (across the track, along the sleeper) x ``width`` (along the track): uniformly (the
 flexible-footprint assumption), or, along the sleeper, with a frequency-dependent pressure
 shape ``p(f, u)`` (the ballast pressure of the Ritz sleeper,
-:func:`frequency.sleeper.ballast_pressure`), normalised to a unit total force. The surface displacement at a receiver is the footprint average
-of the point-load Green's function,
+:func:`frequency.sleeper.ballast_pressure`), normalised to a unit total force. The surface
+displacement at a receiver is the pressure-weighted footprint average of the point-load Green's
+function (uniform pressure shown),
 
     G_fp(x_r, y_r) = (1 / A) int_A G(|(x_r, y_r) - (x', y')|) dA',
 
@@ -35,7 +36,8 @@ def gauss_order(size: float, k_max: float, minimum: int = 2) -> int:
     return int(max(minimum, np.ceil(0.5 * k_max * size + 2)))
 
 
-def gauss_rectangle(length: float, width: float, n_length: int, n_width: int):
+def gauss_rectangle(length: float, width: float, n_length: int,
+                    n_width: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Gauss points of a centred rectangle with weights that sum to one.
 
     Parameters

@@ -221,9 +221,9 @@ def receiver_transfer(gfp_abs: np.ndarray, forces: list[SleeperForces],
     for fc in forces:
         n0 = int(np.ceil((-margin - fc.offset) / spacing - 1e-9))
         n1 = int(np.floor((a.max() + margin - fc.offset) / spacing + 1e-9))
+        tt = np.ascontiguousarray(np.swapaxes(fc.transfer, 1, 2))  # (nf, p, nk)
         for n in range(n0, n1 + 1):     # passage positions (tens), not frequencies
-            g = gfp_abs[:, np.abs(n + fc.index), :]                 # (nf, nk, nr)
-            hs.append(np.einsum("fkr,fkp->fpr", g, fc.transfer))
+            hs.append(tt @ gfp_abs[:, np.abs(n + fc.index), :])    # (nf, p, nr)
             ss.append(n * spacing + fc.offset)
     if not hs:
         raise ValueError("the passage window holds no position of the leading wheel")

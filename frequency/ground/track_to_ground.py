@@ -42,6 +42,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from frequency import sleeper as _sleeper
 from frequency.ground import source as _source
@@ -56,6 +57,7 @@ from frequency.ground.levels import (
     third_octave_levels,
 )
 from frequency.ground.source import rail_factor
+from frequency.sections.ground import SoilProperties
 
 __all__ = [
     "RAIL_SEATS",
@@ -74,7 +76,8 @@ RAIL_SEATS = 2
 """Rail seats per sleeper whose forces Q2 add coherently (left and right rails) [-]."""
 
 
-def passage_positions(wheel_positions, spacing: float, margin: float = 0.0) -> np.ndarray:
+def passage_positions(wheel_positions: ArrayLike, spacing: float,
+                      margin: float = 0.0) -> np.ndarray:
     """Leading-wheel positions s over the passage window, one per sleeper spacing [m].
 
     Parameters
@@ -94,7 +97,8 @@ def passage_positions(wheel_positions, spacing: float, margin: float = 0.0) -> n
     return spacing * np.arange(n0, n1 + 1)
 
 
-def source_sleepers(wheel_positions, positions, spacing: float):
+def source_sleepers(wheel_positions: ArrayLike, positions: ArrayLike,
+                    spacing: float) -> tuple[np.ndarray, np.ndarray]:
     """Sleeper loaded by each wheel at each leading-wheel position.
 
     Returns
@@ -188,7 +192,7 @@ def psd_from_sleeper_displacement(h: np.ndarray, s_v2: np.ndarray) -> np.ndarray
     return np.abs(h) ** 2 * np.asarray(s_v2)[:, None]
 
 
-def soil_from_section(ground) -> Soil:
+def soil_from_section(ground: SoilProperties) -> Soil:
     """:class:`Soil` from a ``[ground]`` section or one of its layers (``SoilProperties``)."""
     return Soil(
         shear_wave_speed=ground.shear_wave_speed,
