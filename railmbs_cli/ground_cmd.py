@@ -1,5 +1,9 @@
 """``railmbs ground``: ground-borne vibration at the ``[ground]`` distances (section 3, eq. 3.1).
 
+The source is the force into the ground at every sleeper from every wheel (``docs/ground.md``
+section 2; ``[ground] source_model = "single_sleeper_eq31"`` selects the paper's single-sleeper
+form, with a warning on stderr and in ``summary.json``).
+
 The scenario must have a ``[ground]`` section (soil, receivers): there are no silent default
 soil values, because the result scales directly with them (the bundled default scenario has one,
 for the paper's Bratislava site). Writes ``ground_frf.csv``, ``psd.csv``, ``third_octave.csv``,

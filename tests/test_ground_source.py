@@ -41,14 +41,14 @@ def test_static_limit_sleeper_forces_sum_to_wheel_load(support):
     assert len(forces) == (3 if support == "continuous" else 1)
     for fc in forces:
         tot = fc.total()
-        assert np.allclose(tot, 1.0, atol=2e-4), np.abs(tot - 1).max()
+        assert np.allclose(tot, 1.0, atol=1e-5), np.abs(tot - 1).max()
         # ... while the sleeper nearest to a wheel carries only a part of it (0.3-0.4 here)
         share = np.abs(fc.transfer[0]).max(axis=0)
         assert np.all((share > 0.25) & (share < 0.45)), share
     # the whole train: sum over sleepers and wheels of T_kj Q_j = sum of the wheel loads
     q = res.static_loads
     total = np.einsum("kj,j->", forces[0].transfer[0].real, q)
-    assert total == pytest.approx(q.sum(), rel=2e-4)
+    assert total == pytest.approx(q.sum(), rel=1e-5)
 
 
 def test_single_wheel_follows_zimmermann_deflection_line():

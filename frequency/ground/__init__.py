@@ -2,7 +2,8 @@
 
 Modules: :mod:`~frequency.ground.halfspace` (Green's function by Hankel-transform integration),
 :mod:`~frequency.ground.footprint` (load spread over the sleeper footprint),
-:mod:`~frequency.ground.track_to_ground` (S_ww from Q2 or v2, eq. 3.1),
+:mod:`~frequency.ground.source` (force into the ground at every sleeper from every wheel),
+:mod:`~frequency.ground.track_to_ground` (passage-averaged S_ww; the eq. 3.1 form),
 :mod:`~frequency.ground.levels` (rms, one-third-octave levels, DIN 4150-2 KB),
 :mod:`~frequency.ground.records` (reading measured records),
 :mod:`~frequency.ground.experimental` (Welch spectra, FRF estimators, Rayleigh speed, damping),

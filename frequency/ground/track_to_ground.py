@@ -1,39 +1,43 @@
 """From the track to the ground: surface vibration PSDs during a train passage (section 3).
 
-Two equivalent forms
---------------------
-1. **From the force into the ground** (the form the half-space gives directly)::
+The source (``[ground] source_model``)
+--------------------------------------
+1. ``"all_sleepers"`` (default): the force into the ground at **every sleeper from every
+   wheel** (:mod:`frequency.ground.source`): per rail ``Q2_k = sum_j T_kj Q_j`` with ``T`` from
+   the rail's deflection line (continuous support) or the discrete support forces, ``Q`` the
+   contact forces. With the receiver displacement per contact force
+   ``h_j(s) = sum_k G_fp(x_k(s), y) T_kj`` at the leading wheel's position ``s``::
 
-       S_ww(y, f) = |G_fp(y, f)|^2 S_FF(f),     F = n_seat Q2
+       S_ww(y, f) = factor < sum_ij h_i(s) S_QiQj(f) conj(h_j(s)) >_s
 
-   where ``Q2`` is the force into the ground under the half sleeper below a wheel (per rail,
-   from :func:`frequency.solve`), ``n_seat = 2`` rail seats per sleeper (left and right rails
-   assumed fully coherent, as the per-rail track model does) and ``G_fp`` the receptance of the
-   soil from a force spread uniformly over the sleeper footprint (:mod:`.footprint`).
-2. **The paper's eq. 3.1**, from the sleeper displacement::
+   ``S_QQ`` the contact forces' cross-PSD matrix over the wheels (eq. 2.10-2.12,
+   ``FrequencyResult.psd_matrix("Q")``), ``factor = 2 (1 + gamma)`` for the two rails
+   (:func:`frequency.ground.source.rail_factor`: 4 coherent, the default; 2 incoherent).
+2. ``"single_sleeper_eq31"``: the paper's form, the force ``Q2`` under each wheel into the
+   sleeper nearest to it alone, ``S_ww = factor/4 <sum_ij g_i S_(2Q2)i(2Q2)j conj g_j>_s``, and
+   its eq. 3.1 equivalent from the sleeper displacement::
 
        S_ww(y, f) = |H(y, f)|^2 S_v2v2(f),      H = w / v2 = n_seat G_fp(y, f) Q2 / v2,
 
-   i.e. ``H`` is the soil receptance times the dynamic stiffness of the sleeper support
-   ``K_b = Q2 / v2`` (ballast and subgrade springs and dampers). The two forms are identical
-   because ``Q2 = K_b v2`` under every wheel (:func:`sleeper_to_surface_frf`).
+   ``H`` the soil receptance times the dynamic stiffness of the sleeper support
+   ``K_b = Q2 / v2``; the two are identical because ``Q2 = K_b v2`` under every wheel
+   (:func:`sleeper_to_surface_frf`). It misses the part of each wheel's force that the rail
+   passes to the neighbouring sleepers (about 64 % at low frequency on the default track).
+
+``G_fp`` is the receptance of the soil from the sleeper footprint (:mod:`.footprint`), with the
+ballast pressure of the Ritz sleeper along it (``footprint_pressure = "sleeper_model"``, the
+default for a beam sleeper) or a uniform pressure.
 
 A moving train is a line of sources
 -----------------------------------
-During the passage the wheels roll over the sleepers; wheel ``i`` (running ``a_i`` behind the
-leading wheel) loads the sleeper nearest to it. With the leading wheel at ``s`` relative to the
-receivers' cross-section, the surface displacement is ``w = sum_i g_i(s) F_i`` and its PSD
-
-    S_ww(y, f) = < sum_ij g_i(s) conj(g_j(s)) S_FiFj(f) >_s ,   g_i(s) = G_fp(x_i(s), y, f)
-
-averaged over the positions ``s`` of the passage window (``s`` in
-``[-margin, a_p + margin]`` in steps of one sleeper spacing). ``S_FiFj = E[F_i conj(F_j)]`` is
-the cross-PSD matrix between wheels (``FrequencyResult.psd_matrix``): the wheels are **correlated**
-because they run over the same rail roughness with delays ``a_i / c`` (``wheel_correlation =
-"cross_spectral"``, the default); ``"incoherent"`` keeps the diagonal only (the classical
-incoherent line source, an upper-bound-free average that ignores interference between axles).
-The quasi-static moving-load contribution and the Doppler shift (speed << c_R) are neglected;
-the response is the stationary equivalent over the passage time.
+The PSD is averaged over the positions ``s`` of the leading wheel in the passage window
+``[-margin, a_p + margin]`` (every sleeper spacing, at ``bay_positions`` offsets in the bay for
+a continuous support). The wheels are **correlated** because they run over the same rail
+roughness with delays ``a_i / c`` (``wheel_correlation = "cross_spectral"``, the default);
+``"incoherent"`` keeps the diagonal only. The analysis band ends where the roughness has energy
+(``c / wavelength_min``). The quasi-static moving-load contribution and the Doppler shift
+(speed << c_R) are neglected; the response is the stationary equivalent over the passage time
+(``docs/ground.md``, section 2).
 """
 from __future__ import annotations
 
