@@ -14,8 +14,9 @@ The source (``[ground] source_model``)
    ``FrequencyResult.psd_matrix("Q")``), ``factor = 2 (1 + gamma)`` for the two rails
    (:func:`frequency.ground.source.rail_factor`: 4 coherent, the default; 2 incoherent).
 2. ``"single_sleeper_eq31"``: the paper's form, the force ``Q2`` under each wheel into the
-   sleeper nearest to it alone, ``S_ww = factor/4 <sum_ij g_i S_(2Q2)i(2Q2)j conj g_j>_s``, and
-   its eq. 3.1 equivalent from the sleeper displacement::
+   sleeper nearest to it alone, ``S_ww = factor <sum_ij g_i(s) S_Q2iQ2j conj(g_j(s))>_s`` with
+   ``g_i(s) = G_fp(x_i(s), y)`` at that sleeper, and its eq. 3.1 equivalent from the sleeper
+   displacement::
 
        S_ww(y, f) = |H(y, f)|^2 S_v2v2(f),      H = w / v2 = n_seat G_fp(y, f) Q2 / v2,
 
@@ -219,7 +220,8 @@ class GroundPrediction:
     green_footprint : (nf, nr) receptance from the sleeper in the receivers' cross-section [m/N]
     h_eq31 : (nf, nr) eq. 3.1 FRF from the leading wheel's sleeper displacement [-]
     psd_w, psd_v, psd_a : (nf, nr) displacement, velocity, acceleration PSDs [m^2/Hz, ...]
-    psd_w_eq31 : (nf, nr) eq. 3.1 with the leading wheel's v2 alone [m^2/Hz]
+    psd_w_eq31 : (nf, nr) eq. 3.1 with the leading wheel's v2 alone, rails factor / 4 applied
+        (coherent rails: the paper's form) [m^2/Hz]
     floor_psd_v : (nf, nr, N) floor mid-span velocity PSDs of the optional building, or None
     """
 
