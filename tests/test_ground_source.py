@@ -251,3 +251,15 @@ def test_ground_command_source_keys(tmp_path, capsys):
     assert "warning: source_model = single_sleeper_eq31" in cap.err
     s = json.loads((tmp_path / "g" / "summary.json").read_text())
     assert s["warnings"] and s["assumptions"]["source_model"] == "single_sleeper_eq31"
+
+
+def test_deflection_line_equals_track_receptance_at_the_wheels(small):
+    """rail_continuous_field at the wheels = the track model's rail receptance (1e-12)."""
+    from frequency.rail import rail_continuous_field
+
+    sc, res = small
+    omega = 2 * np.pi * res.f_hz
+    kf = support_stiffness(sc, omega, res.sleeper)
+    x = res.beam_positions
+    w = rail_continuous_field(sc.track.rail, res.half_length, res.modes["rail"], x, x, omega, kf)
+    assert np.allclose(w, res.receptance_rail, rtol=1e-12, atol=1e-12 * np.abs(w).max())
