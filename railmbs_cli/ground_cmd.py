@@ -1,5 +1,9 @@
 """``railmbs ground``: ground-borne vibration at the ``[ground]`` distances (section 3, eq. 3.1).
 
+The source is the force into the ground at every sleeper from every wheel (``docs/ground.md``
+section 2; ``[ground] source_model = "single_sleeper_eq31"`` selects the paper's single-sleeper
+form, with a warning on stderr and in ``summary.json``).
+
 The scenario must have a ``[ground]`` section (soil, receivers): there are no silent default
 soil values, because the result scales directly with them (the bundled default scenario has one,
 for the paper's Bratislava site). Writes ``ground_frf.csv``, ``psd.csv``, ``third_octave.csv``,
@@ -8,22 +12,25 @@ for the paper's Bratislava site). Writes ``ground_frf.csv``, ``psd.csv``, ``thir
 from __future__ import annotations
 
 import argparse
+import sys
+from typing import Any
 
 import numpy as np
 
-from railmbs_cli.common import Subparsers, add_scenario_args, out_dir
+from railmbs_cli.common import add_scenario_args, out_dir
 
 
 class GroundInputError(ValueError):
     """The scenario cannot be used for a ground prediction (one-line cause)."""
 
 
-def add_parser(sub: Subparsers) -> None:
+def add_parser(sub: Any) -> None:
     """Register the ``ground`` sub-command."""
     p = sub.add_parser(
         "ground", help="ground-borne vibration at the [ground] distances (eq. 3.1)",
-        description="Solve the track model, transmit the ground forces Q2 through a viscoelastic "
-        "half-space (sleeper footprint, passage of all wheels) and write the ground FRF, "
+        description="Solve the track model, transmit the force into the ground at every sleeper "
+        "from every wheel (the rail's deflection line) through a viscoelastic half-space "
+        "(sleeper footprint, passage of all wheels) and write the ground FRF, "
         "displacement/velocity/acceleration PSDs, rms, one-third-octave band levels "
         "(dB re 1e-9 m/s, ISO 1683), DIN 4150-2 KB_eff and figures. The scenario needs a "
         "[ground] section.",
@@ -96,6 +103,7 @@ def run(args: argparse.Namespace) -> int:
         "distances_m": d,
         "soil": sc.ground.model_dump(),
         "assumptions": pred.info,
+        "warnings": pred.info["warnings"],
         "rms": {
             "displacement_m": r["displacement"],
             "velocity_m_s": r["velocity"],
@@ -111,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
             "weighting": "DIN 4150-2:1999 KB (1/sqrt(1+(5.6 Hz/f)^2)), KB_eff from the PSD",
         },
     }
-    if pred.floor_psd_v is not None and sc.ground.building is not None:  # floors need one
+    if pred.floor_psd_v is not None and sc.ground.building is not None:
         from frequency.ground.levels import kb_eff, rms
 
         cols = {"f_hz": f}
@@ -144,6 +152,13 @@ def run(args: argparse.Namespace) -> int:
             written.append(gp.save(gp.floors_figure(f, d, pred.psd_v, pred.floor_psd_v),
                                    out / "floors_velocity.png"))
 
+    for note in pred.info["band_notes"]:
+        print(f"note: {note}")
+    for w in pred.info["warnings"]:
+        print(f"warning: {w}", file=sys.stderr)
+    info = pred.info
+    print(f"source: {info['source_model']}, rails {info['rails']} (PSD factor "
+          f"{info['rail_psd_factor']:g}), footprint pressure {info['footprint_pressure']}")
     print(f"scenario {sc.name}: {res.speed * 3.6:.1f} km/h, {res.n_wheels} wheels, "
           f"{pred.info['soil_model']} (c_s {sc.ground.shear_wave_speed:g} m/s, zeta_s "
           f"{sc.ground.shear_damping:g}), {f[0]:.4g}-{f[-1]:.4g} Hz")
