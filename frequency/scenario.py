@@ -458,7 +458,8 @@ class Track(_Section):
         if not 0.0 <= off < d:
             raise PydanticCustomError(
                 "bay",
-                "discrete.wheel_offset = {off} m must lie in [0, sleeper.spacing = {d} m)",
+                "track.discrete.wheel_offset = {off} m must lie in [0, track.sleeper.spacing = "
+                "{d} m)",
                 {"off": off, "d": d},
             )
         return self
@@ -713,6 +714,8 @@ def apply_overrides(data: dict[str, Any], overrides: list[str] | None) -> dict[s
             raise ScenarioError(f"--set {item!r}: expected path=value")
         path, text = item.split("=", 1)
         keys = path.strip().split(".")
+        if not all(keys):
+            raise ScenarioError(f"--set {item!r}: the key path before '=' has an empty part")
         cur: Any = out
         for i, k in enumerate(keys[:-1]):
             if isinstance(cur, list):
@@ -726,7 +729,10 @@ def apply_overrides(data: dict[str, Any], overrides: list[str] | None) -> dict[s
             cur = cur[k]
         last = keys[-1]
         if isinstance(cur, list):
-            cur[int(last)] = parse_value(text.strip())
+            try:
+                cur[int(last)] = parse_value(text.strip())
+            except (ValueError, IndexError):
+                raise ScenarioError(f"--set {path}: no list item {last!r}") from None
         else:
             cur[last] = parse_value(text.strip())
     return out
@@ -742,6 +748,8 @@ def read_toml(path: str | Path) -> dict[str, Any]:
             return tomllib.load(fh)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{p}: not valid TOML: {exc}") from None
+    except UnicodeDecodeError:
+        raise ScenarioError(f"{p}: not a text (UTF-8) TOML file") from None
 
 
 def load_scenario(path: str | Path | None = None, overrides: list[str] | None = None) -> Scenario:

@@ -30,15 +30,24 @@ def parse_param(text: str) -> tuple[str, list[Any]]:
     if "=" not in text:
         raise ScenarioError(f"--param {text!r}: expected path=v1,v2,... or path=start:stop:count")
     path, spec = (t.strip() for t in text.split("=", 1))
+    if not path:
+        raise ScenarioError(f"--param {text!r}: no key path before '='")
     if spec.count(":") == 2:
         try:
             a, b, n = spec.split(":")
-            return path, np.linspace(float(a), float(b), int(n)).tolist()
+            start, stop, count = float(a), float(b), int(n)
         except ValueError:
-            raise ScenarioError(f"--param {text!r}: start:stop:count needs numbers") from None
+            raise ScenarioError(f"--param {text!r}: start:stop:count needs two numbers and an "
+                                "integer count") from None
+        if count < 1:
+            raise ScenarioError(f"--param {text!r}: count = {count} must be >= 1")
+        return path, np.linspace(start, stop, count).tolist()
     from frequency.scenario import parse_value
 
-    return path, [parse_value(v.strip()) for v in spec.split(",") if v.strip()]
+    values = [parse_value(v.strip()) for v in spec.split(",") if v.strip()]
+    if not values:
+        raise ScenarioError(f"--param {text!r}: no values after '='")
+    return path, values
 
 
 def _toml_literal(v: Any) -> str:

@@ -2,9 +2,11 @@
 from __future__ import annotations
 
 import argparse
+import math
 import os
+from collections.abc import Callable
 from pathlib import Path
-from typing import TypeAlias
+from typing import Any, TypeAlias
 
 #: the object ``parser.add_subparsers()`` returns, passed to each command's ``add_parser``
 Subparsers: TypeAlias = "argparse._SubParsersAction[argparse.ArgumentParser]"
@@ -22,6 +24,34 @@ def add_scenario_args(p: argparse.ArgumentParser, default_out: str) -> None:
     )
     p.add_argument("-o", "--out", default=None, type=Path,
                    help=f"output directory (default: out/<scenario>-{default_out})")
+
+
+def _number_type(kind: type, low: float, inclusive: bool, unit: str) -> Callable[[str], Any]:
+    """An argparse ``type=``: a number of ``kind`` above ``low`` (one-line error otherwise)."""
+    def check(text: str) -> Any:
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"{text!r} is not {'an integer' if kind is int else 'a number'}") from None
+        if not math.isfinite(value) or (value < low if inclusive else value <= low):
+            rel = ">=" if inclusive else ">"
+            raise argparse.ArgumentTypeError(f"{text} {unit}must be {rel} {low:g}".replace(
+                "  ", " "))
+        return value
+
+    check.__name__ = f"{kind.__name__} {'>=' if inclusive else '>'} {low:g}"
+    return check
+
+
+def int_at_least(low: int) -> Callable[[str], int]:
+    """Argparse type: an integer >= ``low``."""
+    return _number_type(int, low, True, "")
+
+
+def positive_float(unit: str = "") -> Callable[[str], float]:
+    """Argparse type: a finite number > 0 (``unit`` such as ``"m/s"`` is named in the error)."""
+    return _number_type(float, 0.0, False, f"{unit} " if unit else "")
 
 
 class OutputDirError(ValueError):

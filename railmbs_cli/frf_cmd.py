@@ -24,8 +24,8 @@ def run(args: argparse.Namespace) -> int:
     from frequency import load_scenario, solve
 
     sc = load_scenario(args.scenario, args.overrides)
-    res = solve(sc)
     out = out_dir(args, sc.name, "frf")
+    res = solve(sc)
     res.write(out, figures=not args.no_figures)
     print(f"scenario {sc.name}: {sc.track.support} support, {sc.speed_ms * 3.6:.1f} km/h, "
           f"{res.n_wheels} wheels, modes rail {res.modes['rail']} sleeper {res.modes['sleeper']}, "

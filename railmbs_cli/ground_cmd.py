@@ -58,10 +58,9 @@ def run(args: argparse.Namespace) -> int:
             "poisson_ratio [-] or compression_wave_speed [m/s], density [kg/m^3] and distances "
             "[m] (see scenarios/skoda_e699_r65_sb8.toml)"
         )
+    out = out_dir(args, sc.name, "ground")
     res = solve(sc)
     pred = predict(res, sc.ground, sc.track.sleeper.length)
-    out = out_dir(args, sc.name, "ground")
-    out.mkdir(parents=True, exist_ok=True)
     f, d = pred.f_hz, pred.distances
 
     cols = {"f_hz": f}

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 
-from railmbs_cli.common import Subparsers, add_scenario_args, out_dir
+from railmbs_cli.common import Subparsers, add_scenario_args, int_at_least, out_dir
 
 
 def add_parser(sub: Subparsers) -> None:
@@ -15,7 +15,7 @@ def add_parser(sub: Subparsers) -> None:
         "passage.nc, wheels.csv, sleepers.csv, summary.json and PNG figures.",
     )
     add_scenario_args(p, "simulate")
-    p.add_argument("--seed", type=int, default=None,
+    p.add_argument("--seed", type=int_at_least(0), default=None,
                    help="roughness seed (default: simulation.seed of the scenario)")
     p.add_argument("--contact", choices=("hertz", "linear"), default=None,
                    help="contact law (default: simulation.contact)")
@@ -38,9 +38,9 @@ def run(args: argparse.Namespace) -> int:
     defects = None
     if args.defects:
         defects = list(sc.simulation.defects) + [parse_defect(d) for d in args.defects]
+    out = out_dir(args, sc.name, "simulate")
     res = simulate(sc, seed=args.seed, contact=args.contact, defects=defects,
                    progress=not args.no_progress)
-    out = out_dir(args, sc.name, "simulate")
     res.save(out, figures=not args.no_figures)
     i = res.info
     print(f"scenario {sc.name}: {i['support']} support, {i['speed'] * 3.6:.1f} km/h, "

@@ -28,9 +28,8 @@ def run(args: argparse.Namespace) -> int:
 
     data = apply_overrides(read_toml(resolve_scenario_path(args.scenario)), args.overrides)
     params = dict(parse_param(t) for t in args.param) or None
+    out = out_dir(args, str(data.get("name", "scenario")), "sweep")
     ds = run_sweep(data, params, args.mode, progress=True)
-    out = out_dir(args, ds.attrs["scenario"], "sweep")
-    out.mkdir(parents=True, exist_ok=True)
     ds.to_netcdf(out / "sweep.nc", engine="netcdf4")
     ds.to_dataframe().to_csv(out / "sweep.csv")
     from frequency import plotting
