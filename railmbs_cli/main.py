@@ -7,7 +7,9 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
+from types import FrameType
 from types import ModuleType
 
 #: sub-command name -> module implementing it (imported only when needed)
@@ -48,7 +50,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 #: exit codes of every sub-command (also in the README and ``railmbs -h``)
-EXIT_OK, EXIT_FAIL, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_OK, EXIT_FAIL, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 130, 143
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM received: unwinds like Ctrl-C (workers ended, nothing half-written)."""
+
+
+def on_sigterm(signum: int, frame: FrameType | None) -> None:
+    raise Terminated()
 
 
 def _one_line(exc: BaseException) -> str:
@@ -71,11 +81,15 @@ def main(argv: list[str] | None = None) -> int:
     """
     parser = build_parser()
     args = parser.parse_args(argv)
+    previous = signal.signal(signal.SIGTERM, on_sigterm)
     try:
         return int(args.func(args) or 0)
     except BrokenPipeError:  # output piped into `head` and closed: not an error of the run
         sys.stderr.close()
         return EXIT_OK
+    except Terminated:
+        print(f"railmbs {args.command}: terminated (SIGTERM)", file=sys.stderr)
+        return EXIT_TERMINATED
     except KeyboardInterrupt:
         print(f"railmbs {args.command}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
@@ -86,6 +100,8 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as exc:  # a file that cannot be read or written (missing, a folder, no access)
         print(f"railmbs {args.command}: error: {_os_error(exc)}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":  # pragma: no cover

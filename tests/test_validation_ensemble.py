@@ -59,6 +59,21 @@ def test_resume_reuses_passages_and_grows(tmp_path, scen):
         assert np.array_equal(a.wheel["Q"], b.wheel["Q"])
 
 
+def test_corrupt_passage_is_recomputed_with_a_warning(tmp_path, scen, capsys):
+    """A truncated passage file and a stray temp file: the passage is computed again, identical."""
+    store = EnsembleStore(tmp_path / "c", {"case": "corrupt"})
+    r1 = run_ensemble(_task(scen), 3, 5, store, kind="serial", progress=False)
+    path = store.path(1)
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])  # truncated, as by a full disk
+    stray = store.root / ".p00002.999.tmp.npz"
+    stray.write_bytes(b"half")
+    r2 = run_ensemble(_task(scen), 3, 5, store, kind="serial", progress=False)
+    assert "p00001.npz is corrupt or truncated" in capsys.readouterr().err
+    assert r2.computed == [1] and r2.reused == [0, 2] and not stray.exists()
+    assert np.array_equal(r2.records[1].wheel["Q"], r1.records[1].wheel["Q"])
+
+
 def test_store_refuses_another_configuration(tmp_path):
     """Passages of different configurations are never mixed."""
     EnsembleStore(tmp_path, {"contact": "linear"})
@@ -126,6 +141,46 @@ def test_killed_run_resumes_with_nothing_recomputed(tmp_path, scen):
         assert rec.seed == seeds[rec.index]
         ref = task(rec.index, rec.seed)
         assert np.allclose(load_record(store.path(rec.index)).wheel["Q"], ref.wheel["Q"])
+
+
+def test_sigterm_ends_the_workers(tmp_path):
+    """SIGTERM to the parent only (as a batch system sends it): it exits 143, no worker survives."""
+    psutil = pytest.importorskip("psutil")
+    script = textwrap.dedent(f"""
+        import functools, signal, sys
+        sys.path.insert(0, {str(HERE)!r})
+        import frequency
+        from railmbs_cli.main import Terminated, on_sigterm
+        from standin import standin_passage
+        from validation.ensemble import EnsembleStore, run_ensemble
+        if __name__ == "__main__":
+            signal.signal(signal.SIGTERM, on_sigterm)
+            sc = frequency.load_scenario("one_axle_uic60")
+            task = functools.partial(standin_passage, sc, duration=0.3, settle=0.1, sleep=30.0)
+            store = EnsembleStore({str(tmp_path / 'ens')!r}, {{"case": "term"}})
+            try:
+                run_ensemble(task, 6, 11, store, kind="process", workers=2, progress=False)
+            except Terminated:
+                sys.exit(143)
+    """)
+    (tmp_path / "run.py").write_text(script)
+    proc = subprocess.Popen([sys.executable, str(tmp_path / "run.py")], cwd=tmp_path,
+                            start_new_session=True)
+    try:
+        parent = psutil.Process(proc.pid)
+        t0 = time.time()
+        while len(parent.children(recursive=True)) < 2:  # the pool's workers have started
+            assert proc.poll() is None and time.time() - t0 < 120
+            time.sleep(0.1)
+        time.sleep(2.0)  # the workers are inside their 30 s passages
+        workers = parent.children(recursive=True)
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=20) == 143  # not after the 30 s passages
+        gone, alive = psutil.wait_procs(workers, timeout=10)
+        assert not alive, alive
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
 
 
 def test_dask_local_cluster_gives_the_same_passages(tmp_path, scen):

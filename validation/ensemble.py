@@ -16,7 +16,9 @@ import contextlib
 import hashlib
 import json
 import os
+import sys
 import time
+import zipfile
 from collections.abc import Iterable, Iterator, Mapping
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -58,6 +60,15 @@ def fingerprint(obj: object) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
+def _intact(path: Path) -> bool:
+    """True if ``path`` is a complete zip archive whose members pass their CRC check."""
+    try:
+        with zipfile.ZipFile(path) as zf:
+            return zf.testzip() is None and bool(zf.namelist())
+    except (zipfile.BadZipFile, OSError, EOFError):
+        return False
+
+
 class EnsembleStore:
     """Directory of passage files ``p00000.npz`` with a ``manifest.json``.
 
@@ -94,8 +105,23 @@ class EnsembleStore:
         return self.root / f"p{int(index):05d}.npz"
 
     def done(self) -> set[int]:
-        """Indices of the passages on disk."""
-        return {int(p.stem[1:]) for p in self.root.glob("p[0-9]*.npz")}
+        """Indices of the intact passages on disk.
+
+        A passage file that is not a complete archive (a disk filled up, a copy cut short: every
+        member's CRC is checked) is removed with a warning, so that it is computed again; temporary
+        files left by an interrupted writer are removed.
+        """
+        for stray in self.root.glob(".p[0-9]*.tmp.npz"):
+            stray.unlink(missing_ok=True)
+        out = set()
+        for p in self.root.glob("p[0-9]*.npz"):
+            if _intact(p):
+                out.add(int(p.stem[1:]))
+            else:
+                print(f"warning: passage file {p} is corrupt or truncated; it is computed again",
+                      file=sys.stderr)
+                p.unlink(missing_ok=True)
+        return out
 
     def save(self, rec: PassageRecord) -> Path:
         """Write one passage (atomically)."""
@@ -192,10 +218,23 @@ def make_executor(kind: str = "process", workers: int | None = None,
                                      initializer=_worker_init)
             try:
                 yield ex, f"process:{n}"
+            except BaseException:  # Ctrl-C, SIGTERM, an error: no worker outlives the run
+                _terminate_workers(ex)
+                raise
             finally:
                 ex.shutdown(wait=True, cancel_futures=True)
     else:
         raise ValueError(f"unknown executor kind {kind!r} (process, dask or serial)")
+
+
+def _terminate_workers(ex: ProcessPoolExecutor) -> None:
+    """Terminate the pool's worker processes (running passages are abandoned, not waited for).
+
+    ``ProcessPoolExecutor.shutdown`` waits for running tasks; Python 3.14 adds
+    ``terminate_workers()`` for this, on 3.11-3.13 the pool's process table is the only handle.
+    """
+    for proc in list((getattr(ex, "_processes", None) or {}).values()):
+        proc.terminate()
 
 
 def _worker_init() -> None:
