@@ -9,10 +9,18 @@ errors, warnings) and the figures of the paper's Fig. 3.1 (time histories, PSDs,
 from __future__ import annotations
 
 import argparse
+import sys
 import warnings
 from pathlib import Path
 
 import numpy as np
+
+DEFAULT_DENSITY = 1850.0  # kg/m^3, medium-dense sandy loam (docs/ground.md, section 5)
+DEFAULT_POISSON = 0.33    # -
+
+
+class GroundFrfInputError(ValueError):
+    """Options of ``ground-frf`` that contradict each other (one-line cause)."""
 
 
 def add_parser(sub) -> None:
@@ -21,7 +29,9 @@ def add_parser(sub) -> None:
         "ground-frf", help="ground FRF, Rayleigh speed and damping from two records (Fig. 3.1)",
         description="Welch spectra (one window and segment for all), |H|^2 = S_yy/S_xx, H1, H2, "
         "coherence; Rayleigh-wave speed from the cross-spectrum phase; spreading exponent and "
-        "damping ratio from the amplitude decay r^-n exp(-alpha r) (Bornitz).",
+        "damping ratio and spreading exponent by fitting the ratio of the exact half-space "
+        "Green's functions at the two distances (jackknife intervals), with the paper's "
+        "far-field form r^-n exp(-alpha r) (Bornitz) reported beside it.",
     )
     p.add_argument("near", type=Path, help="input record (nearer to the track)")
     p.add_argument("far", type=Path, help="output record (farther from the track)")
@@ -41,16 +51,28 @@ def add_parser(sub) -> None:
     p.add_argument("--coherence-min", type=float, default=0.8,
                    help="coherence threshold of the fitting band [-]")
     p.add_argument("--n", type=float, default=None, dest="spreading",
-                   help="state the geometric spreading exponent (0.5 point source); "
+                   help="state the far-field spreading exponent >= 0 (0.5 point source); "
                    "default: fitted")
-    p.add_argument("--estimator", choices=("H1", "H2", "paper"), default="H1",
-                   help="amplitude estimator for the attenuation fit")
-    p.add_argument("--density", type=float, default=1850.0,
-                   help="assumed soil density for the shear modulus [kg/m^3]")
-    p.add_argument("--poisson", type=float, default=0.33,
-                   help="assumed Poisson ratio for c_s = c_R / (c_R/c_s) [-]")
+    p.add_argument("--estimator", choices=("Hv", "H1", "H2", "paper"), default="Hv",
+                   help="FRF estimator of both fits: Hv (noise on both records in the ratio "
+                   "--noise-ratio), H1 (noise on the far record only), H2, paper (S_yy/S_xx)")
+    p.add_argument("--noise-ratio", type=float, default=1.0,
+                   help="noise-PSD ratio far/near of the Hv estimator (1: same sensors) [-]")
+    p.add_argument("--scenario", default=None,
+                   help="scenario whose [ground] section gives the density and Poisson ratio "
+                   "(the first of [[ground.layers]] when layers are given)")
+    p.add_argument("--set", dest="overrides", action="append", default=[],
+                   metavar="PATH=VALUE", help="override a scenario field (with --scenario)")
+    p.add_argument("--density", type=float, default=None,
+                   help="soil density for the shear modulus, without --scenario "
+                   f"(default {DEFAULT_DENSITY:g}) [kg/m^3]")
+    p.add_argument("--poisson", type=float, default=None,
+                   help="Poisson ratio in (-1, 0.5) for the half-space model and c_s, without "
+                   f"--scenario (default {DEFAULT_POISSON:g}) [-]")
+    p.add_argument("--level", type=float, default=0.95,
+                   help="confidence level of the reported intervals [-]")
     p.add_argument("--kr-min", type=float, default=2.0,
-                   help="warn where k_R r1 is below this in the band [-]")
+                   help="warn where k_R r1 is below this in the Bornitz band [-]")
     p.add_argument("-o", "--out", type=Path, default=Path("out") / "ground-frf",
                    help="output directory")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
@@ -63,34 +85,75 @@ def _column(text):
     return int(text) if text.lstrip("-").isdigit() else text
 
 
+def _soil_assumptions(args: argparse.Namespace) -> tuple[float, float, str, list[str]]:
+    """Density [kg/m^3], Poisson ratio [-], their source and notes (scenario or options)."""
+    if args.scenario is None:
+        if args.overrides:
+            raise GroundFrfInputError("--set needs --scenario")
+        notes = []
+        if args.density is None or args.poisson is None:
+            notes.append(
+                f"assumed soil density {args.density or DEFAULT_DENSITY:g} kg/m^3 and Poisson "
+                f"ratio {DEFAULT_POISSON if args.poisson is None else args.poisson:g} (give "
+                "--density/--poisson or --scenario): they enter c_s, G and the near field"
+            )
+        rho = DEFAULT_DENSITY if args.density is None else float(args.density)
+        nu = DEFAULT_POISSON if args.poisson is None else float(args.poisson)
+        return rho, nu, "options/defaults", notes
+    if args.density is not None or args.poisson is not None:
+        raise GroundFrfInputError(
+            "--density/--poisson and --scenario both given: the scenario's [ground] section "
+            "sets them (change it with --set ground.density=...)"
+        )
+    from frequency import load_scenario
+    from frequency.ground.halfspace import Soil
+
+    sc = load_scenario(args.scenario, args.overrides)
+    if sc.ground is None:
+        raise GroundFrfInputError(f"scenario {sc.name} has no [ground] section")
+    mat = sc.ground.layers[0] if sc.ground.layers else sc.ground
+    soil = Soil(mat.shear_wave_speed, mat.density, poisson_ratio=mat.poisson_ratio,
+                compression_wave_speed=mat.compression_wave_speed)
+    where = "[[ground.layers]][0]" if sc.ground.layers else "[ground]"
+    notes = []
+    if sc.ground.layers:
+        notes.append(f"scenario {sc.name} has layers: density and Poisson ratio of the top "
+                     "layer used for the half-space fit")
+    return float(soil.density), float(soil.nu), f"scenario {sc.name} {where}", notes
+
+
 def run(args: argparse.Namespace) -> int:
     """Estimate, fit and write; prints the fitted properties."""
     from frequency.ground import files
     from frequency.ground.experimental import (
+        check_density,
         check_distances,
-        cross_spectra,
-        fit_attenuation,
-        fit_rayleigh_speed,
+        check_poisson_ratio,
+        estimate_soil,
         frf_estimates,
-        soil_from_fits,
+        soil_moduli,
     )
     from frequency.ground.records import read_record
 
     check_distances(*args.distances)
+    rho, nu, source, notes = _soil_assumptions(args)
+    check_density(rho)
+    check_poisson_ratio(nu)
     col = _column(args.column)
     x = read_record(args.near, fs=args.fs, column=col, scale=args.scale)
     y = read_record(args.far, fs=args.fs, column=col, scale=args.scale)
     dist = tuple(args.distances)
-    cs = cross_spectra(x, y, resolution_hz=args.resolution, window=args.window,
-                       overlap=args.overlap)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = estimate_soil(
+            x, y, dist, nu, args.spreading, args.fmin, args.fmax, args.coherence_min,
+            args.estimator, args.noise_ratio, args.resolution, args.window, args.overlap,
+            args.kr_min, args.level)
+    notes += res.warnings
+    cs, ray, att, gr = res.spectra, res.rayleigh, res.bornitz, res.green
     est = frf_estimates(cs)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        ray = fit_rayleigh_speed(cs, dist, args.fmin, args.fmax, args.coherence_min, args.kr_min)
-        att = fit_attenuation(cs, dist, ray, args.spreading, args.fmin, args.fmax,
-                              args.coherence_min, args.estimator, args.kr_min)
-    notes = sorted({str(w.message) for w in caught})
-    soil = soil_from_fits(ray, att, args.density, args.poisson)
+    soil = soil_moduli(gr, rho)
+    soil["assumptions_source"] = source
 
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
@@ -112,10 +175,13 @@ def run(args: argparse.Namespace) -> int:
                     "duration_s": x.duration, "unit": args.unit},
         "distances_m": list(dist),
         "welch": {"window": cs.window, "nperseg": cs.nperseg, "overlap": args.overlap,
-                  "averages": cs.n_averages, "resolution_hz": x.fs / cs.nperseg},
-        "rayleigh": ray.summary(),
-        "attenuation": att.summary(),
-        "attenuation_alpha_per_m_at_band_centre": att.alpha(0.5 * (att.f_lo + att.f_hi)),
+                  "averages": cs.n_averages, "resolution_hz": x.fs / cs.nperseg,
+                  "far_record_advanced_samples": cs.shift},
+        "units": {"speed": "m/s", "damping_ratio": "-", "n": "-", "f": "Hz",
+                  "shear_modulus": "Pa", "density": "kg/m^3", "alpha_per_hz": "1/(m Hz)"},
+        "estimate": gr.summary(),
+        "rayleigh_phase_fit": ray.summary(),
+        "bornitz_far_field_fit": None if att is None else att.summary(),
         "soil": soil,
         "damping_convention": "damping ratio zeta: mu* = mu (1 + 2 i zeta); loss factor 2 zeta",
         "warnings": notes,
@@ -128,16 +194,24 @@ def run(args: argparse.Namespace) -> int:
         written += [
             gp.save(gp.records_figure(x, y, labels, args.unit), out / "records.png"),
             gp.save(gp.record_psd_figure(cs, labels, u2), out / "psd.png"),
-            gp.save(gp.frf_figure(est, (ray.f_lo, ray.f_hi)), out / "frf.png"),
+            gp.save(gp.frf_figure(est, (gr.f_lo, gr.f_hi)), out / "frf.png"),
         ]
     for note in notes:
-        print(f"warning: {note}")
-    print(f"Rayleigh speed c_R = {ray.speed:.4g} +- {ray.speed_std:.2g} m/s "
-          f"({ray.f_lo:g}-{ray.f_hi:g} Hz)")
-    n_txt = "fitted" if att.n_fitted else "stated"
-    print(f"spreading n = {att.n:.3g} +- {att.n_std:.2g} ({n_txt}); damping ratio zeta = "
-          f"{att.damping_ratio:.4g} +- {att.damping_ratio_std:.2g}")
-    print(f"c_s = {soil['shear_wave_speed']:.4g} m/s (nu = {args.poisson:g}), G = "
-          f"{soil['shear_modulus'] / 1e6:.4g} MPa (rho = {args.density:g} kg/m^3)")
+        print(f"warning: {note}", file=sys.stderr)
+    pct = f"{100 * gr.level:g} %"
+    n_txt = "fitted" if gr.n_fitted else "stated"
+    print(f"half-space fit {gr.f_lo:g}-{gr.f_hi:g} Hz (nu = {nu:g}, {args.estimator}), "
+          f"{pct} intervals ({gr.uncertainty}), chi2/dof = {gr.chi2_dof:.3g}:")
+    print(f"  Rayleigh speed c_R = {gr.speed:.5g} +- {gr.speed_std:.2g} m/s "
+          f"[{gr.speed_interval[0]:.5g}, {gr.speed_interval[1]:.5g}]")
+    print(f"  damping ratio zeta = {gr.damping_ratio:.4g} +- {gr.damping_ratio_std:.2g} "
+          f"[{gr.damping_interval[0]:.4g}, {gr.damping_interval[1]:.4g}]")
+    print(f"  spreading n = {gr.n:.4g} +- {gr.n_std:.2g} ({n_txt}; 0.5 point load)")
+    print(f"  c_s = {soil['shear_wave_speed']:.5g} m/s, G = {soil['shear_modulus'] / 1e6:.4g} "
+          f"MPa (rho = {rho:g} kg/m^3)")
+    if att is not None:
+        print(f"Bornitz far-field form {att.f_lo:g}-{att.f_hi:g} Hz: n = {att.n:.3g} +- "
+              f"{att.n_std:.2g}, zeta = {att.damping_ratio:.4g} +- "
+              f"{att.damping_ratio_std:.2g} (the paper's form; biased where k_R r is small)")
     print(f"written {len(written)} files to {out}/")
-    return 0 if np.isfinite(ray.speed) else 2
+    return 0

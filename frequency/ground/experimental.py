@@ -50,11 +50,23 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy import signal
 
-from frequency.ground.halfspace import rayleigh_speed_ratio
+from frequency.ground.halfspace import Soil, normalized_green, rayleigh_speed_ratio
 from frequency.ground.records import Record, RecordError, check_pair
 
 __all__ = [
     "GroundWarning",
+    "FitInputError",
+    "GroupSpectra",
+    "ESTIMATORS",
+    "frf_from_spectra",
+    "check_band",
+    "check_poisson_ratio",
+    "check_density",
+    "GreenRatioFit",
+    "fit_green_ratio",
+    "SoilEstimate",
+    "estimate_soil",
+    "soil_moduli",
     "CrossSpectra",
     "cross_spectra",
     "FrfEstimates",
@@ -70,6 +82,10 @@ __all__ = [
 
 class GroundWarning(UserWarning):
     """A fit outside its assumptions (e.g. k_R r >> 1 not satisfied)."""
+
+
+class FitInputError(ValueError):
+    """A fit option or a fitted result that is physically impossible (one-line cause)."""
 
 
 @dataclass(frozen=True)
@@ -92,6 +108,12 @@ class CrossSpectra:
         Window name.
     fs : float
         Sampling rate [Hz].
+    groups : GroupSpectra, optional
+        The same spectra summed over contiguous groups of segments (delete-a-group jackknife
+        of the fits); ``None`` when not computed.
+    shift : int
+        Samples by which y was advanced before the spectra (pre-alignment on an expected
+        delay); ``sxy`` is restored to the unshifted records by ``exp(-i w shift / fs)`` [-].
     """
 
     f_hz: np.ndarray
@@ -102,6 +124,8 @@ class CrossSpectra:
     nperseg: int
     window: str
     fs: float
+    groups: "GroupSpectra | None" = None
+    shift: int = 0
 
     def delay_bias(self, delay_s: float) -> float:
         """Time-delay bias factor of the cross-spectrum magnitude for a delay [-].
@@ -109,13 +133,63 @@ class CrossSpectra:
         A wave reaching y a time ``tau`` after x shares only part of each windowed segment:
         ``|S_xy|`` is reduced by ``b = sum w[k] w[k + m] / sum w[k]^2`` with ``m = tau fs``
         (Bendat & Piersol 2010, sec. 9.1.4); H1 and the coherence are biased low by ``b`` and
-        ``b^2``. The Rayleigh-wave delay ``(r2 - r1)/c_R`` fixes ``b``.
+        ``b^2``. The Rayleigh-wave delay ``(r2 - r1)/c_R`` fixes ``b``. With records
+        pre-aligned by ``shift`` samples only the remaining delay counts.
         """
         w = signal.get_window(self.window, self.nperseg)
-        m = int(round(abs(delay_s) * self.fs))
+        m = int(round(abs(delay_s * self.fs - self.shift)))
         if m >= self.nperseg:
             return 0.0
         return float(np.sum(w[: self.nperseg - m] * w[m:]) / np.sum(w * w))
+
+
+@dataclass(frozen=True)
+class GroupSpectra:
+    """Welch spectra summed over contiguous groups of segments (for the jackknife).
+
+    Attributes
+    ----------
+    sxx, syy : ndarray (ng, nf)
+        Sums of the segments' one-sided periodograms per group [unit^2/Hz].
+    sxy : ndarray (ng, nf) complex
+        Sums of the segments' cross-periodograms conj(X) Y per group [unit^2/Hz].
+    counts : ndarray (ng,)
+        Segments per group [-]; ``sxx.sum(0) / counts.sum()`` equals the Welch estimate.
+    """
+
+    sxx: np.ndarray
+    syy: np.ndarray
+    sxy: np.ndarray
+    counts: np.ndarray
+
+    def leave_one_out(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Spectra (ng, nf) of the record without each group in turn [unit^2/Hz]."""
+        m = (self.counts.sum() - self.counts)[:, None]
+        return ((self.sxx.sum(0) - self.sxx) / m, (self.syy.sum(0) - self.syy) / m,
+                (self.sxy.sum(0) - self.sxy) / m)
+
+
+def _group_spectra(x: np.ndarray, y: np.ndarray, fs: float, window: str, nperseg: int,
+                   noverlap: int, n_groups: int) -> GroupSpectra:
+    """Per-group sums of the periodograms that ``scipy.signal.welch``/``csd`` average."""
+    step = nperseg - noverlap
+    win = signal.get_window(window, nperseg)
+    scale = np.full(nperseg // 2 + 1, 2.0 / (fs * np.sum(win * win)))
+    scale[0] /= 2
+    if nperseg % 2 == 0:
+        scale[-1] /= 2
+    fx = np.lib.stride_tricks.sliding_window_view(x, nperseg)[::step]
+    fy = np.lib.stride_tricks.sliding_window_view(y, nperseg)[::step]
+    parts = np.array_split(np.arange(fx.shape[0]), min(n_groups, fx.shape[0]))
+    out = np.zeros((3, len(parts), scale.size), dtype=complex)
+    for g, idx in enumerate(parts):
+        a = np.fft.rfft((fx[idx] - fx[idx].mean(axis=1, keepdims=True)) * win, axis=1)
+        b = np.fft.rfft((fy[idx] - fy[idx].mean(axis=1, keepdims=True)) * win, axis=1)
+        out[0, g] = np.sum(np.abs(a) ** 2, axis=0) * scale
+        out[1, g] = np.sum(np.abs(b) ** 2, axis=0) * scale
+        out[2, g] = np.sum(np.conj(a) * b, axis=0) * scale
+    return GroupSpectra(out[0].real, out[1].real, out[2],
+                        np.array([idx.size for idx in parts], dtype=float))
 
 
 def cross_spectra(
@@ -126,6 +200,8 @@ def cross_spectra(
     window: str = "hann",
     overlap: float = 0.5,
     min_averages: int = 8,
+    jackknife_groups: int = 20,
+    align_delay: float = 0.0,
 ) -> CrossSpectra:
     """Welch PSDs and cross-spectrum of two simultaneous records.
 
@@ -143,6 +219,14 @@ def cross_spectra(
         Segment overlap fraction in [0, 1) [-].
     min_averages : int
         Fewest segments accepted [-] (random error of the estimates ~ 1/sqrt(n_averages)).
+    jackknife_groups : int
+        Contiguous groups of segments kept for the jackknife uncertainty of the fits [-]
+        (0: none).
+    align_delay : float
+        Expected delay of y behind x [s]: y is advanced by ``m = round(delay fs)`` samples
+        (both records cut to ``n - m``) before the spectra and ``S_xy`` multiplied by
+        ``exp(-i w m / fs)``, so that the segments share the same wave (no time-delay bias,
+        Bendat & Piersol 2010, sec. 9.1.4) and the phase is that of the records as given.
 
     Returns
     -------
@@ -155,6 +239,11 @@ def cross_spectra(
     """
     check_pair(x, y)
     fs = x.fs
+    shift = int(round(align_delay * fs)) if np.isfinite(align_delay) else 0
+    if not 0 <= shift < x.data.size // 2:
+        raise RecordError(f"alignment delay {align_delay} s must lie in [0, half the record "
+                          f"length {x.duration / 2:.4g} s)")
+    xd, yd = x.data[: x.data.size - shift], y.data[shift:]
     if nperseg is None:
         df = 0.5 if resolution_hz is None else float(resolution_hz)
         if not df > 0:
@@ -163,7 +252,7 @@ def cross_spectra(
     if not (0 <= overlap < 1):
         raise RecordError(f"overlap must be in [0, 1), got {overlap}")
     noverlap = int(round(overlap * nperseg))
-    n = x.data.size
+    n = xd.size
     nseg = 0 if n < nperseg else 1 + (n - nperseg) // (nperseg - noverlap)
     if nseg < min_averages:
         need = nperseg + (min_averages - 1) * (nperseg - noverlap)
@@ -173,10 +262,16 @@ def cross_spectra(
             f"({need} samples = {need / fs:.4g} s); coarsen the resolution or record longer"
         )
     kw = dict(fs=fs, window=window, nperseg=nperseg, noverlap=noverlap, detrend="constant")
-    f, sxx = signal.welch(x.data, **kw)
-    _, syy = signal.welch(y.data, **kw)
-    _, sxy = signal.csd(x.data, y.data, **kw)
-    return CrossSpectra(f, sxx, syy, sxy, nseg, nperseg, window, float(fs))
+    f, sxx = signal.welch(xd, **kw)
+    _, syy = signal.welch(yd, **kw)
+    _, sxy = signal.csd(xd, yd, **kw)
+    rot = np.exp(-2j * np.pi * f * shift / fs)
+    sxy = sxy * rot
+    groups = None
+    if jackknife_groups > 0:
+        groups = _group_spectra(xd, yd, fs, window, nperseg, noverlap, jackknife_groups)
+        groups = GroupSpectra(groups.sxx, groups.syy, groups.sxy * rot, groups.counts)
+    return CrossSpectra(f, sxx, syy, sxy, nseg, nperseg, window, float(fs), groups, shift)
 
 
 @dataclass(frozen=True)
@@ -220,8 +315,101 @@ def frf_estimates(cs: CrossSpectra) -> FrfEstimates:
     return FrfEstimates(cs.f_hz, h1, h2, coh, hp, rel)
 
 
-def _band(f, coh, fmin, fmax, coh_min) -> np.ndarray:
+def check_band(
+    fs: float, fmin: float | None, fmax: float | None, coherence_min: float
+) -> None:
+    """Require 0 <= fmin < fmax <= fs/2 [Hz] and a coherence threshold in (0, 1] [-].
+
+    Raises
+    ------
+    FitInputError
+    """
+    if fmin is not None and not (np.isfinite(fmin) and fmin >= 0):
+        raise FitInputError(f"fmin must be finite and >= 0 [Hz], got {fmin}")
+    if fmax is not None and not (np.isfinite(fmax) and 0 < fmax <= fs / 2):
+        raise FitInputError(
+            f"fmax = {fmax} Hz must lie in (0, {fs / 2:g}] Hz (the Nyquist frequency fs/2 of "
+            f"records sampled at {fs:g} Hz)"
+        )
+    if fmin is not None and fmax is not None and not fmin < fmax:
+        raise FitInputError(f"fmin = {fmin} Hz must be below fmax = {fmax} Hz")
+    if not (np.isfinite(coherence_min) and 0 < coherence_min <= 1):
+        raise FitInputError(f"coherence threshold must lie in (0, 1] [-], got {coherence_min}")
+
+
+ESTIMATORS = ("Hv", "H1", "H2", "paper")
+
+
+def frf_from_spectra(
+    sxx: np.ndarray, syy: np.ndarray, sxy: np.ndarray, estimator: str = "Hv",
+    noise_ratio: float = 1.0, delay_bias: float = 1.0,
+) -> np.ndarray:
+    """Complex FRF y/x from auto- and cross-spectra, corrected for the Welch delay bias [-].
+
+    ``S_xy`` is first divided by the time-delay bias ``b`` (:meth:`CrossSpectra.delay_bias`).
+
+    * ``"H1"`` = S_xy/S_xx: unbiased by noise on y, low by ``1 + N_x/S_x`` with noise on x;
+    * ``"H2"`` = S_yy/S_yx: unbiased by noise on x, high by ``1 + N_y/S_y``;
+    * ``"Hv"``: total least squares with the noise-PSD ratio ``lambda = N_y / N_x``
+      (Wicks & Vold 1986, the "Hs" estimator): with ``a = lambda S_xx``,
+      ``mu = (a + S_yy)/2 + sqrt(((a - S_yy)/2)^2 + lambda |S_xy|^2)`` (largest eigenvalue of
+      the noise-whitened spectral matrix), ``H = lambda S_xy / (mu - S_yy)``; unbiased when the
+      two noise PSDs are in the ratio lambda (1: identical sensors and noise floors);
+      lambda -> inf gives H1, lambda -> 0 gives H2;
+    * ``"paper"``: ``sqrt(S_yy/S_xx)`` with the phase of S_xy (section 3.1 of the paper; biased
+      unless the two records have equal signal-to-noise ratios at every frequency).
+
+    Parameters
+    ----------
+    sxx, syy : ndarray
+        Auto-PSDs of x and y [unit^2/Hz].
+    sxy : ndarray complex
+        Cross-PSD E[conj(X) Y] [unit^2/Hz].
+    estimator : {"Hv", "H1", "H2", "paper"}
+    noise_ratio : float
+        lambda = N_y/N_x > 0 for ``"Hv"`` [-].
+    delay_bias : float
+        b in (0, 1] [-].
+
+    Returns
+    -------
+    ndarray complex
+        H [-], the shape of the inputs.
+
+    References
+    ----------
+    Wicks, A. L., Vold, H. (1986). The Hs frequency response function estimator. Proc. 4th
+    IMAC, 897-899. Bendat & Piersol (2010), sec. 9.2.
+    """
+    if estimator not in ESTIMATORS:
+        raise FitInputError(f"estimator must be one of {', '.join(ESTIMATORS)}, got "
+                            f"{estimator!r}")
+    if not (np.isfinite(noise_ratio) and noise_ratio > 0):
+        raise FitInputError(f"noise ratio N_far/N_near must be finite and > 0 [-], got "
+                            f"{noise_ratio}")
+    if not 0 < delay_bias <= 1:
+        raise FitInputError(f"delay bias must lie in (0, 1] [-], got {delay_bias}: the "
+                            "delay exceeds the Welch segment (use a finer resolution)")
+    c = sxy / delay_bias
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if estimator == "H1":
+            return c / sxx
+        if estimator == "H2":
+            return syy / np.conj(c)
+        if estimator == "paper":
+            return np.sqrt(syy / sxx) * np.exp(1j * np.angle(c))
+        lam = float(noise_ratio)
+        a = lam * sxx
+        mu = 0.5 * (a + syy) + np.sqrt(0.25 * (a - syy) ** 2 + lam * np.abs(c) ** 2)
+        return lam * c / (mu - syy)
+
+
+def _band(
+    f: np.ndarray, coh: np.ndarray, fmin: float | None, fmax: float | None, coh_min: float,
+    fs: float | None = None,
+) -> np.ndarray:
     """Indices of the longest contiguous run with coherence >= coh_min in [fmin, fmax]."""
+    check_band(float(fs) if fs is not None else 2 * float(f[-1]), fmin, fmax, coh_min)
     ok = (f >= (fmin if fmin is not None else 0.0) * (1 - 1e-12))
     ok &= f <= (fmax if fmax is not None else np.inf)
     ok &= coh >= coh_min
@@ -328,7 +516,7 @@ def fit_rayleigh_speed(
     r1, r2 = map(float, distances)
     check_distances(r1, r2)
     est = frf_estimates(cs)
-    idx = _band(cs.f_hz, est.coherence, fmin, fmax, coherence_min)
+    idx = _band(cs.f_hz, est.coherence, fmin, fmax, coherence_min, cs.fs)
     f = cs.f_hz[idx]
     phase = np.unwrap(np.angle(cs.sxy[idx]))
     sig = np.maximum(est.rel_std[idx], 1e-6)
@@ -380,7 +568,7 @@ class AttenuationFit:
     f_lo, f_hi : float
         Band used [Hz].
     estimator : str
-        Amplitude estimator used ("H1", "H2" or "paper" = sqrt(S_yy/S_xx)).
+        Amplitude estimator used ("Hv", "H1", "H2" or "paper" = sqrt(S_yy/S_xx)).
     """
 
     n: float
@@ -410,8 +598,9 @@ def fit_attenuation(
     fmin: float | None = None,
     fmax: float | None = None,
     coherence_min: float = 0.8,
-    estimator: str = "H1",
+    estimator: str = "Hv",
     kr_min: float = 2.0,
+    noise_ratio: float = 1.0,
 ) -> AttenuationFit:
     """Geometric spreading and material damping from the amplitude decay (Bornitz 1931).
 
@@ -429,8 +618,10 @@ def fit_attenuation(
         Stated spreading exponent [-] (0.5 point source); ``None`` fits it.
     fmin, fmax, coherence_min, kr_min
         As :func:`fit_rayleigh_speed`.
-    estimator : {"H1", "H2", "paper"}
-        Amplitude |H1|, |H2| or sqrt(S_yy/S_xx).
+    estimator : {"Hv", "H1", "H2", "paper"}
+        Amplitude estimator, see :func:`frf_from_spectra` (corrected for the delay bias).
+    noise_ratio : float
+        Noise-PSD ratio N_far/N_near of the ``"Hv"`` estimator [-].
 
     Returns
     -------
@@ -439,15 +630,11 @@ def fit_attenuation(
     r1, r2 = map(float, distances)
     check_distances(r1, r2)
     est = frf_estimates(cs)
-    idx = _band(cs.f_hz, est.coherence, fmin, fmax, coherence_min)
+    idx = _band(cs.f_hz, est.coherence, fmin, fmax, coherence_min, cs.fs)
     f = cs.f_hz[idx]
-    amp = {"H1": np.abs(est.h1), "H2": np.abs(est.h2), "paper": np.sqrt(est.h2_paper)}
-    if estimator not in amp:
-        raise ValueError(f"estimator must be H1, H2 or paper, got {estimator!r}")
-    # remove the time-delay bias of the Welch cross-spectrum (H1 low, H2 high by b)
     bias = cs.delay_bias((r2 - r1) / rayleigh.speed)
-    corr = {"H1": 1 / bias, "H2": bias, "paper": 1.0}[estimator]
-    y = np.log(amp[estimator][idx] * corr)
+    h = frf_from_spectra(cs.sxx[idx], cs.syy[idx], cs.sxy[idx], estimator, noise_ratio, bias)
+    y = np.log(np.abs(h))
     w = 1 / np.maximum(est.rel_std[idx], 1e-6) ** 2
     lr = np.log(r2 / r1)
     dr = r2 - r1
@@ -496,6 +683,8 @@ def soil_from_fits(
         ``shear_wave_speed`` [m/s], ``shear_modulus`` [Pa], their standard errors, and
         ``shear_damping`` [-] (= zeta_R, exact for zeta_p = zeta_s), with the assumptions.
     """
+    check_density(density)
+    check_poisson_ratio(poisson_ratio)
     ratio = rayleigh_speed_ratio(poisson_ratio)
     cs = rayleigh.speed / ratio
     cs_std = rayleigh.speed_std / ratio
@@ -511,3 +700,440 @@ def soil_from_fits(
         "shear_damping": attenuation.damping_ratio,
         "shear_damping_std": attenuation.damping_ratio_std,
     }
+
+
+# ------------------------------------------------------------------ half-space Green-ratio fit
+@dataclass(frozen=True)
+class GreenRatioFit:
+    """Soil from the ratio of the exact half-space Green's functions at the two distances.
+
+    Model ``H(f) = (r1/r2)^(n - 1/2) G(r2, f) / G(r1, f)`` with ``G`` the vertical surface
+    receptance of a homogeneous half-space (:func:`~frequency.ground.halfspace.normalized_green`)
+    for a Rayleigh speed c_R, a damping ratio zeta (= zeta_s = zeta_p) and the assumed Poisson
+    ratio; ``n = 1/2`` is the point load itself (``n`` is the far-field spreading exponent).
+
+    Attributes
+    ----------
+    speed, speed_std : float
+        Elastic Rayleigh-wave speed c_R and its standard error [m/s].
+    shear_wave_speed, shear_wave_speed_std : float
+        c_s = c_R / (c_R/c_s)(nu) [m/s].
+    damping_ratio, damping_ratio_std : float
+        Hysteretic damping ratio zeta [-] (mu* = mu (1 + 2 i zeta)).
+    n, n_std : float
+        Far-field spreading exponent [-] (fitted, or stated with std 0).
+    n_fitted : bool
+        Whether n was fitted.
+    level : float
+        Confidence level of the intervals [-].
+    speed_interval, damping_interval, n_interval : tuple of float
+        Two-sided intervals at ``level`` (Student t with ``groups - 1`` degrees of freedom)
+        [m/s], [-], [-].
+    correlation_damping_n : float
+        Correlation coefficient of the zeta and n estimates [-] (0 when n is stated).
+    poisson_ratio : float
+        Assumed Poisson ratio [-].
+    chi2_dof : float
+        Weighted residual sum of squares per degree of freedom [-] (about 1 when the
+        half-space model holds; the weights are the random errors of |H| and phase).
+    uncertainty : str
+        ``"jackknife"`` (delete-a-group over ``groups`` contiguous blocks of Welch segments) or
+        ``"least-squares"`` (covariance scaled by chi2_dof, when no groups are kept).
+    groups : int
+        Jackknife groups [-].
+    f_lo, f_hi : float
+        Band used [Hz].
+    kr_min : float
+        k_R r1 at the low end of the band [-].
+    estimator : str
+        FRF estimator (see :func:`frf_from_spectra`).
+    noise_ratio : float
+        N_far/N_near of the ``"Hv"`` estimator [-].
+    """
+
+    speed: float
+    speed_std: float
+    shear_wave_speed: float
+    shear_wave_speed_std: float
+    damping_ratio: float
+    damping_ratio_std: float
+    n: float
+    n_std: float
+    n_fitted: bool
+    level: float
+    speed_interval: tuple[float, float]
+    damping_interval: tuple[float, float]
+    n_interval: tuple[float, float]
+    correlation_damping_n: float
+    poisson_ratio: float
+    chi2_dof: float
+    uncertainty: str
+    groups: int
+    f_lo: float
+    f_hi: float
+    kr_min: float
+    estimator: str
+    noise_ratio: float
+
+    def summary(self) -> dict[str, object]:
+        """JSON-ready scalars."""
+        d = asdict(self)
+        for k in ("speed_interval", "damping_interval", "n_interval"):
+            d[k] = list(d[k])
+        return d
+
+
+def check_poisson_ratio(nu: float) -> None:
+    """Require a Poisson ratio in (-1, 0.5) [-]; FitInputError else."""
+    if not (np.isfinite(nu) and -1.0 < nu < 0.5):
+        raise FitInputError(f"Poisson ratio must lie in (-1, 0.5) [-], got {nu}")
+
+
+def _log_green_ratio(
+    f: np.ndarray, r1: float, r2: float, c_r: float, zeta: float, nu: float, accuracy: float
+) -> np.ndarray:
+    """Complex ln(G(r2)/G(r1)) of the half-space, c_R elastic, zeta_s = zeta_p [-]."""
+    soil = Soil(c_r / rayleigh_speed_ratio(nu), 1.0, poisson_ratio=nu, shear_damping=zeta,
+                compression_damping=zeta)
+    a = 2 * np.pi * f / soil.shear_wave_speed
+    w = normalized_green(np.concatenate([a * r1, a * r2]), *soil.ratios(), accuracy=accuracy)
+    return np.log(r1 / r2) + np.log(w[f.size:] / w[: f.size])
+
+
+def fit_green_ratio(
+    cs: CrossSpectra,
+    distances: tuple[float, float],
+    poisson_ratio: float,
+    start: tuple[float, float],
+    n: float | None = None,
+    fmin: float | None = None,
+    fmax: float | None = None,
+    coherence_min: float = 0.8,
+    estimator: str = "Hv",
+    noise_ratio: float = 1.0,
+    level: float = 0.95,
+    accuracy: float = 0.5,
+) -> GreenRatioFit:
+    """Fit c_R, zeta (and n) to the measured FRF with the exact half-space Green's function.
+
+    Minimises ``sum (ln|H_d| - ln|H_m|)^2 / s^2 + (arg(H_d / H_m))^2 / s^2`` over the coherent
+    band, ``s = sqrt(1 - g^2) / (|g| sqrt(2 n_d))`` the random error of |H| and of the phase
+    (Bendat & Piersol 2010, eq. 9.52), with ``scipy.optimize.least_squares`` from ``start``.
+    Near field, body waves and the dispersion of the damped Rayleigh pole are in the model, so
+    the whole coherent band is used; only the half-space itself (homogeneous, point source,
+    zeta_p = zeta_s, the assumed nu) is assumed.
+
+    Parameters
+    ----------
+    cs : CrossSpectra
+        Spectra of the near (x) and far (y) records (with ``groups`` for the jackknife).
+    distances : (float, float)
+        Source distances r1 < r2 [m].
+    poisson_ratio : float
+        Assumed Poisson ratio nu in (-1, 0.5) [-].
+    start : (float, float)
+        Starting c_R [m/s] (e.g. :func:`fit_rayleigh_speed`) and zeta [-].
+    n : float, optional
+        Stated far-field spreading exponent (0.5 the point load); ``None`` fits it.
+    fmin, fmax, coherence_min
+        As :func:`fit_rayleigh_speed`.
+    estimator : str
+        FRF estimator, :func:`frf_from_spectra` (default ``"Hv"``).
+    noise_ratio : float
+        N_far/N_near for ``"Hv"`` [-].
+    level : float
+        Confidence level of the reported intervals [-].
+    accuracy : float
+        Node-count scale of :func:`normalized_green` (0.5: about 1e-6 relative).
+
+    Returns
+    -------
+    GreenRatioFit
+
+    Raises
+    ------
+    FitInputError
+        Bad options or a fit that does not converge.
+    """
+    from scipy import optimize, stats
+
+    r1, r2 = map(float, distances)
+    check_distances(r1, r2)
+    check_poisson_ratio(poisson_ratio)
+    if n is not None and not (np.isfinite(n) and n >= 0):
+        raise FitInputError(f"spreading exponent n must be >= 0 [-], got {n}")
+    if not 0 < level < 1:
+        raise FitInputError(f"confidence level must lie in (0, 1), got {level}")
+    est = frf_estimates(cs)
+    idx = _band(cs.f_hz, est.coherence, fmin, fmax, coherence_min, cs.fs)
+    f = cs.f_hz[idx]
+    c0, z0 = float(start[0]), float(np.clip(start[1], 1e-3, 0.3))
+    bias = cs.delay_bias((r2 - r1) / c0)
+
+    def data(sxx: np.ndarray, syy: np.ndarray, sxy: np.ndarray) -> np.ndarray:
+        return frf_from_spectra(sxx, syy, sxy, estimator, noise_ratio, bias)
+
+    hd = data(cs.sxx[idx], cs.syy[idx], cs.sxy[idx])
+    sw = 1.0 / np.maximum(est.rel_std[idx], 1e-6)
+    lr = np.log(r1 / r2)
+    cache: dict[tuple[float, float], np.ndarray] = {}
+
+    def model(p: np.ndarray) -> np.ndarray:
+        key = (float(p[0]), float(p[1]))
+        if key not in cache:
+            cache[key] = _log_green_ratio(f, r1, r2, key[0] * c0, key[1], poisson_ratio,
+                                          accuracy)
+        lm = cache[key]
+        return lm + ((p[2] if n is None else n) - 0.5) * lr
+
+    def resid(p: np.ndarray, h: np.ndarray = hd) -> np.ndarray:
+        lm = model(p)
+        return np.concatenate([(np.log(np.abs(h)) - lm.real) * sw,
+                               np.angle(h * np.exp(-lm)) * sw])
+
+    steps = np.array([1e-5, 1e-5, 1e-3])
+
+    def jac(p: np.ndarray, h: np.ndarray = hd) -> np.ndarray:
+        base = resid(p, h)
+        cols = []
+        for k in range(p.size):
+            q = p.copy()
+            q[k] += steps[k]
+            cols.append((resid(q, h) - base) / steps[k])
+        return np.column_stack(cols)
+
+    p0 = np.array([1.0, z0] + ([0.5] if n is None else []))
+    lo = [0.7, 0.0] + ([-np.inf] if n is None else [])
+    hi = [1.4, 0.45] + ([np.inf] if n is None else [])
+    sol = optimize.least_squares(resid, p0, jac=jac, bounds=(lo, hi), x_scale=[0.01, 0.01, 0.1][
+        : p0.size], xtol=1e-10, ftol=1e-12, gtol=1e-10)
+    if not sol.success:
+        raise FitInputError(f"half-space fit did not converge ({sol.message})")
+    p = sol.x
+    j = jac(p)
+    dof = max(2 * f.size - p.size, 1)
+    chi2 = float(np.sum(sol.fun**2)) / dof
+    jinv = np.linalg.pinv(j)
+    groups = cs.groups
+    if groups is not None and groups.counts.size >= 3:
+        sxx_b, syy_b, sxy_b = groups.leave_one_out()
+        deltas = np.array([-jinv @ resid(p, data(a[idx], b[idx], c[idx]))
+                           for a, b, c in zip(sxx_b, syy_b, sxy_b)])
+        ng = deltas.shape[0]
+        dd = deltas - deltas.mean(axis=0)
+        cov = (ng - 1) / ng * dd.T @ dd
+        method, tq = "jackknife", float(stats.t.ppf(0.5 + level / 2, ng - 1))
+    else:
+        ng = 0
+        cov = np.linalg.inv(j.T @ j) * max(chi2, 1.0)
+        method, tq = "least-squares", float(stats.norm.ppf(0.5 + level / 2))
+    std = np.sqrt(np.diag(cov))
+    c_r, c_std = float(p[0] * c0), float(std[0] * c0)
+    zeta, z_std = float(p[1]), float(std[1])
+    n_val, n_std = (float(p[2]), float(std[2])) if n is None else (float(n), 0.0)
+    corr = float(cov[1, 2] / (std[1] * std[2])) if n is None and std[2] > 0 else 0.0
+    ratio = rayleigh_speed_ratio(poisson_ratio)
+    return GreenRatioFit(
+        c_r, c_std, c_r / ratio, c_std / ratio, zeta, z_std, n_val, n_std, n is None, level,
+        (c_r - tq * c_std, c_r + tq * c_std), (zeta - tq * z_std, zeta + tq * z_std),
+        (n_val - tq * n_std, n_val + tq * n_std), corr, float(poisson_ratio), chi2, method, ng,
+        float(f[0]), float(f[-1]), float(2 * np.pi * f[0] * r1 / c_r), estimator,
+        float(noise_ratio),
+    )
+
+
+@dataclass(frozen=True)
+class SoilEstimate:
+    """Everything :func:`estimate_soil` fitted from one pair of records.
+
+    Attributes
+    ----------
+    spectra : CrossSpectra
+        Spectra of the records pre-aligned on the Rayleigh delay.
+    rayleigh : RayleighFit
+        Far-field phase fit (start of the half-space fit; phase velocity c(f)).
+    bornitz : AttenuationFit or None
+        The paper's far-field form r^-n exp(-alpha r) (Bornitz 1931), reported beside the
+        default; ``None`` when it gave a physically impossible n < 0 or zeta < 0 (warning).
+    green : GreenRatioFit
+        The default estimate (exact half-space Green's-function ratio).
+    warnings : list of str
+        Doubts about the result (also issued as :class:`GroundWarning`).
+    """
+
+    spectra: CrossSpectra
+    rayleigh: RayleighFit
+    bornitz: AttenuationFit | None
+    green: GreenRatioFit
+    warnings: list[str]
+
+
+def estimate_soil(
+    x: Record,
+    y: Record,
+    distances: tuple[float, float],
+    poisson_ratio: float,
+    n: float | None = None,
+    fmin: float | None = None,
+    fmax: float | None = None,
+    coherence_min: float = 0.8,
+    estimator: str = "Hv",
+    noise_ratio: float = 1.0,
+    resolution_hz: float = 0.5,
+    window: str = "hann",
+    overlap: float = 0.5,
+    kr_min: float = 2.0,
+    level: float = 0.95,
+    chi2_max: float = 3.0,
+) -> SoilEstimate:
+    """Rayleigh speed, damping ratio and spreading from a near and a far record.
+
+    Steps: (1) Welch spectra and the far-field phase fit give a first c_R; (2) the far record
+    is advanced by the delay ``(r2 - r1)/c_R`` and the spectra recomputed (no time-delay bias);
+    (3) phase fit again, Bornitz fit, and the default :func:`fit_green_ratio` with jackknife
+    intervals; (4) physical checks.
+
+    Parameters
+    ----------
+    x, y : Record
+        Near and far records (same rate and length, any kinematic quantity, the same for both).
+    distances : (float, float)
+        r1 < r2 [m].
+    poisson_ratio : float
+        Assumed Poisson ratio in (-1, 0.5) [-].
+    n : float, optional
+        Stated spreading exponent >= 0 [-]; ``None`` fits it.
+    fmin, fmax : float, optional
+        Band limits, 0 <= fmin < fmax <= fs/2 [Hz].
+    coherence_min : float
+        Coherence threshold in (0, 1] [-].
+    estimator, noise_ratio
+        FRF estimator and N_far/N_near, :func:`frf_from_spectra`.
+    resolution_hz, window, overlap
+        Welch settings, :func:`cross_spectra`.
+    kr_min : float
+        Warn when the Bornitz band reaches below k_R r1 = kr_min [-].
+    level : float
+        Confidence level of the intervals [-].
+    chi2_max : float
+        Warn when the half-space fit has chi2/dof above this [-].
+
+    Returns
+    -------
+    SoilEstimate
+
+    Raises
+    ------
+    FitInputError
+        Bad options, identical records, a far record not weaker than the near one (swapped),
+        no measurable delay, or a fitted n < 0.
+    RecordError
+        Records that cannot be analysed (lengths, rates, too short, no coherent band).
+    """
+    r1, r2 = map(float, distances)
+    check_distances(r1, r2)
+    check_poisson_ratio(poisson_ratio)
+    if n is not None and not (np.isfinite(n) and n >= 0):
+        raise FitInputError(f"spreading exponent n must be >= 0 [-], got {n}")
+    check_pair(x, y)
+    check_band(x.fs, fmin, fmax, coherence_min)
+    if np.array_equal(x.data, y.data):
+        raise FitInputError(
+            f"near and far records are identical ({x.name}, {y.name}): the same file twice? "
+            "There is no delay or decay to fit"
+        )
+    notes: list[str] = []
+    spec = dict(resolution_hz=resolution_hz, window=window, overlap=overlap)
+    cs0 = cross_spectra(x, y, jackknife_groups=0, **spec)
+    idx = _band(cs0.f_hz, frf_estimates(cs0).coherence, fmin, fmax, coherence_min, cs0.fs)
+    h0 = np.abs(frf_from_spectra(cs0.sxx[idx], cs0.syy[idx], cs0.sxy[idx], estimator,
+                                 noise_ratio))
+    med = float(np.median(h0))
+    if not med < 1:
+        raise FitInputError(
+            f"the far record {y.name} is not weaker than the near record {x.name} over "
+            f"{cs0.f_hz[idx[0]]:g}-{cs0.f_hz[idx[-1]]:g} Hz (median |H| = {med:.3g} >= 1): "
+            "records swapped, or not the same wave"
+        )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", GroundWarning)
+        ray0 = fit_rayleigh_speed(cs0, (r1, r2), fmin, fmax, coherence_min, kr_min)
+    if not ray0.speed_std < ray0.speed / 3:
+        raise FitInputError(
+            f"no measurable delay between the records: c_R = {ray0.speed:.3g} +- "
+            f"{ray0.speed_std:.2g} m/s over {ray0.f_lo:g}-{ray0.f_hi:g} Hz"
+        )
+    cs = cross_spectra(x, y, align_delay=(r2 - r1) / ray0.speed, **spec)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", GroundWarning)
+        ray = fit_rayleigh_speed(cs, (r1, r2), fmin, fmax, coherence_min, kr_min)
+        bornitz: AttenuationFit | None = fit_attenuation(
+            cs, (r1, r2), ray, n, fmin, fmax, coherence_min, estimator, kr_min, noise_ratio)
+    notes += [f"Bornitz fit (far-field form): {w.message}" for w in caught]
+    z_start = 0.02
+    if bornitz is not None and (bornitz.damping_ratio < 0 or bornitz.n < 0):
+        notes.append(
+            f"the Bornitz fit gave a physically impossible n = {bornitz.n:.3g}, zeta = "
+            f"{bornitz.damping_ratio:.3g}: not reported"
+        )
+        bornitz = None
+    elif bornitz is not None:
+        z_start = bornitz.damping_ratio
+    green = fit_green_ratio(cs, (r1, r2), poisson_ratio, (ray.speed, z_start), n, fmin, fmax,
+                            coherence_min, estimator, noise_ratio, level)
+    if green.n_fitted and green.n_interval[1] < 0:
+        raise FitInputError(
+            f"fitted spreading exponent n = {green.n:.3g} +- {green.n_std:.2g} < 0: the far "
+            "record decays less than a plane wave (different sensors, or not the same wave)"
+        )
+    if green.chi2_dof > chi2_max:
+        notes.append(
+            f"the records do not fit a homogeneous half-space (chi2/dof = {green.chi2_dof:.3g} "
+            f"> {chi2_max:g}; phase velocity {np.min(ray.phase_velocity):.4g}-"
+            f"{np.max(ray.phase_velocity):.4g} m/s over the band): c_R, zeta and n are "
+            "effective values of a layered or otherwise non-homogeneous site, and the "
+            "intervals cover the random errors only"
+        )
+    if green.damping_ratio <= 1e-9:
+        notes.append("fitted damping ratio at its lower bound 0: the decay is within the "
+                     "spreading alone; the upper interval limit bounds zeta")
+    for note in notes:
+        warnings.warn(note, GroundWarning, stacklevel=2)
+    return SoilEstimate(cs, ray, bornitz, green, notes)
+
+
+def soil_moduli(green: GreenRatioFit, density: float) -> dict[str, float]:
+    """Shear-wave speed and shear modulus G = rho c_s^2 from the half-space fit.
+
+    Parameters
+    ----------
+    green : GreenRatioFit
+    density : float
+        Soil density rho > 0 [kg/m^3].
+
+    Returns
+    -------
+    dict
+        ``shear_wave_speed`` [m/s], ``shear_modulus`` [Pa] and their standard errors,
+        ``damping_ratio`` [-], the assumed density [kg/m^3] and Poisson ratio [-].
+    """
+    check_density(density)
+    cs, cs_std = green.shear_wave_speed, green.shear_wave_speed_std
+    g = density * cs**2
+    return {
+        "assumed_density": float(density),
+        "assumed_poisson_ratio": green.poisson_ratio,
+        "rayleigh_to_shear_speed_ratio": rayleigh_speed_ratio(green.poisson_ratio),
+        "shear_wave_speed": cs,
+        "shear_wave_speed_std": cs_std,
+        "shear_modulus": g,
+        "shear_modulus_std": 2 * g * cs_std / cs,
+        "shear_damping": green.damping_ratio,
+        "shear_damping_std": green.damping_ratio_std,
+    }
+
+
+def check_density(density: float) -> None:
+    """Require a finite density > 0 [kg/m^3]; FitInputError else."""
+    if not (np.isfinite(density) and density > 0):
+        raise FitInputError(f"soil density must be finite and > 0 [kg/m^3], got {density}")
