@@ -48,7 +48,9 @@ def _panels(lo: float, hi: float, width: float, n: int) -> tuple[np.ndarray, np.
 
 
 def lamb_w(a0: np.ndarray, nu: float, zeta: float, xi_cut: float = 40.0) -> np.ndarray:
-    """mu r w / P at a0 = w r / c_s (mu, c_s elastic) [-], for an array of a0 >= 0.3.
+    """Dimensionless response mu r w / P at a0 = w r / c_s (mu, c_s elastic) [-].
+
+    For an array of a0 > 0 (checked from 0.01 to 240).
 
     Tail beyond ``xi_cut`` by one integration by parts, ``R(X) (1 - int_0^{aX} J0) / a``.
     """

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from railmbs_cli.main import main
-from test_ground_experimental import C_R, R1, R2, ZETA, rayleigh_field
+from test_ground_experimental import R1, R2, rayleigh_field
 
 
 def _read_csv(path):
@@ -62,21 +62,86 @@ def _write_pair(tmp_path, duration=120.0, snr=20.0):
     return paths
 
 
+def _write_halfspace_pair(tmp_path, duration=40.0):
+    """Near/far CSV records of a half-space point load (tests/ground_synthetic.py)."""
+    from ground_synthetic import halfspace_records
+
+    (x, y), fs = halfspace_records(250.0, 1 / 3, 0.025, (8.0, 24.0), 0.01, seed=4,
+                                   duration=duration)
+    t = np.arange(x.size) / fs
+    paths = []
+    for name, rec in (("near.csv", x), ("far.csv", y)):
+        p = tmp_path / name
+        np.savetxt(p, np.column_stack([t, rec]), delimiter=",", header="time,vel",
+                   comments="")
+        paths.append(p)
+    return paths
+
+
 def test_ground_frf_command_fits_synthetic_records(tmp_path, capsys):
-    """`railmbs ground-frf` recovers c_R and zeta from CSV records."""
-    near, far = _write_pair(tmp_path)
+    """`railmbs ground-frf` recovers c_R, zeta and n of a half-space from CSV records."""
+    from ground_synthetic import rayleigh_ratio
+
+    near, far = _write_halfspace_pair(tmp_path)
     out = tmp_path / "frf"
-    code = main(["ground-frf", str(near), str(far), "--distances", str(R1), str(R2),
-                 "--fmin", "8", "--fmax", "100", "-o", str(out)])
+    code = main(["ground-frf", str(near), str(far), "--distances", "8", "24",
+                 "--poisson", str(1 / 3), "--density", "1900", "-o", str(out)])
     assert code == 0
     s = json.loads((out / "summary.json").read_text())
-    assert s["rayleigh"]["speed"] == pytest.approx(C_R, rel=0.05)
-    assert s["attenuation"]["damping_ratio"] == pytest.approx(ZETA, rel=0.05)
+    g = s["estimate"]
+    assert g["speed"] == pytest.approx(250.0 * rayleigh_ratio(1 / 3), rel=0.01)
+    assert g["damping_ratio"] == pytest.approx(0.025, rel=0.05)
+    assert g["damping_interval"][0] <= 0.025 <= g["damping_interval"][1]
+    assert g["n_interval"][0] <= 0.5 <= g["n_interval"][1]
+    assert s["soil"]["shear_wave_speed"] == pytest.approx(250.0, rel=0.01)
+    assert s["soil"]["assumed_density"] == 1900.0
+    assert s["bornitz_far_field_fit"]["estimator"] == "Hv"
+    assert all(w.startswith("far-field fits") for w in s["warnings"])
     assert s["welch"]["window"] == "hann" and s["welch"]["resolution_hz"] == pytest.approx(0.5)
+    assert "damping ratio zeta" in capsys.readouterr().out
     for name in ("frf.csv", "phase_velocity.csv", "records.png", "psd.png", "frf.png"):
         assert (out / name).is_file(), name
     head, data = _read_csv(out / "frf.csv")
     assert "coherence [-]" in head and "H2_paper_Syy_over_Sxx [-]" in head
+
+
+def test_ground_frf_soil_from_scenario(tmp_path):
+    """Density and Poisson ratio come from the scenario's [ground] section."""
+    near, far = _write_halfspace_pair(tmp_path, duration=30.0)
+    out = tmp_path / "o"
+    base = ["ground-frf", str(near), str(far), "--distances", "8", "24", "-o", str(out),
+            "--no-figures", "--scenario", "skoda_e699_r65_sb8"]
+    assert main(base + ["--set", "ground.density=2100"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["soil"]["assumed_density"] == 2100.0
+    assert s["soil"]["assumed_poisson_ratio"] == pytest.approx(0.33)
+    assert s["estimate"]["poisson_ratio"] == pytest.approx(0.33)
+    assert "scenario" in s["soil"]["assumptions_source"]
+
+
+def test_ground_frf_impossible_inputs(tmp_path, capsys):
+    """Same file twice, swapped, bad density/nu/n/fmax/coherence/fmin: exit 2, one line."""
+    near, far = _write_halfspace_pair(tmp_path, duration=20.0)
+    o = ["-o", str(tmp_path / "o"), "--no-figures"]
+    d = ["--distances", "8", "24"]
+    cases = [
+        ([str(near), str(near)] + d, "identical"),
+        ([str(far), str(near)] + d, "not weaker than the near record"),
+        ([str(near), str(far)] + d + ["--density", "-1800"], "density"),
+        ([str(near), str(far)] + d + ["--poisson", "0.5"], "Poisson ratio"),
+        ([str(near), str(far)] + d + ["--poisson", "-1.2"], "Poisson ratio"),
+        ([str(near), str(far)] + d + ["--n", "-0.5"], "spreading exponent"),
+        ([str(near), str(far)] + d + ["--fmax", "400"], "Nyquist"),
+        ([str(near), str(far)] + d + ["--coherence-min", "0"], "coherence threshold"),
+        ([str(near), str(far)] + d + ["--coherence-min", "1.5"], "coherence threshold"),
+        ([str(near), str(far)] + d + ["--fmin", "50", "--fmax", "50"], "below fmax"),
+        ([str(near), str(far)] + d + ["--density", "1800", "--scenario",
+                                      "skoda_e699_r65_sb8"], "both given"),
+    ]
+    for argv, msg in cases:
+        assert main(["ground-frf"] + argv + o) == 2, msg
+        err = capsys.readouterr().err
+        assert msg in err and err.count("\n") == 1 and "Traceback" not in err, err
 
 
 def test_ground_frf_command_errors(tmp_path, capsys):

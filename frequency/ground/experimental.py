@@ -1069,7 +1069,7 @@ def estimate_soil(
         ray = fit_rayleigh_speed(cs, (r1, r2), fmin, fmax, coherence_min, kr_min)
         bornitz: AttenuationFit | None = fit_attenuation(
             cs, (r1, r2), ray, n, fmin, fmax, coherence_min, estimator, kr_min, noise_ratio)
-    notes += [f"Bornitz fit (far-field form): {w.message}" for w in caught]
+    notes += [f"far-field fits (start, Bornitz): {w.message}" for w in caught]
     z_start = 0.02
     if bornitz is not None and (bornitz.damping_ratio < 0 or bornitz.n < 0):
         notes.append(
