@@ -18,6 +18,8 @@ up to a fixed cut-off. The records are the velocity responses to one band-limite
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from numpy.polynomial.legendre import leggauss
 from scipy import special
@@ -119,7 +121,18 @@ def halfspace_records(cs: float, nu: float, zeta: float, distances: tuple[float,
                       band: tuple[float, float] = (2.0, 160.0), rho: float = 1900.0,
                       ) -> tuple[list[np.ndarray], float]:
     """Near and far velocity records of a half-space point load, and the sampling rate."""
+    f_grid, grids = _grids(cs, nu, zeta, tuple(distances), tuple(band), rho)
+    cr = cs * rayleigh_ratio(nu)
+    return records_from_receptance(f_grid, list(grids), cr, fs, duration, noise, seed,
+                                   band), fs
+
+
+@lru_cache(maxsize=32)
+def _grids(cs: float, nu: float, zeta: float, distances: tuple[float, ...],
+           band: tuple[float, float], rho: float,
+           ) -> tuple[np.ndarray, tuple[tuple[np.ndarray, float], ...]]:
+    """Receptances on a 0.5 Hz grid over the band and the elastic Rayleigh delays (cached)."""
     f_grid = np.arange(band[0] - 1.0, band[1] + 2.0, 0.5)
     cr = cs * rayleigh_ratio(nu)
-    grids = [(halfspace_receptance(f_grid, r, cs, rho, nu, zeta), r / cr) for r in distances]
-    return records_from_receptance(f_grid, grids, cr, fs, duration, noise, seed, band), fs
+    return f_grid, tuple((halfspace_receptance(f_grid, r, cs, rho, nu, zeta), r / cr)
+                         for r in distances)

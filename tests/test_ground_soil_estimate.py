@@ -9,6 +9,7 @@ interval. The far-field Bornitz fit that was the default fails these (zeta -6 % 
 from __future__ import annotations
 
 import warnings
+from functools import lru_cache
 
 import numpy as np
 import pytest
@@ -33,6 +34,7 @@ PAIRS = {"8-24": (8.0, 24.0), "4-12": (4.0, 12.0)}
 NOISE = {"low": 0.003, "high": 0.03}  # white-noise std on both records / near-record rms
 
 
+@lru_cache(maxsize=16)
 def _records(soil: str, pair: str, noise: str, seed: int = 11, duration: float = 120.0):
     cs, nu, zeta = SOILS[soil]
     (x, y), fs = halfspace_records(cs, nu, zeta, PAIRS[pair], NOISE[noise], seed=seed,
@@ -143,7 +145,7 @@ def test_layered_soil_states_its_limits():
 
 def test_impossible_inputs_and_results():
     """Identical, swapped records and bad options: one-line FitInputError each."""
-    x, y = _records("medium", "8-24", "high", duration=30.0)
+    x, y = _records("medium", "8-24", "high")
     d, nu = PAIRS["8-24"], 1 / 3
     cases = [
         ((x, x, d, nu), {}, "identical"),

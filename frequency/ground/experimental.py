@@ -66,6 +66,8 @@ __all__ = [
     "fit_green_ratio",
     "SoilEstimate",
     "estimate_soil",
+    "SYSTEMATIC_FLOOR",
+    "welch_kernel_moment",
     "soil_moduli",
     "CrossSpectra",
     "cross_spectra",
@@ -261,10 +263,12 @@ def cross_spectra(
             f"{n} samples give {nseg} Welch segments of {nperseg}, need {min_averages} "
             f"({need} samples = {need / fs:.4g} s); coarsen the resolution or record longer"
         )
-    kw = dict(fs=fs, window=window, nperseg=nperseg, noverlap=noverlap, detrend="constant")
-    f, sxx = signal.welch(xd, **kw)
-    _, syy = signal.welch(yd, **kw)
-    _, sxy = signal.csd(xd, yd, **kw)
+    f, sxx = signal.welch(xd, fs=fs, window=window, nperseg=nperseg, noverlap=noverlap,
+                          detrend="constant")
+    _, syy = signal.welch(yd, fs=fs, window=window, nperseg=nperseg, noverlap=noverlap,
+                          detrend="constant")
+    _, sxy = signal.csd(xd, yd, fs=fs, window=window, nperseg=nperseg, noverlap=noverlap,
+                        detrend="constant")
     rot = np.exp(-2j * np.pi * f * shift / fs)
     sxy = sxy * rot
     groups = None
@@ -581,7 +585,7 @@ class AttenuationFit:
     f_hi: float
     estimator: str
 
-    def alpha(self, f_hz) -> np.ndarray:
+    def alpha(self, f_hz: float | np.ndarray) -> np.ndarray:
         """Bornitz attenuation coefficient alpha(f) [1/m]."""
         return self.alpha_per_hz * np.asarray(f_hz, dtype=float)
 
@@ -738,7 +742,8 @@ class GreenRatioFit:
         half-space model holds; the weights are the random errors of |H| and phase).
     uncertainty : str
         ``"jackknife"`` (delete-a-group over ``groups`` contiguous blocks of Welch segments) or
-        ``"least-squares"`` (covariance scaled by chi2_dof, when no groups are kept).
+        ``"least-squares"`` (covariance scaled by chi2_dof, when no groups are kept); either
+        with :data:`SYSTEMATIC_FLOOR` added in quadrature.
     groups : int
         Jackknife groups [-].
     f_lo, f_hi : float
@@ -783,21 +788,64 @@ class GreenRatioFit:
         return d
 
 
+#: Systematic floor added in quadrature to the jackknife errors of :func:`fit_green_ratio`:
+#: relative for c_R and zeta, absolute for n. Measured on records with 100 dB signal-to-noise
+#: ratio (soft soil 8/24 m, 0.25-1 Hz resolution): errors 5e-6..8e-6, 4e-4..1.4e-3, 8e-4..3.7e-3.
+SYSTEMATIC_FLOOR: dict[str, float] = {"speed": 1e-5, "damping_ratio": 2e-3, "n": 5e-3}
+
+
 def check_poisson_ratio(nu: float) -> None:
     """Require a Poisson ratio in (-1, 0.5) [-]; FitInputError else."""
     if not (np.isfinite(nu) and -1.0 < nu < 0.5):
         raise FitInputError(f"Poisson ratio must lie in (-1, 0.5) [-], got {nu}")
 
 
+def welch_kernel_moment(window: str, nperseg: int, fs: float) -> float:
+    """Second moment m2 of the Welch spectral kernel |W(f)|^2 / int |W|^2 [Hz^2].
+
+    By Parseval, ``int f^2 |W|^2 df / int |W|^2 df = int w'(t)^2 dt / (4 pi^2 int w^2 dt)``;
+    1 / (3 T^2) for a Hann window of length T (kernel rms width 0.58 bins).
+    """
+    w = signal.get_window(window, nperseg)
+    dw = np.diff(np.concatenate([[0.0], w, [0.0]])) * fs
+    return float(np.sum(dw * dw) / fs / (4 * np.pi**2 * np.sum(w * w) / fs))
+
+
 def _log_green_ratio(
-    f: np.ndarray, r1: float, r2: float, c_r: float, zeta: float, nu: float, accuracy: float
+    f: np.ndarray, r1: float, r2: float, c_r: float, zeta: float, nu: float, accuracy: float,
+    m2: float = 0.0, shift_s: float = 0.0,
 ) -> np.ndarray:
-    """Complex ln(G(r2)/G(r1)) of the half-space, c_R elastic, zeta_s = zeta_p [-]."""
+    """Complex ln H of the half-space as a Welch estimate sees it, c_R elastic, zeta_s = zeta_p.
+
+    With ``m2 = 0``: ln(G(r2)/G(r1)). Otherwise the expected Welch estimate for a smooth
+    source spectrum, ``H_w = (N + m2 N''/2) / (D + m2 D''/2)`` with ``N = conj(G1) G2
+    exp(i w shift)`` (the pre-aligned cross-spectrum) and ``D = |G1|^2``, second derivatives by
+    differences over the (uniform) bins ``f`` extended by one bin each side; ``m2`` from
+    :func:`welch_kernel_moment` [Hz^2], ``shift_s`` the pre-alignment [s].
+    """
     soil = Soil(c_r / rayleigh_speed_ratio(nu), 1.0, poisson_ratio=nu, shear_damping=zeta,
                 compression_damping=zeta)
-    a = 2 * np.pi * f / soil.shear_wave_speed
+    if m2 <= 0 or f.size < 3:
+        a = 2 * np.pi * f / soil.shear_wave_speed
+        w = normalized_green(np.concatenate([a * r1, a * r2]), *soil.ratios(),
+                             accuracy=accuracy)
+        return np.log(r1 / r2) + np.log(w[f.size:] / w[: f.size])
+    df = float(f[1] - f[0])
+    lo = [f[0] - df] if f[0] - df > 0 else []
+    fe = np.concatenate([lo, f, [f[-1] + df]])
+    a = 2 * np.pi * fe / soil.shear_wave_speed
     w = normalized_green(np.concatenate([a * r1, a * r2]), *soil.ratios(), accuracy=accuracy)
-    return np.log(r1 / r2) + np.log(w[f.size:] / w[: f.size])
+    g1, g2 = w[: fe.size] / r1, w[fe.size:] / r2
+    num = np.conj(g1) * g2 * np.exp(2j * np.pi * fe * shift_s)
+    den = np.abs(g1) ** 2
+    d2n = np.zeros_like(num)
+    d2d = np.zeros_like(den)
+    d2n[1:-1] = (num[2:] - 2 * num[1:-1] + num[:-2]) / df**2
+    d2d[1:-1] = (den[2:] - 2 * den[1:-1] + den[:-2]) / df**2
+    if not lo:  # first bin without a left neighbour: its neighbour's curvature
+        d2n[0], d2d[0] = d2n[1], d2d[1]
+    hw = (num + 0.5 * m2 * d2n) / (den + 0.5 * m2 * d2d) * np.exp(-2j * np.pi * fe * shift_s)
+    return np.log(hw[len(lo): len(lo) + f.size])
 
 
 def fit_green_ratio(
@@ -813,6 +861,7 @@ def fit_green_ratio(
     noise_ratio: float = 1.0,
     level: float = 0.95,
     accuracy: float = 0.5,
+    smoothing: bool = True,
 ) -> GreenRatioFit:
     """Fit c_R, zeta (and n) to the measured FRF with the exact half-space Green's function.
 
@@ -844,7 +893,10 @@ def fit_green_ratio(
     level : float
         Confidence level of the reported intervals [-].
     accuracy : float
-        Node-count scale of :func:`normalized_green` (0.5: about 1e-6 relative).
+        Node-count scale of :func:`normalized_green` (0.5: about 1e-9 on the ratio).
+    smoothing : bool
+        Model the Welch kernel's smoothing of H to second order (``_log_green_ratio``); the
+        bias it removes grows with (resolution)^2 and with the curvature of H.
 
     Returns
     -------
@@ -869,6 +921,7 @@ def fit_green_ratio(
     f = cs.f_hz[idx]
     c0, z0 = float(start[0]), float(np.clip(start[1], 1e-3, 0.3))
     bias = cs.delay_bias((r2 - r1) / c0)
+    m2 = welch_kernel_moment(cs.window, cs.nperseg, cs.fs) if smoothing else 0.0
 
     def data(sxx: np.ndarray, syy: np.ndarray, sxy: np.ndarray) -> np.ndarray:
         return frf_from_spectra(sxx, syy, sxy, estimator, noise_ratio, bias)
@@ -882,7 +935,7 @@ def fit_green_ratio(
         key = (float(p[0]), float(p[1]))
         if key not in cache:
             cache[key] = _log_green_ratio(f, r1, r2, key[0] * c0, key[1], poisson_ratio,
-                                          accuracy)
+                                          accuracy, m2, cs.shift / cs.fs)
         lm = cache[key]
         return lm + ((p[2] if n is None else n) - 0.5) * lr
 
@@ -927,7 +980,12 @@ def fit_green_ratio(
         ng = 0
         cov = np.linalg.inv(j.T @ j) * max(chi2, 1.0)
         method, tq = "least-squares", float(stats.norm.ppf(0.5 + level / 2))
-    std = np.sqrt(np.diag(cov))
+    # floor of the spectral estimate itself (Welch leakage and smoothing beyond 2nd order),
+    # measured on noise-free synthetic records (docs/ground.md, section 4.2)
+    floor = np.array([SYSTEMATIC_FLOOR["speed"], SYSTEMATIC_FLOOR["damping_ratio"] * p[1],
+                      SYSTEMATIC_FLOOR["n"]])[: p.size]
+    std = np.sqrt(np.diag(cov) + floor**2)
+    cov = cov + np.diag(floor**2)
     c_r, c_std = float(p[0] * c0), float(std[0] * c0)
     zeta, z_std = float(p[1]), float(std[1])
     n_val, n_std = (float(p[2]), float(std[2])) if n is None else (float(n), 0.0)
@@ -1043,9 +1101,11 @@ def estimate_soil(
             "There is no delay or decay to fit"
         )
     notes: list[str] = []
-    spec = dict(resolution_hz=resolution_hz, window=window, overlap=overlap)
-    cs0 = cross_spectra(x, y, jackknife_groups=0, **spec)
-    idx = _band(cs0.f_hz, frf_estimates(cs0).coherence, fmin, fmax, coherence_min, cs0.fs)
+    cs0 = cross_spectra(x, y, resolution_hz=resolution_hz, window=window, overlap=overlap,
+                        jackknife_groups=0)
+    # first pass: the delay lowers the coherence by b^2 before the alignment
+    c0_min = 0.5 * coherence_min
+    idx = _band(cs0.f_hz, frf_estimates(cs0).coherence, fmin, fmax, c0_min, cs0.fs)
     h0 = np.abs(frf_from_spectra(cs0.sxx[idx], cs0.syy[idx], cs0.sxy[idx], estimator,
                                  noise_ratio))
     med = float(np.median(h0))
@@ -1057,13 +1117,14 @@ def estimate_soil(
         )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", GroundWarning)
-        ray0 = fit_rayleigh_speed(cs0, (r1, r2), fmin, fmax, coherence_min, kr_min)
+        ray0 = fit_rayleigh_speed(cs0, (r1, r2), fmin, fmax, c0_min, kr_min)
     if not ray0.speed_std < ray0.speed / 3:
         raise FitInputError(
             f"no measurable delay between the records: c_R = {ray0.speed:.3g} +- "
             f"{ray0.speed_std:.2g} m/s over {ray0.f_lo:g}-{ray0.f_hi:g} Hz"
         )
-    cs = cross_spectra(x, y, align_delay=(r2 - r1) / ray0.speed, **spec)
+    cs = cross_spectra(x, y, resolution_hz=resolution_hz, window=window, overlap=overlap,
+                       align_delay=(r2 - r1) / ray0.speed)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", GroundWarning)
         ray = fit_rayleigh_speed(cs, (r1, r2), fmin, fmax, coherence_min, kr_min)
