@@ -150,6 +150,7 @@ def test_impossible_inputs_and_results():
     cases = [
         ((x, x, d, nu), {}, "identical"),
         ((y, x, d, nu), {}, "not weaker than the near record"),
+        ((x, Record(0.5 * x.data, x.fs, "copy"), d, nu), {}, "no measurable delay"),
         ((x, y, d, 0.5), {}, "Poisson ratio"),
         ((x, y, d, -1.0), {}, "Poisson ratio"),
         ((x, y, d, nu), {"n": -0.1}, "spreading exponent"),

@@ -67,6 +67,7 @@ __all__ = [
     "SoilEstimate",
     "estimate_soil",
     "SYSTEMATIC_FLOOR",
+    "MAX_RAYLEIGH_SPEED",
     "welch_kernel_moment",
     "soil_moduli",
     "CrossSpectra",
@@ -788,6 +789,10 @@ class GreenRatioFit:
         return d
 
 
+#: Largest credible Rayleigh-wave speed [m/s]: c_R < 0.955 c_s and c_s < 4000 m/s even in
+#: unweathered granite or basalt (Richart, Hall & Woods 1970, ch. 6; Kramer 1996, ch. 6).
+MAX_RAYLEIGH_SPEED = 5000.0
+
 #: Systematic floor added in quadrature to the jackknife errors of :func:`fit_green_ratio`:
 #: relative for c_R and zeta, absolute for n. Measured on records with 100 dB signal-to-noise
 #: ratio (soft soil 8/24 m, 0.25-1 Hz resolution): errors 5e-6..8e-6, 4e-4..1.4e-3, 8e-4..3.7e-3.
@@ -1084,7 +1089,7 @@ def estimate_soil(
     ------
     FitInputError
         Bad options, identical records, a far record not weaker than the near one (swapped),
-        no measurable delay, or a fitted n < 0.
+        no measurable delay (c_R above :data:`MAX_RAYLEIGH_SPEED`), or a fitted n < 0.
     RecordError
         Records that cannot be analysed (lengths, rates, too short, no coherent band).
     """
@@ -1118,10 +1123,12 @@ def estimate_soil(
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", GroundWarning)
         ray0 = fit_rayleigh_speed(cs0, (r1, r2), fmin, fmax, c0_min, kr_min)
-    if not ray0.speed_std < ray0.speed / 3:
+    if not (ray0.speed_std < ray0.speed / 3 and ray0.speed <= MAX_RAYLEIGH_SPEED):
         raise FitInputError(
             f"no measurable delay between the records: c_R = {ray0.speed:.3g} +- "
-            f"{ray0.speed_std:.2g} m/s over {ray0.f_lo:g}-{ray0.f_hi:g} Hz"
+            f"{ray0.speed_std:.2g} m/s over {ray0.f_lo:g}-{ray0.f_hi:g} Hz (above "
+            f"{MAX_RAYLEIGH_SPEED:g} m/s, faster than surface waves in any rock: a copy of one "
+            "record?)"
         )
     cs = cross_spectra(x, y, resolution_hz=resolution_hz, window=window, overlap=overlap,
                        align_delay=(r2 - r1) / ray0.speed)
@@ -1142,6 +1149,11 @@ def estimate_soil(
         z_start = bornitz.damping_ratio
     green = fit_green_ratio(cs, (r1, r2), poisson_ratio, (ray.speed, z_start), n, fmin, fmax,
                             coherence_min, estimator, noise_ratio, level)
+    if not green.speed <= MAX_RAYLEIGH_SPEED:
+        raise FitInputError(
+            f"fitted c_R = {green.speed:.4g} m/s exceeds {MAX_RAYLEIGH_SPEED:g} m/s, faster "
+            "than surface waves in any rock: the records share no measurable delay"
+        )
     if green.n_fitted and green.n_interval[1] < 0:
         raise FitInputError(
             f"fitted spreading exponent n = {green.n:.3g} +- {green.n_std:.2g} < 0: the far "
