@@ -15,14 +15,13 @@ from pathlib import Path
 
 
 DEFAULT_DENSITY = 1850.0  # kg/m^3, medium-dense sandy loam (docs/ground.md, section 5)
-DEFAULT_POISSON = 0.33    # -
 
 
 class GroundFrfInputError(ValueError):
     """Options of ``ground-frf`` that contradict each other (one-line cause)."""
 
 
-def add_parser(sub) -> None:
+def add_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> None:
     """Register the ``ground-frf`` sub-command."""
     p = sub.add_parser(
         "ground-frf", help="ground FRF, Rayleigh speed and damping from two records (Fig. 3.1)",
@@ -66,8 +65,8 @@ def add_parser(sub) -> None:
                    help="soil density for the shear modulus, without --scenario "
                    f"(default {DEFAULT_DENSITY:g}) [kg/m^3]")
     p.add_argument("--poisson", type=float, default=None,
-                   help="Poisson ratio in (-1, 0.5) for the half-space model and c_s, without "
-                   f"--scenario (default {DEFAULT_POISSON:g}) [-]")
+                   help="state the Poisson ratio in (-1, 0.5) of the half-space model and c_s, "
+                   "without --scenario (default: fitted with c_R, zeta, n) [-]")
     p.add_argument("--level", type=float, default=0.95,
                    help="confidence level of the reported intervals [-]")
     p.add_argument("--kr-min", type=float, default=2.0,
@@ -78,27 +77,26 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _column(text):
+def _column(text: str | None) -> int | str | None:
     if text is None:
         return None
     return int(text) if text.lstrip("-").isdigit() else text
 
 
-def _soil_assumptions(args: argparse.Namespace) -> tuple[float, float, str, list[str]]:
-    """Density [kg/m^3], Poisson ratio [-], their source and notes (scenario or options)."""
+def _soil_assumptions(args: argparse.Namespace) -> tuple[float, float | None, str, list[str]]:
+    """Density [kg/m^3], Poisson ratio [-] (None: fitted), their source and notes."""
     if args.scenario is None:
         if args.overrides:
             raise GroundFrfInputError("--set needs --scenario")
         notes = []
-        if args.density is None or args.poisson is None:
+        if args.density is None:
             notes.append(
-                f"assumed soil density {args.density or DEFAULT_DENSITY:g} kg/m^3 and Poisson "
-                f"ratio {DEFAULT_POISSON if args.poisson is None else args.poisson:g} (give "
-                "--density/--poisson or --scenario): they enter c_s, G and the near field"
+                f"assumed soil density {DEFAULT_DENSITY:g} kg/m^3 for G = rho c_s^2 (give "
+                "--density or --scenario)"
             )
         rho = DEFAULT_DENSITY if args.density is None else float(args.density)
-        nu = DEFAULT_POISSON if args.poisson is None else float(args.poisson)
-        return rho, nu, "options/defaults", notes
+        nu = None if args.poisson is None else float(args.poisson)
+        return rho, nu, "options" if nu is not None else "options; Poisson ratio fitted", notes
     if args.density is not None or args.poisson is not None:
         raise GroundFrfInputError(
             "--density/--poisson and --scenario both given: the scenario's [ground] section "
@@ -137,7 +135,8 @@ def run(args: argparse.Namespace) -> int:
     check_distances(*args.distances)
     rho, nu, source, notes = _soil_assumptions(args)
     check_density(rho)
-    check_poisson_ratio(nu)
+    if nu is not None:
+        check_poisson_ratio(nu)
     col = _column(args.column)
     x = read_record(args.near, fs=args.fs, column=col, scale=args.scale)
     y = read_record(args.far, fs=args.fs, column=col, scale=args.scale)
@@ -151,7 +150,8 @@ def run(args: argparse.Namespace) -> int:
     notes += res.warnings
     cs, ray, att, gr = res.spectra, res.rayleigh, res.bornitz, res.green
     est = frf_estimates(cs)
-    soil = soil_moduli(gr, rho)
+    moduli = soil_moduli(gr, rho)
+    soil: dict[str, object] = dict(moduli)
     soil["assumptions_source"] = source
 
     out = args.out
@@ -199,15 +199,20 @@ def run(args: argparse.Namespace) -> int:
         print(f"warning: {note}", file=sys.stderr)
     pct = f"{100 * gr.level:g} %"
     n_txt = "fitted" if gr.n_fitted else "stated"
-    print(f"half-space fit {gr.f_lo:g}-{gr.f_hi:g} Hz (nu = {nu:g}, {args.estimator}), "
-          f"{pct} intervals ({gr.uncertainty}), chi2/dof = {gr.chi2_dof:.3g}:")
+    print(f"half-space fit {gr.f_lo:g}-{gr.f_hi:g} Hz ({args.estimator}), {pct} intervals "
+          f"({gr.uncertainty}), chi2/dof = {gr.chi2_dof:.3g}:")
     print(f"  Rayleigh speed c_R = {gr.speed:.5g} +- {gr.speed_std:.2g} m/s "
           f"[{gr.speed_interval[0]:.5g}, {gr.speed_interval[1]:.5g}]")
     print(f"  damping ratio zeta = {gr.damping_ratio:.4g} +- {gr.damping_ratio_std:.2g} "
           f"[{gr.damping_interval[0]:.4g}, {gr.damping_interval[1]:.4g}]")
     print(f"  spreading n = {gr.n:.4g} +- {gr.n_std:.2g} ({n_txt}; 0.5 point load)")
-    print(f"  c_s = {soil['shear_wave_speed']:.5g} m/s, G = {soil['shear_modulus'] / 1e6:.4g} "
-          f"MPa (rho = {rho:g} kg/m^3)")
+    if gr.poisson_fitted:
+        print(f"  Poisson ratio nu = {gr.poisson_ratio:.4g} +- {gr.poisson_ratio_std:.2g} "
+              f"[{gr.poisson_interval[0]:.4g}, {gr.poisson_interval[1]:.4g}] (fitted)")
+    else:
+        print(f"  Poisson ratio nu = {gr.poisson_ratio:.4g} (stated: {source})")
+    print(f"  c_s = {moduli['shear_wave_speed']:.5g} m/s, G = "
+          f"{moduli['shear_modulus'] / 1e6:.4g} MPa (rho = {rho:g} kg/m^3)")
     if att is not None:
         print(f"Bornitz far-field form {att.f_lo:g}-{att.f_hi:g} Hz: n = {att.n:.3g} +- "
               f"{att.n_std:.2g}, zeta = {att.damping_ratio:.4g} +- "

@@ -85,7 +85,7 @@ def test_ground_frf_command_fits_synthetic_records(tmp_path, capsys):
     near, far = _write_halfspace_pair(tmp_path)
     out = tmp_path / "frf"
     code = main(["ground-frf", str(near), str(far), "--distances", "8", "24",
-                 "--poisson", str(1 / 3), "--density", "1900", "-o", str(out)])
+                 "--density", "1900", "-o", str(out)])
     assert code == 0
     s = json.loads((out / "summary.json").read_text())
     g = s["estimate"]
@@ -93,12 +93,14 @@ def test_ground_frf_command_fits_synthetic_records(tmp_path, capsys):
     assert g["damping_ratio"] == pytest.approx(0.025, rel=0.05)
     assert g["damping_interval"][0] <= 0.025 <= g["damping_interval"][1]
     assert g["n_interval"][0] <= 0.5 <= g["n_interval"][1]
+    assert g["poisson_fitted"] and g["poisson_interval"][0] <= 1 / 3 <= g["poisson_interval"][1]
     assert s["soil"]["shear_wave_speed"] == pytest.approx(250.0, rel=0.01)
     assert s["soil"]["assumed_density"] == 1900.0
     assert s["bornitz_far_field_fit"]["estimator"] == "Hv"
     assert all(w.startswith("far-field fits") for w in s["warnings"])
     assert s["welch"]["window"] == "hann" and s["welch"]["resolution_hz"] == pytest.approx(0.5)
-    assert "damping ratio zeta" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "damping ratio zeta" in printed and "(fitted)" in printed
     for name in ("frf.csv", "phase_velocity.csv", "records.png", "psd.png", "frf.png"):
         assert (out / name).is_file(), name
     head, data = _read_csv(out / "frf.csv")

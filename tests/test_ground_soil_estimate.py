@@ -42,13 +42,18 @@ def _records(soil: str, pair: str, noise: str, seed: int = 11, duration: float =
     return Record(x, fs, "near"), Record(y, fs, "far")
 
 
-def _check(soil: str, pair: str, noise: str) -> None:
+def _check(soil: str, pair: str, noise: str, fit_nu: bool = False) -> None:
     cs, nu, zeta = SOILS[soil]
     x, y = _records(soil, pair, noise)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", GroundWarning)
-        res = estimate_soil(x, y, PAIRS[pair], nu)
+        res = estimate_soil(x, y, PAIRS[pair], None if fit_nu else nu)
     g = res.green
+    assert g.poisson_fitted == fit_nu
+    if fit_nu:
+        assert g.poisson_ratio == pytest.approx(nu, abs=0.01)
+        assert g.poisson_interval[0] <= nu <= g.poisson_interval[1]
+        assert g.shear_wave_speed == pytest.approx(cs, rel=0.01)
     c_r = cs * rayleigh_ratio(nu)
     assert g.speed == pytest.approx(c_r, rel=0.01)
     assert g.speed_interval[0] <= c_r <= g.speed_interval[1]
@@ -74,23 +79,24 @@ def test_generator_agrees_with_the_project_green_function():
         0.75 / (2 * np.pi), rel=1e-3)
 
 
-@pytest.mark.parametrize("soil,pair,noise", [
-    ("medium", "8-24", "low"),    # the issue's site and distances
-    ("stiff", "4-12", "high"),    # deepest near field (k_R r1 ~ 0.3), low zeta
-    ("soft", "8-24", "high"),
+@pytest.mark.parametrize("soil,pair,noise,fit_nu", [
+    ("medium", "8-24", "low", False),    # the issue's site and distances
+    ("stiff", "4-12", "high", False),    # deepest near field (k_R r1 ~ 0.3), low zeta
+    ("soft", "8-24", "high", True),      # Poisson ratio fitted as well
 ])
-def test_half_space_soil_recovered(soil, pair, noise):
+def test_half_space_soil_recovered(soil, pair, noise, fit_nu):
     """c_R within 1 %, zeta within 5 %, each inside its reported 95 % interval."""
-    _check(soil, pair, noise)
+    _check(soil, pair, noise, fit_nu)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("soil", sorted(SOILS))
 @pytest.mark.parametrize("pair", sorted(PAIRS))
 @pytest.mark.parametrize("noise", sorted(NOISE))
-def test_half_space_soil_recovered_all(soil, pair, noise):
-    """All 3 soils x 2 distance pairs x 2 noise levels."""
-    _check(soil, pair, noise)
+@pytest.mark.parametrize("fit_nu", [False, True])
+def test_half_space_soil_recovered_all(soil, pair, noise, fit_nu):
+    """All 3 soils x 2 distance pairs x 2 noise levels, nu stated and fitted."""
+    _check(soil, pair, noise, fit_nu)
 
 
 def test_old_default_is_biased_on_the_same_records():

@@ -737,7 +737,7 @@ class GreenRatioFit:
     correlation_damping_n : float
         Correlation coefficient of the zeta and n estimates [-] (0 when n is stated).
     poisson_ratio : float
-        Assumed Poisson ratio [-].
+        Poisson ratio, stated or fitted [-].
     chi2_dof : float
         Weighted residual sum of squares per degree of freedom [-] (about 1 when the
         half-space model holds; the weights are the random errors of |H| and phase).
@@ -755,6 +755,12 @@ class GreenRatioFit:
         FRF estimator (see :func:`frf_from_spectra`).
     noise_ratio : float
         N_far/N_near of the ``"Hv"`` estimator [-].
+    poisson_ratio_std : float
+        Standard error of a fitted Poisson ratio [-] (0 when stated).
+    poisson_fitted : bool
+        Whether nu was fitted.
+    poisson_interval : tuple of float
+        Interval of nu at ``level`` [-].
     """
 
     speed: float
@@ -780,11 +786,14 @@ class GreenRatioFit:
     kr_min: float
     estimator: str
     noise_ratio: float
+    poisson_ratio_std: float = 0.0
+    poisson_fitted: bool = False
+    poisson_interval: tuple[float, float] = (0.0, 0.0)
 
     def summary(self) -> dict[str, object]:
         """JSON-ready scalars."""
         d = asdict(self)
-        for k in ("speed_interval", "damping_interval", "n_interval"):
+        for k in ("speed_interval", "damping_interval", "n_interval", "poisson_interval"):
             d[k] = list(d[k])
         return d
 
@@ -856,7 +865,7 @@ def _log_green_ratio(
 def fit_green_ratio(
     cs: CrossSpectra,
     distances: tuple[float, float],
-    poisson_ratio: float,
+    poisson_ratio: float | None,
     start: tuple[float, float],
     n: float | None = None,
     fmin: float | None = None,
@@ -883,8 +892,10 @@ def fit_green_ratio(
         Spectra of the near (x) and far (y) records (with ``groups`` for the jackknife).
     distances : (float, float)
         Source distances r1 < r2 [m].
-    poisson_ratio : float
-        Assumed Poisson ratio nu in (-1, 0.5) [-].
+    poisson_ratio : float or None
+        Stated Poisson ratio nu in (-1, 0.5) [-]; ``None`` fits it in [0, 0.49] (the near
+        field determines it: measured chi2/dof 1.05 at the true nu = 1/3 against 3.8 at 0.33
+        and 160 at 0.30, with 1 % noise at 8/24 m).
     start : (float, float)
         Starting c_R [m/s] (e.g. :func:`fit_rayleigh_speed`) and zeta [-].
     n : float, optional
@@ -898,7 +909,7 @@ def fit_green_ratio(
     level : float
         Confidence level of the reported intervals [-].
     accuracy : float
-        Node-count scale of :func:`normalized_green` (0.5: about 1e-9 on the ratio).
+        Node-count scale of :func:`normalized_green` (0.5: about 1e-6 relative).
     smoothing : bool
         Model the Welch kernel's smoothing of H to second order (``_log_green_ratio``); the
         bias it removes grows with (resolution)^2 and with the curvature of H.
@@ -916,7 +927,8 @@ def fit_green_ratio(
 
     r1, r2 = map(float, distances)
     check_distances(r1, r2)
-    check_poisson_ratio(poisson_ratio)
+    if poisson_ratio is not None:
+        check_poisson_ratio(poisson_ratio)
     if n is not None and not (np.isfinite(n) and n >= 0):
         raise FitInputError(f"spreading exponent n must be >= 0 [-], got {n}")
     if not 0 < level < 1:
@@ -934,40 +946,52 @@ def fit_green_ratio(
     hd = data(cs.sxx[idx], cs.syy[idx], cs.sxy[idx])
     sw = 1.0 / np.maximum(est.rel_std[idx], 1e-6)
     lr = np.log(r1 / r2)
-    cache: dict[tuple[float, float], np.ndarray] = {}
+    # parameters: c_R / c0, zeta, [n], [nu]
+    names = ["speed", "damping_ratio"] + (["n"] if n is None else []) + (
+        ["nu"] if poisson_ratio is None else [])
+    k_n = names.index("n") if n is None else -1
+    k_nu = names.index("nu") if poisson_ratio is None else -1
+    n_stated = 0.5 if n is None else float(n)
+    nu_stated = 0.3 if poisson_ratio is None else float(poisson_ratio)
+    cache: dict[tuple[float, float, float], np.ndarray] = {}
 
     def model(p: np.ndarray) -> np.ndarray:
-        key = (float(p[0]), float(p[1]))
+        nu = float(p[k_nu]) if k_nu >= 0 else nu_stated
+        key = (float(p[0]), float(p[1]), nu)
         if key not in cache:
-            cache[key] = _log_green_ratio(f, r1, r2, key[0] * c0, key[1], poisson_ratio,
-                                          accuracy, m2, cs.shift / cs.fs)
-        lm = cache[key]
-        return lm + ((p[2] if n is None else n) - 0.5) * lr
+            cache[key] = _log_green_ratio(f, r1, r2, key[0] * c0, key[1], nu, accuracy, m2,
+                                          cs.shift / cs.fs)
+        return cache[key] + ((p[k_n] if k_n >= 0 else n_stated) - 0.5) * lr
 
     def resid(p: np.ndarray, h: np.ndarray = hd) -> np.ndarray:
         lm = model(p)
         return np.concatenate([(np.log(np.abs(h)) - lm.real) * sw,
                                np.angle(h * np.exp(-lm)) * sw])
 
-    steps = np.array([1e-5, 1e-5, 1e-3])
+    table = {"speed": (1.0, 0.7, 1.4, 0.01, 1e-5), "damping_ratio": (z0, 0.0, 0.45, 0.01, 1e-5),
+             "n": (0.5, -np.inf, np.inf, 0.1, 1e-3), "nu": (0.3, 0.0, 0.49, 0.05, 1e-4)}
+    p0, lo, hi, scale, steps = (np.array([table[k][i] for k in names]) for i in range(5))
 
     def jac(p: np.ndarray, h: np.ndarray = hd) -> np.ndarray:
         base = resid(p, h)
         cols = []
         for k in range(p.size):
             q = p.copy()
-            q[k] += steps[k]
-            cols.append((resid(q, h) - base) / steps[k])
+            q[k] += steps[k] if q[k] + steps[k] <= hi[k] else -steps[k]
+            cols.append((resid(q, h) - base) / (q[k] - p[k]))
         return np.column_stack(cols)
 
-    p0 = np.array([1.0, z0] + ([0.5] if n is None else []))
-    lo = [0.7, 0.0] + ([-np.inf] if n is None else [])
-    hi = [1.4, 0.45] + ([np.inf] if n is None else [])
-    sol = optimize.least_squares(resid, p0, jac=jac, bounds=(lo, hi), x_scale=[0.01, 0.01, 0.1][
-        : p0.size], xtol=1e-10, ftol=1e-12, gtol=1e-10)
+    sol = optimize.least_squares(resid, p0, jac=jac, bounds=(lo, hi), x_scale=scale,
+                                 xtol=1e-10, ftol=1e-12, gtol=1e-10)
     if not sol.success:
         raise FitInputError(f"half-space fit did not converge ({sol.message})")
     p = sol.x
+    if sol.active_mask[0] != 0 or sol.active_mask[1] > 0:
+        raise FitInputError(
+            f"half-space fit stopped at a bound (c_R = {p[0] * c0:.4g} m/s of the start "
+            f"{c0:.4g} m/s within x0.7..1.4, zeta = {p[1]:.3g} of 0..0.45): the records do not "
+            "look like one surface wave on a half-space"
+        )
     j = jac(p)
     dof = max(2 * f.size - p.size, 1)
     chi2 = float(np.sum(sol.fun**2)) / dof
@@ -987,21 +1011,30 @@ def fit_green_ratio(
         method, tq = "least-squares", float(stats.norm.ppf(0.5 + level / 2))
     # floor of the spectral estimate itself (Welch leakage and smoothing beyond 2nd order),
     # measured on noise-free synthetic records (docs/ground.md, section 4.2)
-    floor = np.array([SYSTEMATIC_FLOOR["speed"], SYSTEMATIC_FLOOR["damping_ratio"] * p[1],
-                      SYSTEMATIC_FLOOR["n"]])[: p.size]
-    std = np.sqrt(np.diag(cov) + floor**2)
-    cov = cov + np.diag(floor**2)
+    floor = {"speed": SYSTEMATIC_FLOOR["speed"], "damping_ratio":
+             SYSTEMATIC_FLOOR["damping_ratio"] * p[1], "n": SYSTEMATIC_FLOOR["n"], "nu": 0.0}
+    cov = cov + np.diag([floor[k] ** 2 for k in names])
+    std = np.sqrt(np.diag(cov))
     c_r, c_std = float(p[0] * c0), float(std[0] * c0)
     zeta, z_std = float(p[1]), float(std[1])
-    n_val, n_std = (float(p[2]), float(std[2])) if n is None else (float(n), 0.0)
-    corr = float(cov[1, 2] / (std[1] * std[2])) if n is None and std[2] > 0 else 0.0
-    ratio = rayleigh_speed_ratio(poisson_ratio)
+    n_val, n_std = (float(p[k_n]), float(std[k_n])) if k_n >= 0 else (n_stated, 0.0)
+    corr = float(cov[1, k_n] / (std[1] * std[k_n])) if k_n >= 0 and std[k_n] > 0 else 0.0
+    nu_val = float(p[k_nu]) if k_nu >= 0 else nu_stated
+    nu_std = float(std[k_nu]) if k_nu >= 0 else 0.0
+    ratio = rayleigh_speed_ratio(nu_val)
+    grad = np.zeros(p.size)
+    grad[0] = c0 / ratio
+    if k_nu >= 0:  # c_s = c_R / ratio(nu): d ratio / d nu by central difference
+        h = 1e-5
+        dr = (rayleigh_speed_ratio(nu_val + h) - rayleigh_speed_ratio(nu_val - h)) / (2 * h)
+        grad[k_nu] = -c_r * dr / ratio**2
+    cs_std = float(np.sqrt(grad @ cov @ grad))
     return GreenRatioFit(
-        c_r, c_std, c_r / ratio, c_std / ratio, zeta, z_std, n_val, n_std, n is None, level,
+        c_r, c_std, c_r / ratio, cs_std, zeta, z_std, n_val, n_std, k_n >= 0, level,
         (c_r - tq * c_std, c_r + tq * c_std), (zeta - tq * z_std, zeta + tq * z_std),
-        (n_val - tq * n_std, n_val + tq * n_std), corr, float(poisson_ratio), chi2, method, ng,
+        (n_val - tq * n_std, n_val + tq * n_std), corr, nu_val, chi2, method, ng,
         float(f[0]), float(f[-1]), float(2 * np.pi * f[0] * r1 / c_r), estimator,
-        float(noise_ratio),
+        float(noise_ratio), nu_std, k_nu >= 0, (nu_val - tq * nu_std, nu_val + tq * nu_std),
     )
 
 
@@ -1035,7 +1068,7 @@ def estimate_soil(
     x: Record,
     y: Record,
     distances: tuple[float, float],
-    poisson_ratio: float,
+    poisson_ratio: float | None,
     n: float | None = None,
     fmin: float | None = None,
     fmax: float | None = None,
@@ -1062,8 +1095,8 @@ def estimate_soil(
         Near and far records (same rate and length, any kinematic quantity, the same for both).
     distances : (float, float)
         r1 < r2 [m].
-    poisson_ratio : float
-        Assumed Poisson ratio in (-1, 0.5) [-].
+    poisson_ratio : float or None
+        Stated Poisson ratio in (-1, 0.5) [-]; ``None`` fits it.
     n : float, optional
         Stated spreading exponent >= 0 [-]; ``None`` fits it.
     fmin, fmax : float, optional
@@ -1095,7 +1128,8 @@ def estimate_soil(
     """
     r1, r2 = map(float, distances)
     check_distances(r1, r2)
-    check_poisson_ratio(poisson_ratio)
+    if poisson_ratio is not None:
+        check_poisson_ratio(poisson_ratio)
     if n is not None and not (np.isfinite(n) and n >= 0):
         raise FitInputError(f"spreading exponent n must be >= 0 [-], got {n}")
     check_pair(x, y)
@@ -1163,9 +1197,11 @@ def estimate_soil(
         notes.append(
             f"the records do not fit a homogeneous half-space (chi2/dof = {green.chi2_dof:.3g} "
             f"> {chi2_max:g}; phase velocity {np.min(ray.phase_velocity):.4g}-"
-            f"{np.max(ray.phase_velocity):.4g} m/s over the band): c_R, zeta and n are "
-            "effective values of a layered or otherwise non-homogeneous site, and the "
-            "intervals cover the random errors only"
+            f"{np.max(ray.phase_velocity):.4g} m/s over the band): a layered site, a source "
+            "that is not a point"
+            + (", or a wrong Poisson ratio (omit it to fit it)" if poisson_ratio is not None
+               else "") + "; c_R, zeta and n are then effective values and the intervals "
+            "cover the random errors only"
         )
     if green.damping_ratio <= 1e-9:
         notes.append("fitted damping ratio at its lower bound 0: the decay is within the "
