@@ -18,8 +18,18 @@ Estimators, for an input ``x`` (near point) and an output ``y`` (far point):
 Random errors with ``n_d`` averages: ``std(|H|)/|H| = std(phase) = sqrt(1 - gamma^2) /
 (|gamma| sqrt(2 n_d))`` [rad].
 
-Soil properties
----------------
+Soil properties: the default (:func:`estimate_soil`)
+----------------------------------------------------
+The far record is pre-aligned on the Rayleigh delay (no time-delay bias), then c_R, the
+damping ratio zeta, the far-field spreading exponent n and (unless stated) the Poisson ratio
+are fitted to the measured FRF with the **ratio of the exact half-space Green's functions**
+at the two distances (:func:`fit_green_ratio`), amplitude and phase, over the whole coherent
+band, the Welch smoothing modelled to second order; uncertainties by a delete-a-group
+jackknife over the Welch segments, with a systematic floor. Impossible inputs and results
+raise :class:`FitInputError`. Derivation and measured accuracy: ``docs/ground.md``, section 4.
+
+The paper's far-field forms (reported beside)
+---------------------------------------------
 * Rayleigh speed from the cross-spectrum phase over the distance ``dr = r2 - r1``: the phase is
   unwrapped over a contiguous coherent band, the integer ``2 pi`` ambiguity is fixed by the line
   through the origin, and ``phi = -2 pi f dr / c_R`` is fitted by coherence-weighted least squares.
@@ -34,13 +44,17 @@ Soil properties
 * ``c_s = c_R / (c_R/c_s)(nu)`` for an assumed Poisson ratio, and ``G = rho c_s^2``.
 
 These forms hold in the far field ``k_R r >> 1``; a :class:`GroundWarning` is issued where the
-fitting band has ``k_R r1`` below ``kr_min``.
+fitting band has ``k_R r1`` below ``kr_min``. On half-space records they miss zeta by -3 % to
+-250 % (docs/ground.md, section 4.4).
 
 References
 ----------
 Bendat, J. S., Piersol, A. G. (2010). Random Data, 4th ed. Wiley.
 Bornitz, G. (1931). Ueber die Ausbreitung der von Grosskolbenmaschinen erzeugten
   Bodenschwingungen in die Tiefe. Springer, Berlin.
+Wicks, A. L., Vold, H. (1986). The Hs frequency response function estimator. Proc. 4th IMAC.
+Efron, B., Tibshirani, R. J. (1993). An Introduction to the Bootstrap, ch. 11 (jackknife).
+  Chapman & Hall.
 """
 from __future__ import annotations
 
