@@ -58,6 +58,7 @@ class Terminated(KeyboardInterrupt):
 
 
 def on_sigterm(signum: int, frame: FrameType | None) -> None:
+    """SIGTERM handler: raise :class:`Terminated` in the main thread."""
     raise Terminated()
 
 
