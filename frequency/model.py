@@ -19,17 +19,28 @@ any output (2.10) is S_q = S_xi (W rho)(W rho)^H, one-sided per Hz; sigma^2 = in
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from frequency import contact as _contact
+from frequency import quadrature as _quad
 from frequency import rail as _rail
 from frequency import roughness as _rough
 from frequency import sleeper as _sleeper
+from frequency import validity as _validity
 from frequency import vehicle as _vehicle
-from frequency.results import FrequencyResult, Quantity, QUANTITY_INFO
+from frequency.results import (
+    QUANTITY_INFO,
+    FrequencyResult,
+    ModeConvergence,
+    Quantity,
+    SigmaQuadrature,
+)
 from frequency.scenario import Scenario
 
 __all__ = ["solve", "frequency_axis", "half_length", "track_receptances"]
@@ -39,8 +50,10 @@ PAPER_HALF_LENGTH = 12.12
 
 
 def frequency_axis(scenario: Scenario) -> np.ndarray:
-    """Frequency axis [Hz] of the ``[frequency]`` section."""
+    """Output grid [Hz] of the ``[frequency]`` section: linear, log or the explicit list."""
     fa = scenario.frequency
+    if fa.frequencies is not None:
+        return np.asarray(fa.frequencies, dtype=float)
     if fa.spacing == "log":
         return np.geomspace(fa.min_hz, fa.max_hz, fa.count)
     return np.linspace(fa.min_hz, fa.max_hz, fa.count)
@@ -59,7 +72,14 @@ def half_length(scenario: Scenario, extent: float) -> float:
 
 
 def _check_freqs(f_hz: np.ndarray) -> np.ndarray:
+    """41 check frequencies [Hz] of the mode convergence: 40 log-spaced over [f[0], f[-1]]."""
     return np.unique(np.concatenate([np.geomspace(f_hz[0], f_hz[-1], 40), f_hz[[-1]]]))
+
+
+def frequency_range(scenario: Scenario) -> tuple[float, float]:
+    """Frequency range [min_hz, max_hz] of the model [Hz] (modes, sigmas), whatever the grid."""
+    fa = scenario.frequency
+    return float(fa.min_hz), float(fa.max_hz)
 
 
 def track_receptances(scenario: Scenario, f_hz: np.ndarray, x: np.ndarray, L: float,
@@ -86,34 +106,183 @@ def track_receptances(scenario: Scenario, f_hz: np.ndarray, x: np.ndarray, L: fl
     return sl, _rail.rail_discrete(tr.rail, L, N, x, omega, K_s, xs)
 
 
-def _converged_rail_modes(scenario: Scenario, f_hz: np.ndarray, x: np.ndarray, L: float,
-                          sl_check) -> int:
-    """Number of rail modes for ``modes = auto``.
+#: largest number of rail modes ``modes = auto`` tries [-]
+MAX_RAIL_MODES = 8192
+
+
+def _rail_change(scenario: Scenario, fc: np.ndarray, x: np.ndarray, L: float, sl_check: Any,
+                 prev: Any, N2: int) -> tuple[Any, float]:
+    """Rail FRFs with N2 modes at ``fc`` and their largest relative change from ``prev``."""
+    _, cur = track_receptances(scenario, fc, x, L, N2, sl_check)
+    change = max(
+        _sleeper.relative_change(cur.receptance, prev.receptance),
+        _sleeper.relative_change(cur.moment, prev.moment),
+        _sleeper.relative_change(cur.seat_force, prev.seat_force),
+    )
+    return cur, change
+
+
+def _converged_rail_modes(scenario: Scenario, f_range: np.ndarray, x: np.ndarray, L: float,
+                          sl_check: Any) -> ModeConvergence:
+    """Number of rail modes for ``modes = auto``, and the convergence reached.
 
     Starting from N with k_N equal to the free bending wavenumber at the highest frequency, N is
     raised by 25 % until no rail output (receptance, moment, railpad force at every wheel pair)
     changes by more than ``tolerance`` relative to its peak over 41 check frequencies; the larger
     N is returned (with the static correction, the error falls like N^-5, so the returned N is
-    well inside the tolerance).
+    well inside the tolerance). At ``MAX_RAIL_MODES`` the loop stops unconverged. A fixed
+    ``modes`` is checked against 25 % more modes (reported, not changed).
     """
     rail = scenario.track.rail
+    fc = _check_freqs(f_range)
     if isinstance(rail.modes, int):
-        return rail.modes
-    fc = _check_freqs(f_hz)
+        N = rail.modes
+        _, prev = track_receptances(scenario, fc, x, L, N, sl_check)
+        _, change = _rail_change(scenario, fc, x, L, sl_check, prev, int(math.ceil(1.25 * N)))
+        return ModeConvergence(N, change, rail.tolerance, False)
     kmax = _rail.bending_wavenumber(rail, 2.0 * np.pi * fc[-1])
     N = max(16, int(math.ceil(kmax * 2.0 * L / np.pi)))
     _, prev = track_receptances(scenario, fc, x, L, N, sl_check)
     while True:
         N2 = int(math.ceil(1.25 * N))
-        _, cur = track_receptances(scenario, fc, x, L, N2, sl_check)
-        change = max(
-            _sleeper.relative_change(cur.receptance, prev.receptance),
-            _sleeper.relative_change(cur.moment, prev.moment),
-            _sleeper.relative_change(cur.seat_force, prev.seat_force),
-        )
-        N, prev = N2, cur
-        if change < rail.tolerance or N >= 8192:
-            return N
+        prev, change = _rail_change(scenario, fc, x, L, sl_check, prev, N2)
+        N = N2
+        if change < rail.tolerance or N >= MAX_RAIL_MODES:
+            return ModeConvergence(N, change, rail.tolerance, True)
+
+
+@dataclass(frozen=True)
+class _Model:
+    """Frequency-independent part of a solution (vehicle, contact, rail length, mode counts)."""
+
+    scenario: Scenario
+    vm: Any
+    loads: np.ndarray
+    k_lin: np.ndarray
+    kH: float
+    L: float
+    x: np.ndarray
+    rail: ModeConvergence
+    sleeper: ModeConvergence
+
+    @property
+    def a(self) -> np.ndarray:
+        """Wheel positions behind the leading wheel [m]."""
+        return self.vm.wheel_positions
+
+    @property
+    def sleeper_modes(self) -> int | None:
+        """Sleeper sine terms passed to :func:`frequency.sleeper.sleeper_frf` (None: rigid)."""
+        return self.sleeper.modes if self.scenario.track.sleeper.model == "ritz_beam" else None
+
+
+def _build_model(scenario: Scenario) -> _Model:
+    """Vehicle matrices, static loads, k_lin, rail half length and converged mode counts."""
+    vm = _vehicle.train_matrices(scenario)
+    a = vm.wheel_positions
+    loads = _vehicle.contact_static_loads(scenario, vm)
+    k_lin = _contact.linear_stiffnesses(scenario.contact, loads)
+    kH = _contact.hertz_constant(scenario.contact, float(loads.mean()))
+    extent = float(a[-1])
+    L = half_length(scenario, extent)
+    x = 0.5 * extent - a  # wheel positions on the beam, centred
+    f_range = np.asarray(frequency_range(scenario))
+    fc = _check_freqs(f_range)
+    tr = scenario.track
+    sl_check, sl_conv = _sleeper.converged_sleeper_modes(tr, 2.0 * np.pi * fc)
+    rail_conv = _converged_rail_modes(scenario, f_range, x, L, sl_check)
+    return _Model(scenario, vm, loads, k_lin, kH, L, x, rail_conv, sl_conv)
+
+
+def _transfers(model: _Model, f: np.ndarray) -> tuple[dict[str, np.ndarray], np.ndarray, Any,
+                                                        Any, np.ndarray]:
+    """Chained transfers T (eq. 2.9) and the contact FRF H (eq. 2.6) at ``f`` [Hz].
+
+    Returns ``(transfer, H, sleeper_frf, rail_frf, alpha_w)``; the FRF of quantity q from the
+    roughness at every wheel is ``transfer[q] @ H`` [unit/m].
+    """
+    scenario = model.scenario
+    omega = 2.0 * np.pi * f
+    p = model.a.size
+    tr = scenario.track
+    sl_full = _sleeper.sleeper_frf(tr, omega, model.sleeper_modes)
+    sl, rl = track_receptances(scenario, f, model.x, model.L, model.rail.modes, sl_full)
+    alpha_w = _vehicle.wheel_receptance(model.vm, omega)
+    alpha_r = rl.receptance
+    H = np.linalg.inv(alpha_w + alpha_r + np.diag(1.0 / model.k_lin)[None])  # (nf, p, p)
+
+    w2 = -(omega**2)[:, None, None]
+    seat = rl.seat_force
+    transfer = {
+        "Q": np.broadcast_to(np.eye(p), H.shape),
+        "Q1": seat,
+        "Q2": sl.ground[:, None, None] * seat,
+        "v1": alpha_r,
+        "v2": sl.W2[:, None, None] * seat,
+        "z": -alpha_w,
+        "M1": rl.moment,
+    }
+    if sl.moment_seat is not None:
+        transfer["M2_seat"] = sl.moment_seat[:, None, None] * seat
+        transfer["M2_centre"] = sl.moment_centre[:, None, None] * seat
+    transfer["a1"] = w2 * alpha_r
+    transfer["a2"] = w2 * transfer["v2"]
+    transfer["az"] = w2 * transfer["z"]
+    return transfer, H, sl, rl, alpha_w
+
+
+def _phasors(model: _Model, f: np.ndarray) -> dict[str, np.ndarray]:
+    """Response of every quantity to the common roughness, (T H) rho, shape (nf, p) [unit/m]."""
+    c = model.scenario.speed_ms
+    transfer, H, _, _, _ = _transfers(model, f)
+    rho = np.exp(-1j * 2.0 * np.pi * f[:, None] * model.a[None, :] / c)
+    hr = np.einsum("fij,fj->fi", H, rho)
+    return {name: np.einsum("fij,fj->fi", T, hr) for name, T in transfer.items()}
+
+
+#: chunk of quadrature frequencies evaluated at once (bounds memory for long trains) [-]
+_QUAD_CHUNK = 4096
+
+
+def sigma_quadrature(model: _Model, names: list[str],
+                     rtol: float = _quad.RTOL) -> tuple[_quad.RoughnessBand, _quad.BandIntegral]:
+    """Variances of ``names`` under every wheel by the converged quadrature (eq. 2.10).
+
+    Parameters
+    ----------
+    model : _Model
+        Frequency-independent part of the solution (same modes as the output grid).
+    names : list of str
+        Quantities, in the order of the returned components.
+    rtol : float
+        Relative tolerance on every variance [-].
+
+    Returns
+    -------
+    (RoughnessBand, BandIntegral)
+        The band and the integrals; component ``k * p + i`` is quantity ``names[k]`` at wheel i
+        [unit^2].
+    """
+    sc = model.scenario
+    c = sc.speed_ms
+    band = _quad.roughness_band(sc.roughness, c, *frequency_range(sc))
+    p = model.a.size
+
+    def evaluate(f: np.ndarray) -> np.ndarray:
+        out = np.empty((f.size, len(names) * p))
+        for i0 in range(0, f.size, _QUAD_CHUNK):
+            fs = f[i0:i0 + _QUAD_CHUNK]
+            u = _phasors(model, fs)
+            S = _rough.temporal_psd(sc.roughness, fs, c)
+            out[i0:i0 + fs.size] = np.concatenate(
+                [S[:, None] * np.abs(u[n]) ** 2 for n in names], axis=1)
+        return out
+
+    extent = float(model.a[-1] - model.a[0])
+    width = c / (4.0 * extent) if extent > 0 else None
+    integral = _quad.integrate_band(evaluate, band.lo_hz, band.hi_hz, len(names) * p,
+                                    max_width_hz=width, rtol=rtol)
+    return band, integral
 
 
 def solve(scenario: Scenario) -> FrequencyResult:
@@ -134,67 +303,46 @@ def solve(scenario: Scenario) -> FrequencyResult:
     f = frequency_axis(scenario)
     omega = 2.0 * np.pi * f
     c = scenario.speed_ms
-    vm = _vehicle.train_matrices(scenario)
-    a = vm.wheel_positions
-    p = a.size
-    loads = _vehicle.contact_static_loads(scenario, vm)
-    k_lin = _contact.linear_stiffnesses(scenario.contact, loads)
-    kH = _contact.hertz_constant(scenario.contact, float(loads.mean()))
-    extent = float(a[-1])
-    L = half_length(scenario, extent)
-    x = 0.5 * extent - a  # wheel positions on the beam, centred
-    # sleeper: converged on check frequencies, then on the full axis
-    fc = _check_freqs(f)
-    tr = scenario.track
-    sl_check = _sleeper.converged_sleeper_frf(tr, 2.0 * np.pi * fc, 2.0 * np.pi * fc)
-    n_sl = sl_check.modes
-    sl_full = _sleeper.sleeper_frf(tr, omega, n_sl if tr.sleeper.model == "ritz_beam" else None)
-    N = _converged_rail_modes(scenario, f, x, L, sl_check)
-    sl, rl = track_receptances(scenario, f, x, L, N, sl_full)
-
-    alpha_w = _vehicle.wheel_receptance(vm, omega)
+    model = _build_model(scenario)
+    a = model.a
+    transfer, H, sl, rl, alpha_w = _transfers(model, f)
     alpha_r = rl.receptance
-    H = np.linalg.inv(alpha_w + alpha_r + np.diag(1.0 / k_lin)[None])  # (nf, p, p)
-
-    w2 = -(omega**2)[:, None, None]
-    seat = rl.seat_force
-    transfer = {
-        "Q": np.broadcast_to(np.eye(p), H.shape),
-        "Q1": seat,
-        "Q2": sl.ground[:, None, None] * seat,
-        "v1": alpha_r,
-        "v2": sl.W2[:, None, None] * seat,
-        "z": -alpha_w,
-        "M1": rl.moment,
-    }
-    if sl.moment_seat is not None:
-        transfer["M2_seat"] = sl.moment_seat[:, None, None] * seat
-        transfer["M2_centre"] = sl.moment_centre[:, None, None] * seat
-    transfer["a1"] = w2 * alpha_r
-    transfer["a2"] = w2 * transfer["v2"]
-    transfer["az"] = w2 * transfer["z"]
-
     S_xi = _rough.temporal_psd(scenario.roughness, f, c)
     rho = np.exp(-1j * omega[:, None] * a[None, :] / c)  # (nf, p)
+    names = list(transfer)
+    band, integral = sigma_quadrature(model, names)
+    var = integral.value.reshape(len(names), a.size)
     quantities = {}
-    for name, T in transfer.items():
+    for k, (name, T) in enumerate(transfer.items()):
         frf = T @ H
         u = np.einsum("fij,fj->fi", frf, rho)
         psd = S_xi[:, None] * np.abs(u) ** 2
-        sigma = np.sqrt(np.trapezoid(psd, f, axis=0))
         unit, desc = QUANTITY_INFO[name]
-        quantities[name] = Quantity(name, unit, desc, frf, psd, sigma, u)
-    return FrequencyResult(
+        quantities[name] = Quantity(name, unit, desc, frf, psd, np.sqrt(var[k]), u)
+    rel = integral.relative_error.reshape(len(names), a.size)
+    quadrature = SigmaQuadrature(
+        band_hz=(band.lo_hz, band.hi_hz),
+        roughness_band_hz=(band.roughness_lo_hz, band.roughness_hi_hz),
+        points=integral.points, panels=integral.panels, rtol=_quad.RTOL,
+        converged=integral.converged,
+        sigma_relative_error={n: 0.5 * rel[k] for k, n in enumerate(names)},
+    )
+    tr = scenario.track
+    L, N, loads, k_lin = model.L, model.rail.modes, model.loads, model.k_lin
+    n_sl = model.sleeper.modes
+    res = FrequencyResult(
         scenario=scenario,
         f_hz=f,
         speed=c,
         wheel_positions=a,
-        beam_positions=x,
+        beam_positions=model.x,
         half_length=L,
         static_loads=loads,
         k_lin=k_lin,
-        hertz_constant=kH,
+        hertz_constant=model.kH,
         modes={"rail": N, "sleeper": n_sl},
+        mode_convergence={"rail": model.rail, "sleeper": model.sleeper},
+        quadrature=quadrature,
         roughness_psd=S_xi,
         receptance_wheel=alpha_w,
         receptance_rail=alpha_r,
@@ -203,3 +351,4 @@ def solve(scenario: Scenario) -> FrequencyResult:
         sleeper_spacing=tr.sleeper.spacing,
         solve_seconds=time.perf_counter() - t0,
     )
+    return dataclasses.replace(res, warnings=_validity.result_warnings(res))

@@ -15,7 +15,37 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Quantity", "FrequencyResult", "QUANTITY_INFO"]
+__all__ = ["Quantity", "FrequencyResult", "QUANTITY_INFO", "ModeConvergence", "SigmaQuadrature",
+           "SCHEMA_VERSION", "code_version"]
+
+#: version of the layout of ``summary.json`` [-]; 2: sigmas from the converged quadrature, with
+#: ``sigma_quadrature``, ``warnings``, ``schema_version`` and ``code_version``
+SCHEMA_VERSION = 2
+
+
+def code_version() -> str:
+    """Version of railmbs that wrote a file: the package version, plus the git commit if known.
+
+    ``0.1.0+g36db869`` (``.dirty`` with uncommitted changes) from a git checkout, else the
+    installed package version.
+    """
+    import subprocess
+    from importlib import metadata
+
+    try:
+        ver = metadata.version("railmbs")
+    except metadata.PackageNotFoundError:
+        ver = "unknown"
+    here = Path(__file__).resolve().parent
+    try:
+        rev = subprocess.run(["git", "-C", str(here), "rev-parse", "--short", "HEAD"],
+                             capture_output=True, text=True, timeout=5, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=5, check=True).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return ver
+    return f"{ver}+g{rev}" + (".dirty" if dirty else "") if rev else ver
+
 
 #: name -> (SI unit, description); "under wheel i" throughout
 QUANTITY_INFO: dict[str, tuple[str, str]] = {
@@ -35,6 +65,85 @@ QUANTITY_INFO: dict[str, tuple[str, str]] = {
 
 
 @dataclass(frozen=True)
+class ModeConvergence:
+    """How a Ritz mode count was obtained.
+
+    Attributes
+    ----------
+    modes : int
+        Number of modes used [-].
+    change : float
+        Largest change of any output, relative to its peak over the check frequencies, between
+        ``modes`` and the next refinement [-] (0 for the rigid sleeper).
+    tolerance : float
+        The section's ``tolerance`` [-].
+    auto : bool
+        ``modes = auto`` (else a fixed number, checked against one refinement).
+    """
+
+    modes: int
+    change: float
+    tolerance: float
+    auto: bool
+
+    @property
+    def converged(self) -> bool:
+        """Whether the last change is below the tolerance."""
+        return self.change < self.tolerance
+
+
+@dataclass(frozen=True)
+class SigmaQuadrature:
+    """How the standard deviations were integrated (:mod:`frequency.quadrature`).
+
+    Attributes
+    ----------
+    band_hz : (float, float)
+        Integration band: the roughness band intersected with the frequency range [Hz].
+    roughness_band_hz : (float, float)
+        c / wavelength_max .. c / wavelength_min [Hz].
+    points : int
+        Frequencies at which the model was evaluated [-].
+    panels : int
+        Panels of the final adaptive rule [-].
+    rtol : float
+        Tolerance on every variance [-].
+    converged : bool
+        Whether every variance met ``rtol``.
+    sigma_relative_error : dict
+        Quantity -> estimated relative error of sigma per wheel (half that of sigma^2) [-].
+    """
+
+    band_hz: tuple[float, float]
+    roughness_band_hz: tuple[float, float]
+    points: int
+    panels: int
+    rtol: float
+    converged: bool
+    sigma_relative_error: dict[str, np.ndarray]
+
+    @property
+    def max_sigma_relative_error(self) -> float:
+        """Largest estimated relative error of any sigma [-]."""
+        return float(max((float(np.max(v)) for v in self.sigma_relative_error.values()),
+                         default=0.0))
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready description (units in the keys)."""
+        return {
+            "method": "adaptive Simpson in ln f with Richardson extrapolation "
+                      "(frequency.quadrature), independent of the output grid",
+            "band_Hz": list(self.band_hz),
+            "roughness_band_Hz": list(self.roughness_band_hz),
+            "points": self.points,
+            "panels": self.panels,
+            "variance_rtol": self.rtol,
+            "converged": self.converged,
+            "sigma_relative_error_estimate_max": self.max_sigma_relative_error,
+        }
+
+
+@dataclass(frozen=True)
 class Quantity:
     """One output quantity at every wheel.
 
@@ -47,7 +156,9 @@ class Quantity:
     psd : ndarray (nf, p)
         One-sided PSD under each wheel [unit^2/Hz].
     sigma : ndarray (p,)
-        Standard deviation over the frequency axis [unit].
+        Standard deviation [unit]: the converged quadrature of the PSD over the roughness band
+        within the frequency range (:mod:`frequency.quadrature`), not an integral over ``psd``
+        on the output grid.
     phasor : ndarray (nf, p), complex
         Response to the common roughness of the leading wheel, frf @ rho [unit/m].
     """
@@ -81,6 +192,9 @@ class FrequencyResult:
     sleeper: Any
     quantities: dict[str, Quantity]
     sleeper_spacing: float
+    mode_convergence: dict[str, ModeConvergence] = field(default_factory=dict)
+    quadrature: SigmaQuadrature | None = None
+    warnings: list[str] = field(default_factory=list)
     solve_seconds: float = field(default=0.0, compare=False)
 
     @property
@@ -135,12 +249,17 @@ class FrequencyResult:
         }
         sc = self.scenario
         return {
+            "schema_version": SCHEMA_VERSION,
+            "code_version": code_version(),
             "scenario": sc.name,
             "support": sc.track.support,
             "sleeper_model": sc.track.sleeper.model,
             "speed_m_per_s": self.speed,
             "speed_km_per_h": self.speed * 3.6,
-            "frequency_range_Hz": [float(self.f_hz[0]), float(self.f_hz[-1])],
+            "frequency_range_Hz": [float(sc.frequency.min_hz), float(sc.frequency.max_hz)],
+            "output_grid": {"spacing": sc.frequency.grid_kind,
+                            "range_Hz": [float(self.f_hz[0]), float(self.f_hz[-1])],
+                            "count": int(self.f_hz.size)},
             "frequency_count": int(self.f_hz.size),
             "wheel_positions_m": self.wheel_positions.tolist(),
             "static_wheel_loads_N": self.static_loads.tolist(),
@@ -148,8 +267,14 @@ class FrequencyResult:
             "hertz_constant_N_per_m1.5": self.hertz_constant,
             "rail_half_length_m": self.half_length,
             "modes_used": self.modes,
+            "modes_convergence": {
+                k: {"modes": m.modes, "auto": m.auto, "relative_change": m.change,
+                    "tolerance": m.tolerance, "converged": m.converged}
+                for k, m in self.mode_convergence.items()},
+            "sigma_quadrature": self.quadrature.summary() if self.quadrature else None,
             "sigma": sig,
             "design": self.design_forces(),
+            "warnings": list(self.warnings),
             "solve_seconds": self.solve_seconds,
         }
 

@@ -473,18 +473,77 @@ class Roughness(_Section):
 
 # --------------------------------------------------------------------------------------- frequency
 class FrequencyAxis(_Section):
-    """Frequency axis of the frequency-domain solution."""
+    """Frequency range of the model and the output grid of FRFs and PSDs.
 
-    min_hz: float = _pos("lowest frequency [Hz]", default=0.5)
-    max_hz: float = _pos("highest frequency [Hz]", default=500.0)
-    count: int = Field(2048, ge=8, le=200_000, description="number of frequencies [-]")
-    spacing: Literal["linear", "log"] = Field("linear", description="spacing of the axis")
+    ``min_hz`` .. ``max_hz`` is the model's range: the rail and sleeper modes are converged up to
+    ``max_hz`` and the sigmas integrate the roughness band within it (converged quadrature,
+    independent of the grid). The output grid is ``count`` frequencies, linear or log-spaced over
+    the range, or the explicit list ``frequencies`` (``spacing = "list"``; the range then defaults
+    to the list's first and last values).
+    """
+
+    min_hz: float = _pos("lowest frequency of the model [Hz]", default=0.5)
+    max_hz: float = _pos("highest frequency of the model [Hz]", default=500.0)
+    count: int = Field(2048, ge=8, le=200_000,
+                       description="number of output frequencies, linear or log (not used "
+                       "with spacing = list) [-]")
+    spacing: Literal["linear", "log", "list"] = Field(
+        "linear", description="output grid: linear, log or the explicit list frequencies")
+    frequencies: list[float] | None = Field(
+        None, min_length=1, max_length=200_000,
+        description="explicit output frequencies, increasing, within min_hz..max_hz [Hz]")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _list_defaults(cls, data: Any) -> Any:
+        if isinstance(data, dict) and data.get("frequencies") is not None:
+            data = dict(data)
+            freqs = data["frequencies"]
+            data.setdefault("spacing", "list")
+            if isinstance(freqs, list) and freqs and all(
+                    isinstance(v, (int, float)) and not isinstance(v, bool) for v in freqs):
+                if "min_hz" not in data:
+                    data["min_hz"] = min(freqs)
+                if "max_hz" not in data:
+                    data["max_hz"] = max(freqs)
+        return data
 
     @model_validator(mode="after")
     def _range(self) -> "FrequencyAxis":
         if self.min_hz >= self.max_hz:
-            raise PydanticCustomError("range", "min_hz [Hz] must be < max_hz [Hz]")
+            raise PydanticCustomError(
+                "range", "min_hz = {lo} Hz must be < max_hz = {hi} Hz",
+                {"lo": self.min_hz, "hi": self.max_hz})
+        if self.spacing == "list" and self.frequencies is None:
+            raise PydanticCustomError(
+                "list_missing", "spacing = \"list\" needs frequencies [Hz]")
+        if self.frequencies is not None:
+            f = self.frequencies
+            if self.spacing != "list":
+                raise PydanticCustomError(
+                    "list_spacing", "frequencies [Hz] is an explicit grid: spacing "
+                    "must be \"list\" (or left out), got \"{sp}\"", {"sp": self.spacing})
+            bad = [v for v in f if not (math.isfinite(v) and v > 0)]
+            if bad:
+                raise PydanticCustomError(
+                    "list_value", "frequencies = {v} Hz: every value must be a "
+                    "finite frequency > 0 [Hz]", {"v": bad[0]})
+            for a, b in zip(f[:-1], f[1:]):
+                if not b > a:
+                    raise PydanticCustomError(
+                        "list_order", "frequencies must be strictly increasing [Hz], "
+                        "got {a} then {b}", {"a": a, "b": b})
+            if f[0] < self.min_hz or f[-1] > self.max_hz:
+                raise PydanticCustomError(
+                    "list_range", "frequencies {a}..{b} Hz must lie within "
+                    "min_hz..max_hz = {lo}..{hi} Hz",
+                    {"a": f[0], "b": f[-1], "lo": self.min_hz, "hi": self.max_hz})
         return self
+
+    @property
+    def grid_kind(self) -> str:
+        """``linear``, ``log`` or ``list``."""
+        return self.spacing
 
 
 class Design(_Section):

@@ -26,12 +26,15 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from frequency.results import ModeConvergence
+
 __all__ = [
     "SleeperRitz", "ritz_matrices", "SleeperFRF", "sleeper_frf", "converged_sleeper_frf",
-    "static_moments", "relative_change",
+    "static_moments", "relative_change", "converged_sleeper_modes", "MAX_MODES",
 ]
 
 
@@ -225,7 +228,57 @@ def _static_moments(EI: float, k2: float, c2: float, l: float, e: float) -> tupl
     return float(-EI * s_seat[2]), float(-EI * s_end[2])
 
 
-def converged_sleeper_frf(track, omega: np.ndarray, check: np.ndarray) -> SleeperFRF:
+#: largest number of sine terms ``modes = auto`` tries [-]
+MAX_MODES = 192
+
+
+def converged_sleeper_modes(track: Any, check: np.ndarray) -> tuple[SleeperFRF, ModeConvergence]:
+    """Sleeper FRFs at the check frequencies and the convergence of the number of sine terms.
+
+    ``modes = auto`` doubles n from 3 until every output (W2, ground force, moments) changes by
+    less than ``tolerance`` relative to its peak over ``check`` (at most ``MAX_MODES``); a fixed
+    ``modes`` is compared with twice as many terms (reported, not changed).
+
+    Parameters
+    ----------
+    track : Track
+        Scenario track section.
+    check : ndarray
+        Angular frequencies where convergence is checked [rad/s].
+
+    Returns
+    -------
+    (SleeperFRF, ModeConvergence)
+        FRFs at ``check`` with the chosen n, and n with its last relative change [-].
+    """
+    sl = track.sleeper
+    if sl.model == "rigid":
+        return sleeper_frf(track, check), ModeConvergence(0, 0.0, sl.tolerance, False)
+
+    def change(cur: SleeperFRF, prev: SleeperFRF) -> float:
+        return max(
+            relative_change(cur.W2, prev.W2),
+            relative_change(cur.ground, prev.ground),
+            relative_change(cur.moment_seat, prev.moment_seat),
+            relative_change(cur.moment_centre, prev.moment_centre),
+        )
+
+    if isinstance(sl.modes, int):
+        prev = sleeper_frf(track, check, sl.modes)
+        d = change(sleeper_frf(track, check, 2 * sl.modes), prev)
+        return prev, ModeConvergence(sl.modes, d, sl.tolerance, False)
+    n = 3
+    prev = sleeper_frf(track, check, n)
+    while True:
+        n_new = 2 * n
+        cur = sleeper_frf(track, check, n_new)
+        d = change(cur, prev)
+        n, prev = n_new, cur
+        if d < sl.tolerance or n >= MAX_MODES:
+            return prev, ModeConvergence(n, d, sl.tolerance, True)
+
+
+def converged_sleeper_frf(track: Any, omega: np.ndarray, check: np.ndarray) -> SleeperFRF:
     """Sleeper FRFs with ``modes = auto``: terms added until every output changes < tolerance.
 
     Parameters
@@ -242,21 +295,8 @@ def converged_sleeper_frf(track, omega: np.ndarray, check: np.ndarray) -> Sleepe
         return sleeper_frf(track, omega)
     if isinstance(sl.modes, int):
         return sleeper_frf(track, omega, sl.modes)
-    n = 3
-    prev = sleeper_frf(track, check, n)
-    while True:
-        n_new = 2 * n
-        cur = sleeper_frf(track, check, n_new)
-        change = max(
-            relative_change(cur.W2, prev.W2),
-            relative_change(cur.ground, prev.ground),
-            relative_change(cur.moment_seat, prev.moment_seat),
-            relative_change(cur.moment_centre, prev.moment_centre),
-        )
-        n, prev = n_new, cur
-        if change < sl.tolerance or n >= 192:
-            break
-    return sleeper_frf(track, omega, n)
+    _, conv = converged_sleeper_modes(track, check)
+    return sleeper_frf(track, omega, conv.modes)
 
 
 def relative_change(a: np.ndarray, b: np.ndarray) -> float:
