@@ -14,10 +14,10 @@ smooth), on panels that start log-spaced (``PANELS_PER_DECADE``) and no wider th
 c / (4 extent) in f (so that the wheel-spacing interference, of period c / (a_i - a_j), is
 sampled from the start). On each panel Simpson's rule on 3 and on 5 points gives the Richardson
 error estimate |S5 - S3| / 15 of S5; the panel's value is the extrapolated S5 + (S5 - S3) / 15.
-A panel is halved while its error, relative to the integral of the same component (quantity and
-wheel), exceeds ``rtol`` times its share of the band (u-width over the band's u-width), so that the
-summed estimate of every component is below ``rtol`` when the rule stops. Panels are refined in
-batches: every refinement evaluates the model once, vectorised over all new frequencies.
+The rule stops when, for every component (quantity and wheel), the summed estimate is below
+``rtol`` times its integral; until then, every panel whose error exceeds an equal share of that
+allowance (1 / number of panels) is halved. Every refinement evaluates the model once, vectorised
+over all new frequencies.
 Resonances (vehicle, wheel-rail, track) are found by the error estimate, not given.
 
 References
@@ -199,9 +199,6 @@ def integrate_band(evaluate: Callable[[np.ndarray], np.ndarray], lo_hz: float, h
     n_points = gv.shape[0]
     inner = gv[:-1].reshape(a.size, 4, m)
     G = np.concatenate([inner, np.concatenate([inner[1:, :1], gv[-1:][None]], axis=0)], axis=1)
-    done_val = np.zeros(m)
-    done_err = np.zeros(m)
-    n_done = 0
     converged = True
     while True:
         h = b - a
@@ -210,24 +207,22 @@ def integrate_band(evaluate: Callable[[np.ndarray], np.ndarray], lo_hz: float, h
                                   + G[:, 4])
         err = np.abs(s5 - s3) / 15.0
         val = s5 + (s5 - s3) / 15.0
-        total = done_val + val.sum(axis=0)
-        scale = np.where(total > 0, total, np.inf)
-        # a panel passes when every component's error is within rtol x its share of the band
-        ratio = np.max(err / scale[None, :], axis=1) / (rtol * h / width_total)
-        split = ratio > 1.0
-        keep = ~split
-        done_val += val[keep].sum(axis=0)
-        done_err += err[keep].sum(axis=0)
-        n_done += int(np.count_nonzero(keep))
+        total = val.sum(axis=0)
+        scale = rtol * np.where(total > 0, total, np.inf)
+        norm = err / scale[None, :]  # error in units of each component's allowance
+        if np.all(norm.sum(axis=0) <= 1.0):
+            break
+        # split the panels above an equal share of the allowance (a smooth integrand then
+        # converges like h^4 everywhere, a kink or a jump by halving the panel that holds it)
+        split = (norm.max(axis=1) > 1.0 / a.size) & (h > 1e-13 * width_total)
         if not split.any():
+            converged = False
             break
         new_n = 4 * int(np.count_nonzero(split))
         if n_points + new_n > max_points:
-            done_val += val[split].sum(axis=0)
-            done_err += err[split].sum(axis=0)
-            n_done += int(np.count_nonzero(split))
             converged = False
             break
+        keep = ~split
         a_s, b_s, G_s = a[split], b[split], G[split]
         mid = 0.5 * (a_s + b_s)
         # halves [a, mid], [mid, b]: new points at 1/8, 3/8, 5/8, 7/8 of the old panel
@@ -237,8 +232,9 @@ def integrate_band(evaluate: Callable[[np.ndarray], np.ndarray], lo_hz: float, h
         n_points += new_n
         left = np.stack([G_s[:, 0], gn[:, 0], G_s[:, 1], gn[:, 1], G_s[:, 2]], axis=1)
         right = np.stack([G_s[:, 2], gn[:, 2], G_s[:, 3], gn[:, 3], G_s[:, 4]], axis=1)
-        a = np.concatenate([a_s, mid])
-        b = np.concatenate([mid, b_s])
-        G = np.concatenate([left, right], axis=0)
+        a = np.concatenate([a[keep], a_s, mid])
+        b = np.concatenate([b[keep], mid, b_s])
+        G = np.concatenate([G[keep], left, right], axis=0)
+    done_val, done_err, n_done = total, err.sum(axis=0), int(a.size)
     return BandIntegral(done_val, done_err, int(n_points), n_done, converged,
                         float(lo_hz), float(hi_hz))

@@ -9,13 +9,14 @@ validated before any is solved, so a bad value fails at once, naming the key and
 from __future__ import annotations
 
 import itertools
+import json
 from typing import Any
 
 import numpy as np
 
 from frequency.scenario import ScenarioError, apply_overrides, scenario_from_dict
 
-__all__ = ["sweep_cases", "run_sweep", "parse_param"]
+__all__ = ["sweep_cases", "run_sweep", "parse_param", "sweep_summary"]
 
 
 def parse_param(text: str) -> tuple[str, list[Any]]:
@@ -86,7 +87,8 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
     -------
     xarray.Dataset
         ``sigma_<q>`` [unit] with dims (swept keys or ``case``, ``wheel``), ``design_force``
-        [N], ``static_load`` [N], ``k_lin`` [N/m].
+        [N], ``static_load`` [N], ``k_lin`` [N/m], ``warning_count`` per case; attribute
+        ``summary_json``: :func:`sweep_summary` (warnings of every case) as JSON text.
     """
     import xarray as xr
     from tqdm import tqdm
@@ -129,5 +131,45 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
         lambda r: np.asarray(r.design_forces()["design_force_N"])), {"units": "N"})
     data_vars["static_load"] = (dims + ["wheel"], stack(lambda r: r.static_loads), {"units": "N"})
     data_vars["k_lin"] = (dims + ["wheel"], stack(lambda r: r.k_lin), {"units": "N/m"})
+    data_vars["warning_count"] = (dims, np.array([len(r.warnings) for r in results]).reshape(
+        shape), {"units": "1", "description": "number of validity warnings of the case"})
+    summary = sweep_summary(base.name, mode, [a for a, _ in cases], results)
     return xr.Dataset(data_vars, coords=coords,
-                      attrs={"scenario": base.name, "mode": mode, "keys": ",".join(keys)})
+                      attrs={"scenario": base.name, "mode": mode, "keys": ",".join(keys),
+                             "summary_json": json.dumps(summary)})
+
+
+def sweep_summary(scenario_name: str, mode: str, assignments: list[dict[str, Any]],
+                  results: list[Any]) -> dict[str, Any]:
+    """JSON-ready summary of a sweep: versions and, per case, assignment, warnings, quadrature.
+
+    Parameters
+    ----------
+    scenario_name : str
+        Name of the base scenario.
+    mode : str
+        ``grid`` or ``zip``.
+    assignments : list of dict
+        Key path -> value of every case (SI, as in the scenario file).
+    results : list of FrequencyResult
+        The solutions, in the same order.
+
+    Returns
+    -------
+    dict
+        ``schema_version``, ``code_version``, ``scenario``, ``mode`` and ``cases`` (each with
+        ``assignment``, ``warnings``, ``sigma_quadrature``, ``sigma_Q_N`` per wheel).
+    """
+    from frequency.results import SCHEMA_VERSION, code_version
+
+    cases = []
+    for i, (assign, r) in enumerate(zip(assignments, results)):
+        cases.append({
+            "case": i,
+            "assignment": {k: (v.item() if hasattr(v, "item") else v) for k, v in assign.items()},
+            "warnings": list(r.warnings),
+            "sigma_quadrature": r.quadrature.summary() if r.quadrature else None,
+            "sigma_Q_N": [float(v) for v in r.sigma("Q")],
+        })
+    return {"schema_version": SCHEMA_VERSION, "code_version": code_version(),
+            "scenario": scenario_name, "mode": mode, "cases": cases}

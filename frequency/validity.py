@@ -4,13 +4,13 @@
 CLI prefixes ``warning``); they are stored in :attr:`frequency.results.FrequencyResult.warnings`
 and in ``summary.json`` ``warnings``, for ``railmbs frf`` and every ``railmbs sweep`` case:
 
-* **Linearity**: sigma_Q / Q_static above ``LINEARITY_SIGMA_RATIO``. Source: the linearity study
-  (``railmbs validate --study linearity``, :mod:`validation.linearity`; figures in
-  ``docs/validation.md``), one_axle_uic60, Hertz against linear contact on the same profiles,
-  |sigma_Q,Hertz / sigma_Q,linear - 1| within its ``validity_tolerance`` (5 %) up to
-  sigma_Q / Q_static = 0.82 (roughness x64) at 10, 20 and 30 m/s, and beyond it at 1.2 (x96,
-  -6.1 % at 10 m/s). That ratio measures the variance only: loss of contact, which changes the
-  peaks first, is the next warning.
+* **Linearity**: sigma_Q / Q_static above ``LINEARITY_SIGMA_RATIO`` = 0.5. Source: the linearity
+  study (``railmbs validate --study linearity``, :mod:`validation.linearity`; figures in
+  ``docs/validation.md``): one_axle_uic60, Hertz against linear contact on the same profiles,
+  |sigma_Q,Hertz / sigma_Q,linear - 1| within its ``validity_tolerance`` (5 %) at 10, 20 and
+  30 m/s up to sigma_Q / Q_static = 0.50 (largest deviation 1.2 %, 30 m/s); first beyond it at
+  0.75 (30 m/s, -7.8 %), 0.84 (20 m/s, -6.9 %) and 1.2 (10 m/s, -6.1 %). That ratio measures the
+  variance only: loss of contact, which changes the peaks first, is the next warning.
 * **Loss of contact**: the Gaussian probability P(Q < 0) = Phi(-Q_static / sigma_Q)
   (:func:`validation.statistics.gaussian_loss_fraction`) above ``LOSS_PROBABILITY`` (1e-3, i.e.
   Q_static < 3.09 sigma_Q): the linear contact would pull on the rail, which the Hertz contact
@@ -30,9 +30,9 @@ import numpy as np
 
 __all__ = ["result_warnings", "LINEARITY_SIGMA_RATIO", "LOSS_PROBABILITY"]
 
-#: sigma_Q / Q_static beyond which the linearity study has not shown Hertz and linear contact
-#: within 5 % (measured within 5 % up to 0.82, -6.1 % at 1.2; docs/validation.md) [-]
-LINEARITY_SIGMA_RATIO = 0.8
+#: sigma_Q / Q_static up to which the linearity study shows Hertz and linear contact within 5 %
+#: at every speed studied (10-30 m/s: within 1.2 % up to 0.50, -7.8 % at 0.75; docs/validation.md)
+LINEARITY_SIGMA_RATIO = 0.5
 #: largest Gaussian probability of a tensile linear contact force, P(Q < 0) [-]
 LOSS_PROBABILITY = 1e-3
 

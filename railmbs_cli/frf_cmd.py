@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from railmbs_cli.common import add_scenario_args, out_dir
 
@@ -25,6 +26,8 @@ def run(args: argparse.Namespace) -> int:
 
     sc = load_scenario(args.scenario, args.overrides)
     res = solve(sc)
+    for w in res.warnings:
+        print(f"railmbs frf: warning: {w}", file=sys.stderr)
     out = out_dir(args, sc.name, "frf")
     res.write(out, figures=not args.no_figures)
     print(f"scenario {sc.name}: {sc.track.support} support, {sc.speed_ms * 3.6:.1f} km/h, "
@@ -38,5 +41,10 @@ def run(args: argparse.Namespace) -> int:
     d = res.design_forces()
     print("design force Q_static + %g sigma_Q [kN]: " % d["k_sigma"]
           + ", ".join(f"{v / 1e3:.1f}" for v in d["design_force_N"]))
+    q = res.quadrature
+    if q is not None:
+        print(f"sigmas: converged quadrature over {q.band_hz[0]:.4g}..{q.band_hz[1]:.4g} Hz, "
+              f"{q.points} points, estimated error < {q.max_sigma_relative_error:.1g} "
+              f"(independent of the {res.f_hz.size}-point output grid)")
     print(f"written to {out}/")
     return 0

@@ -2,6 +2,8 @@
 from __future__ import annotations
 
 import argparse
+import json
+import sys
 
 from railmbs_cli.common import add_scenario_args, out_dir
 
@@ -11,7 +13,8 @@ def add_parser(sub) -> None:
     p = sub.add_parser(
         "sweep", help="parameter sweep of the frequency-domain model",
         description="Vary scenario keys ([sweep.parameters] in the file, or --param) and write "
-        "the sigma of every quantity under every wheel per case: sweep.csv, sweep.nc, PNGs.",
+        "the sigma of every quantity under every wheel per case: sweep.csv, sweep.nc, PNGs, "
+        "summary.json (versions, warnings of every case).",
     )
     add_scenario_args(p, "sweep")
     p.add_argument("--param", action="append", default=[], metavar="PATH=VALUES",
@@ -31,6 +34,12 @@ def run(args: argparse.Namespace) -> int:
     ds = run_sweep(data, params, args.mode, progress=True)
     out = out_dir(args, ds.attrs["scenario"], "sweep")
     out.mkdir(parents=True, exist_ok=True)
+    summary = json.loads(ds.attrs["summary_json"])
+    for case in summary["cases"]:
+        label = ", ".join(f"{k}={v!r}" for k, v in case["assignment"].items())
+        for w in case["warnings"]:
+            print(f"railmbs sweep: warning: case {case['case']} ({label}): {w}", file=sys.stderr)
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
     ds.to_netcdf(out / "sweep.nc", engine="netcdf4")
     ds.to_dataframe().to_csv(out / "sweep.csv")
     from frequency import plotting

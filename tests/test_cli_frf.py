@@ -23,7 +23,10 @@ def test_frf_writes_every_output(tmp_path, capsys):
     data = np.loadtxt(out / "psd.csv", delimiter=",", skiprows=1)
     f, psd_q1 = data[:, 0], data[:, 1]
     s = summary["sigma"]["Q"]["per_wheel"]["w1"]
-    assert np.sqrt(np.trapezoid(psd_q1, f)) == pytest.approx(s, rel=1e-6)
+    # sigma is the converged quadrature (docs/frequency_model.md), not the trapezoid over the
+    # 256-line output grid: that one is only an approximation of it
+    assert np.sqrt(np.trapezoid(psd_q1, f)) == pytest.approx(s, rel=0.05)
+    assert summary["sigma_quadrature"]["points"] > 256
     import xarray as xr
 
     ds = xr.open_dataset(out / "results.nc", engine="netcdf4", auto_complex=True)

@@ -265,9 +265,11 @@ def test_two_wheel_delayed_sinusoid_fixes_coherence_sign():
         np.testing.assert_allclose(amp, np.abs(res.quantities["Q"].phasor[idx]), rtol=1e-5)
     amp = _time_domain_amplitudes(H[k], om[k], tau)
     assert np.max(np.abs(amp - np.sqrt(bad[k])) / amp) > 0.2
-    # sigma is the integral of the one-sided PSD over the axis
+    # sigma is the integral of the one-sided PSD over the band (converged quadrature): the
+    # trapezoid over this axis approximates it
     np.testing.assert_allclose(res.quantities["Q"].sigma,
-                               np.sqrt(np.trapezoid(res.quantities["Q"].psd, f, axis=0)))
+                               np.sqrt(np.trapezoid(res.quantities["Q"].psd, f, axis=0)),
+                               rtol=0.02)
 
 
 def test_two_wheel_phase_half_and_full_period():

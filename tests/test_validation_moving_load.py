@@ -123,3 +123,33 @@ def test_moving_sleeper_acceleration_output(scen):
     # (measured 1.22 at 20 Hz, 30 m/s)
     r = trv.outputs["a2"][:, 0, 0] / (-(OM**2) * trv.outputs["v2"][:, 0, 0])
     assert np.all(np.isfinite(r)) and 1.1 < abs(r[1]) < 1.4
+
+
+def test_prediction_sigma_is_the_band_quadrature():
+    """FDPrediction.sigma integrates over the roughness band exactly (issue 10): a unit FRF
+    gives the closed-form profile variance of the power law, whatever the FFT grid; the
+    trapezoid over the grid lines was 2.4 % off (half a line of PSD past the band edge)."""
+    import frequency
+    from frequency import roughness as frough
+    from validation.prediction import FDPrediction
+
+    sc = frequency.load_scenario("skoda_e699_r65_sb8")
+    r, c = sc.roughness, sc.speed_ms
+    comp = r.components[0]
+    a, A, Fr = comp.exponent, comp.A, comp.reference
+    F1, F2 = 1.0 / r.wavelength_max, 1.0 / r.wavelength_min
+    exact = A * Fr**a * (F1 ** (1 - a) - F2 ** (1 - a)) / (a - 1)
+    for df in (1 / 16.384, 0.0173):
+        f = df * np.arange(1, int(500 / df) + 1)
+        S = frough.temporal_psd(r, f, c)
+        pred = FDPrediction(dt=1e-3, n_fft=2 * f.size, f_hz=f, speed=c,
+                            wheel_positions=np.zeros(1),
+                            frf={"standing": {"Q": np.ones((f.size, 1, 1), complex)}},
+                            roughness_psd=S, sigma_eq210={}, scenario=sc)
+        assert pred.sigma("standing", "Q")[0] == pytest.approx(np.sqrt(exact), rel=1e-5)
+        # a smooth weight w = f / 10 Hz: int S_t w df in closed form as well
+        wtd = pred.sigma("standing", "Q", weight=lambda x: x / 10.0)[0]
+        lo, hi = c * F1, c * F2
+        k = A * Fr**a * c ** (a - 1)  # S_t(f) = k f^-a
+        v = k / 10.0 * (hi ** (2 - a) - lo ** (2 - a)) / (2 - a)
+        assert wtd == pytest.approx(np.sqrt(v), rel=1e-5)

@@ -66,9 +66,8 @@ def generator_variance_factor(pred, kind: str, name: str, period: float, dx: flo
     u2 = np.stack([np.interp(ft, pred.f_hz, np.abs(u[:, i]) ** 2) for i in range(u.shape[1])],
                   axis=1)
     wl = weight(ft) if weight is not None else 1.0
-    wc = weight(pred.f_hz) if weight is not None else 1.0
     lines = np.sum(S_lines[:, None] * u2 * np.atleast_1d(wl)[:, None], axis=0)
-    cont = np.trapezoid(pred.psd(kind, name) * np.atleast_1d(wc)[:, None], pred.f_hz, axis=0)
+    cont = pred.sigma(kind, name, weight) ** 2  # the same quadrature as the sigmas compared
     return lines / cont
 
 
@@ -116,7 +115,8 @@ class FDPrediction:
     roughness_psd : ndarray (K,)
         Temporal roughness PSD at the wheels [m^2/Hz].
     sigma_eq210 : dict
-        name -> sigma of eq. 2.10 over the scenario's own frequency axis (per wheel) [unit].
+        name -> sigma of eq. 2.10 of :func:`frequency.solve` on the scenario itself (converged
+        quadrature over the roughness band within its frequency range, per wheel) [unit].
     """
 
     dt: float
@@ -150,11 +150,45 @@ class FDPrediction:
         return self.roughness_psd[:, None] * np.abs(self.phasor(kind, name)) ** 2
 
     def sigma(self, kind: str, name: str, weight=None) -> np.ndarray:
-        """Standard deviation per wheel with an optional band weight w(f) [unit]."""
-        S = self.psd(kind, name)
-        if weight is not None:
-            S = S * weight(self.f_hz)[:, None]
-        return np.sqrt(np.trapezoid(S, self.f_hz, axis=0))
+        """Standard deviation per wheel with an optional band weight w(f) [unit].
+
+        With the scenario known, the variance is integrated by the quadrature of the frequency
+        model (:func:`frequency.quadrature.integrate_band`) over the roughness band within the
+        grid's range: FRFs interpolated linearly between the grid lines, the roughness phases
+        exp(-i w a_j / c), the roughness PSD and the weight exact at every node (a trapezoid
+        over the grid lines puts half a line of PSD past each band edge: +2.7 % on sigma_z of
+        one_axle_uic60 at df = 0.061 Hz). Without a scenario: the trapezoid over the grid.
+        """
+        if self.scenario is None:
+            S = self.psd(kind, name)
+            if weight is not None:
+                S = S * weight(self.f_hz)[:, None]
+            return np.sqrt(np.trapezoid(S, self.f_hz, axis=0))
+        return np.sqrt(self._band_variance(kind, name, weight))
+
+    def _band_variance(self, kind: str, name: str, weight=None) -> np.ndarray:
+        """Variance per wheel by the frequency model's quadrature over the band [unit^2]."""
+        from frequency import quadrature as _quad
+
+        rough = self.scenario.roughness
+        band = _quad.roughness_band(rough, self.speed, float(self.f_hz[0]), float(self.f_hz[-1]))
+        H = self.frf[kind][name]
+        a = np.asarray(self.wheel_positions, dtype=float)
+        p = a.size
+
+        def evaluate(f: np.ndarray) -> np.ndarray:
+            Hf = _interp_complex(f, self.f_hz, H)
+            rho = np.exp(-2j * np.pi * f[:, None] * a[None, :] / self.speed)
+            u = np.einsum("fij,fj->fi", Hf, rho)
+            S = _rough.temporal_psd(rough, f, self.speed)[:, None] * np.abs(u) ** 2
+            if weight is not None:
+                S = S * np.asarray(weight(f), dtype=float)[:, None]
+            return S
+
+        extent = float(a[-1] - a[0])
+        width = self.speed / (4.0 * extent) if extent > 0 else None
+        return _quad.integrate_band(evaluate, band.lo_hz, band.hi_hz, p,
+                                    max_width_hz=width).value
 
     def predict(self, r: np.ndarray, kind: str, names=None) -> dict:
         """Dynamic response to roughness records r (nt, p) seen by each wheel [m].
