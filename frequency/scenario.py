@@ -567,7 +567,8 @@ class Scenario(_Section):
     contact: Contact = Field(description="wheel-rail contact")
     track: Track = Field(description="rail, railpads, sleepers, ballast")
     roughness: Roughness = Field(description="roughness of the running surfaces")
-    frequency: FrequencyAxis = Field(default_factory=FrequencyAxis, description="frequency axis")
+    frequency: FrequencyAxis = Field(default_factory=FrequencyAxis,
+                                   description="frequency range and output grid")
     design: Design = Field(default_factory=Design, description="design wheel force")
     # sections of the other commands (schemas live with their owners, no heavy imports)
     ground: GroundSection | None = Field(None, description="soil and receivers (railmbs ground)")

@@ -256,12 +256,9 @@ def converged_sleeper_modes(track: Any, check: np.ndarray) -> tuple[SleeperFRF, 
         return sleeper_frf(track, check), ModeConvergence(0, 0.0, sl.tolerance, False)
 
     def change(cur: SleeperFRF, prev: SleeperFRF) -> float:
-        return max(
-            relative_change(cur.W2, prev.W2),
-            relative_change(cur.ground, prev.ground),
-            relative_change(cur.moment_seat, prev.moment_seat),
-            relative_change(cur.moment_centre, prev.moment_centre),
-        )
+        pairs = [(cur.W2, prev.W2), (cur.ground, prev.ground),
+                 (cur.moment_seat, prev.moment_seat), (cur.moment_centre, prev.moment_centre)]
+        return max(relative_change(x, y) for x, y in pairs if x is not None and y is not None)
 
     if isinstance(sl.modes, int):
         prev = sleeper_frf(track, check, sl.modes)

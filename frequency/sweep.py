@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import itertools
 import json
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -68,7 +69,7 @@ def sweep_cases(data: dict[str, Any], parameters: dict[str, list[Any]],
 
 
 def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = None,
-              mode: str | None = None, progress: bool = False):
+              mode: str | None = None, progress: bool = False) -> Any:
     """Solve every variant and return an xarray Dataset of sigmas and design forces.
 
     Parameters
@@ -110,7 +111,8 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
     if mode == "grid":
         dims = [k.replace(".", "__") for k in keys]
         shape = [len(params[k]) for k in keys]
-        coords = {d: (d, list(params[k]), {"key": k}) for d, k in zip(dims, keys)}
+        coords: dict[str, Any] = {d: (d, list(params[k]), {"key": k})
+                                  for d, k in zip(dims, keys)}
     else:
         dims, shape = ["case"], [len(cases)]
         coords = {"case": np.arange(len(cases))}
@@ -119,13 +121,13 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
     wheels = [f"w{i + 1}" for i in range(p)]
     coords["wheel"] = wheels
 
-    def stack(fn) -> np.ndarray:
+    def stack(fn: Callable[[Any], Any]) -> np.ndarray:
         return np.array([fn(r) for r in results]).reshape(*shape, p)
 
-    data_vars = {}
+    data_vars: dict[str, Any] = {}
     for n in names:
         q = results[0].quantity(n)
-        data_vars[f"sigma_{n}"] = (dims + ["wheel"], stack(lambda r, n=n: r.sigma(n)),
+        data_vars[f"sigma_{n}"] = (dims + ["wheel"], np.array([r.sigma(n) for r in results]).reshape(*shape, p),
                                    {"units": q.unit, "description": q.description})
     data_vars["design_force"] = (dims + ["wheel"], stack(
         lambda r: np.asarray(r.design_forces()["design_force_N"])), {"units": "N"})

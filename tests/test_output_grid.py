@@ -13,9 +13,10 @@ from railmbs_cli.main import main
 
 
 def test_explicit_list_is_the_output_grid(tmp_path):
-    """frequencies = [...] (spacing = "list"): FRFs and psd.csv on exactly those frequencies."""
+    """An explicit list (spacing = "list"): FRFs and psd.csv on exactly those frequencies."""
     res = frequency.solve(frequency.load_scenario(
-        "one_axle_uic60", ['frequency.spacing="list"', "frequency.frequencies=[1, 2.5, 40, 400]"]))
+        "one_axle_uic60",
+        ['frequency.spacing="list"', "frequency.frequencies=[1, 2.5, 40, 400]"]))
     assert res.f_hz.tolist() == [1.0, 2.5, 40.0, 400.0]
     res.write(tmp_path, figures=False)
     data = np.loadtxt(tmp_path / "psd.csv", delimiter=",", skiprows=1)
@@ -36,6 +37,7 @@ def test_list_alone_sets_the_range():
 
 
 def test_log_grid():
+    """Log spacing: count points geometrically spaced over [min_hz, max_hz]."""
     res = frequency.solve(frequency.load_scenario(
         "one_axle_uic60", ['frequency.spacing="log"', "frequency.count=9", "frequency.min_hz=1",
                            "frequency.max_hz=1e4"]))
@@ -57,6 +59,7 @@ def test_log_grid():
      "frequency.frequencies.1: Input should be a finite number"),
 ])
 def test_bad_grid_is_one_line_exit_2(tmp_path, capsys, sets, expected):
+    """Each bad grid: one error line naming the key and the value, exit 2, nothing written."""
     out = tmp_path / "bad"
     argv = ["frf", "one_axle_uic60", "--no-figures", "-o", str(out)]
     for s in sets:

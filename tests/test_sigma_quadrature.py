@@ -12,7 +12,6 @@ import pytest
 import scipy.integrate
 
 import frequency
-from frequency import quadrature as fq
 from frequency import roughness as frough
 
 SCENARIOS = ["skoda_e699_r65_sb8", "two_axle_uic60", "one_axle_uic60", "train_e699_wagons"]
@@ -52,6 +51,8 @@ def test_every_sigma_within_0p2_percent_of_dense_log_reference(name, max_hz):
 
 def test_band_is_roughness_band_within_frequency_range():
     """Band = [c/wavelength_max, c/wavelength_min] intersected with [min_hz, max_hz]."""
+    from frequency import quadrature as fq
+
     sc = frequency.load_scenario("two_axle_uic60")  # 80 km/h, wavelengths 0.05-30 m
     c = sc.speed_ms
     b = fq.roughness_band(sc.roughness, c, 0.5, 500.0)
@@ -67,6 +68,8 @@ def test_band_is_roughness_band_within_frequency_range():
 
 def test_adaptive_rule_against_closed_forms():
     """A resonance (zeta = 0.5 %), a power law and an interference pattern, against quad."""
+    from frequency import quadrature as fq
+
     f0, zeta, a, c = 60.0, 0.005, 13.1, 21.1
 
     def ev(f):
@@ -87,8 +90,12 @@ def test_adaptive_rule_against_closed_forms():
 
 
 def test_band_edges_need_no_grid_line():
-    """White roughness over a band: sigma^2 = S0 x bandwidth for a flat FRF (Q of a stiff system
-    is not flat, so this checks the roughness profile variance through the quadrature itself)."""
+    """The roughness variance through the quadrature equals the profile variance.
+
+    The band edges are the integration limits: no grid line is needed at the PSD's jumps.
+    """
+    from frequency import quadrature as fq
+
     sc = frequency.load_scenario("one_axle_uic60")
     band = fq.roughness_band(sc.roughness, sc.speed_ms, 0.5, 500.0)
     r = fq.integrate_band(lambda f: frough.temporal_psd(sc.roughness, f, sc.speed_ms)[:, None],

@@ -126,9 +126,11 @@ def test_moving_sleeper_acceleration_output(scen):
 
 
 def test_prediction_sigma_is_the_band_quadrature():
-    """FDPrediction.sigma integrates over the roughness band exactly (issue 10): a unit FRF
-    gives the closed-form profile variance of the power law, whatever the FFT grid; the
-    trapezoid over the grid lines was 2.4 % off (half a line of PSD past the band edge)."""
+    """FDPrediction.sigma integrates over the roughness band exactly (issue 10).
+
+    A unit FRF gives the closed-form profile variance of the power law, whatever the FFT grid;
+    the trapezoid over the grid lines was 2.4 % off (half a line of PSD past the band edge).
+    """
     import frequency
     from frequency import roughness as frough
     from validation.prediction import FDPrediction

@@ -12,7 +12,6 @@ import scipy.stats
 import frequency
 from frequency import model as fmodel
 from frequency import sleeper as fsleeper
-from frequency import validity
 from railmbs_cli.main import main
 
 ONE = "one_axle_uic60"
@@ -55,6 +54,8 @@ def test_loss_of_contact_warning_at_p_1e_3(one_axle_sigma_q):
 def test_linearity_warning_at_the_study_threshold(one_axle_sigma_q):
     """sigma_Q / Q_static above 0.5 (the linearity study, docs/validation.md) warns."""
     sq1, q0 = one_axle_sigma_q
+    from frequency import validity
+
     assert validity.LINEARITY_SIGMA_RATIO == 0.5
     assert not _has(_at_ratio(0.48, sq1, q0), "sigma_Q / Q_static")
     res = _at_ratio(0.52, sq1, q0)
@@ -67,7 +68,7 @@ def test_linearity_warning_at_the_study_threshold(one_axle_sigma_q):
 
 
 def test_band_past_the_frequency_range_warns():
-    """c / wavelength_min = 200 Hz > max_hz = 150 Hz, c / wavelength_max < min_hz: warnings."""
+    """Band past the range warns: c / wavelength_min = 200 Hz > max_hz = 150 Hz; below min_hz."""
     res = frequency.solve(frequency.load_scenario(ONE, ["frequency.max_hz=150"]))
     line = next(w for w in res.warnings if "past frequency.max_hz" in w)
     assert "200 Hz" in line and "150 Hz" in line

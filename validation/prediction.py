@@ -23,7 +23,9 @@ Statistical use: one-sided PSDs S_xi(f) |sum_j H_ij rho_j|^2 (eq. 2.10-2.12).
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -44,8 +46,9 @@ def _interp_complex(f, fc, H):
     return out
 
 
-def generator_variance_factor(pred, kind: str, name: str, period: float, dx: float,
-                              weight=None) -> np.ndarray:
+def generator_variance_factor(pred: FDPrediction, kind: str, name: str, period: float,
+                              dx: float, weight: Callable[[np.ndarray], np.ndarray] | None = None
+                              ) -> np.ndarray:
     """Variance of the generated profile's response relative to eq. 2.10 (per wheel) [-].
 
     :func:`frequency.roughness.generate_profile` draws lines at F_k = k / (n dx) (n dx >= period)
@@ -61,7 +64,8 @@ def generator_variance_factor(pred, kind: str, name: str, period: float, dx: flo
     ft = F * pred.speed
     F = F[ft <= pred.f_hz[-1]]
     ft = ft[: F.size]
-    S_lines = _rough.bin_power(pred.scenario.roughness, F, dF)  # [m^2] per line, as generated
+    scenario: Any = pred.scenario
+    S_lines = _rough.bin_power(scenario.roughness, F, dF)  # [m^2] per line, as generated
     u = pred.phasor(kind, name)
     u2 = np.stack([np.interp(ft, pred.f_hz, np.abs(u[:, i]) ** 2) for i in range(u.shape[1])],
                   axis=1)
@@ -149,7 +153,8 @@ class FDPrediction:
         """One-sided PSD under each wheel (eq. 2.10), shape (K, p) [unit^2/Hz]."""
         return self.roughness_psd[:, None] * np.abs(self.phasor(kind, name)) ** 2
 
-    def sigma(self, kind: str, name: str, weight=None) -> np.ndarray:
+    def sigma(self, kind: str, name: str,
+              weight: Callable[[np.ndarray], np.ndarray] | None = None) -> np.ndarray:
         """Standard deviation per wheel with an optional band weight w(f) [unit].
 
         With the scenario known, the variance is integrated by the quadrature of the frequency
@@ -166,11 +171,13 @@ class FDPrediction:
             return np.sqrt(np.trapezoid(S, self.f_hz, axis=0))
         return np.sqrt(self._band_variance(kind, name, weight))
 
-    def _band_variance(self, kind: str, name: str, weight=None) -> np.ndarray:
+    def _band_variance(self, kind: str, name: str,
+                       weight: Callable[[np.ndarray], np.ndarray] | None = None) -> np.ndarray:
         """Variance per wheel by the frequency model's quadrature over the band [unit^2]."""
         from frequency import quadrature as _quad
 
-        rough = self.scenario.roughness
+        scenario: Any = self.scenario
+        rough = scenario.roughness
         band = _quad.roughness_band(rough, self.speed, float(self.f_hz[0]), float(self.f_hz[-1]))
         H = self.frf[kind][name]
         a = np.asarray(self.wheel_positions, dtype=float)
