@@ -279,8 +279,8 @@ class FrequencyResult:
             "solve_seconds": self.solve_seconds,
         }
 
-    def to_xarray(self):
-        """xarray Dataset: complex FRFs (f, wheel, input_wheel), PSDs (f, wheel), sigmas."""
+    def to_xarray(self) -> Any:
+        """Return an xarray Dataset: complex FRFs (f, wheel, input_wheel), PSDs, sigmas, attrs."""
         import xarray as xr
 
         p = self.n_wheels
@@ -307,7 +307,14 @@ class FrequencyResult:
                                   {"units": "m", "long_name": "distance behind leading wheel"})
         attrs = {"scenario": self.scenario.name, "speed_m_per_s": self.speed,
                  "conventions": "exp(+i w t); displacements down, forces compression; "
-                                "one-sided PSD per Hz"}
+                                "one-sided PSD per Hz",
+                 "schema_version": SCHEMA_VERSION,
+                 "warnings": "\n".join(self.warnings)}
+        if self.quadrature is not None:
+            attrs["sigma_band_Hz"] = list(self.quadrature.band_hz)
+            attrs["sigma_quadrature_points"] = self.quadrature.points
+            attrs["sigma_note"] = ("sigma_* from the converged quadrature over sigma_band_Hz, "
+                                   "not the integral of psd_* over this f axis")
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
     def write(self, outdir: str | Path, figures: bool = True) -> list[Path]:
