@@ -122,3 +122,18 @@ def linear_stiffnesses(contact: Contact, static_loads: np.ndarray) -> np.ndarray
         return np.full_like(loads, contact.linear_stiffness)
     kH = hertz_constant(contact, float(loads.mean()))
     return linear_stiffness(kH, loads)
+
+
+def gaussian_loss_fraction(static_load: ArrayLike, sigma_q: ArrayLike) -> np.ndarray:
+    """Gaussian prediction of the contact-loss fraction P(Q < 0) = Phi(-Q_static/sigma_Q) [-].
+
+    Parameters
+    ----------
+    static_load : array_like
+        Static wheel load Q_static [N].
+    sigma_q : array_like
+        Standard deviation of the dynamic contact force [N].
+    """
+    return np.asarray(scipy.stats.norm.cdf(-np.asarray(static_load, dtype=float)
+                                           / np.asarray(sigma_q, dtype=float)))
+

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from railmbs_cli.common import Subparsers, add_scenario_args, out_dir
 
@@ -26,6 +27,8 @@ def run(args: argparse.Namespace) -> int:
     sc = load_scenario(args.scenario, args.overrides)
     out = out_dir(args, sc.name, "frf")
     res = solve(sc)
+    for w in res.warnings:
+        print(f"railmbs frf: warning: {w}", file=sys.stderr)
     res.write(out, figures=not args.no_figures)
     print(f"scenario {sc.name}: {sc.track.support} support, {sc.speed_ms * 3.6:.1f} km/h, "
           f"{res.n_wheels} wheels, modes rail {res.modes['rail']} sleeper {res.modes['sleeper']}, "
@@ -38,5 +41,10 @@ def run(args: argparse.Namespace) -> int:
     d = res.design_forces()
     print("design force Q_static + %g sigma_Q [kN]: " % d["k_sigma"]
           + ", ".join(f"{v / 1e3:.1f}" for v in d["design_force_N"]))
+    quad = res.quadrature
+    if quad is not None:
+        print(f"sigmas: converged quadrature over {quad.band_hz[0]:.4g}..{quad.band_hz[1]:.4g} "
+              f"Hz, {quad.points} points, estimated error < {quad.max_sigma_relative_error:.1g} "
+              f"(independent of the {res.f_hz.size}-point output grid)")
     print(f"written to {out}/")
     return 0

@@ -37,6 +37,8 @@ from numpy.typing import ArrayLike
 import scipy.signal
 import scipy.stats
 
+from frequency.contact import gaussian_loss_fraction
+
 __all__ = [
     "SigmaEstimate", "equivalent_bandwidth", "chi2_sigma_interval", "ensemble_sigma",
     "required_duration", "relative_halfwidth", "welch_dof", "WelchEstimate", "ensemble_welch",
@@ -286,12 +288,6 @@ def mean_removal_weight(f_hz: ArrayLike, n: int, dt: float) -> np.ndarray:
     with np.errstate(invalid="ignore", divide="ignore"):
         D = np.where(np.abs(np.sin(x)) < 1e-300, 1.0, np.sin(n * x) / (n * np.sin(x)))
     return 1.0 - D**2
-
-
-def gaussian_loss_fraction(static_load: ArrayLike, sigma_q: ArrayLike) -> np.ndarray:
-    """Gaussian prediction of the contact-loss fraction P(Q < 0) = Phi(-Q_static/sigma_Q) [-]."""
-    return scipy.stats.norm.cdf(-np.asarray(static_load, dtype=float)
-                                / np.asarray(sigma_q, dtype=float))
 
 
 def peak_factor(x: ArrayLike) -> np.ndarray:
