@@ -64,6 +64,7 @@ from typing import Callable
 
 import numpy as np
 
+from frequency import bay as _bay
 from frequency import sleeper as _sleeper
 
 __all__ = [
@@ -96,12 +97,12 @@ class ModalSleeper:
 
     def W2(self, omega: np.ndarray) -> np.ndarray:
         """Rail-seat receptance W2 at angular frequencies ``omega`` [rad/s] (any sign) [m/N]."""
-        s = 1j * np.asarray(omega, dtype=float)[..., None]
+        s = 1j * np.asarray(omega)[..., None]
         return np.sum(self.seat_res / (s - self.lam), axis=-1)
 
     def ground(self, omega: np.ndarray) -> np.ndarray:
         """Force into the ground per rail-seat force Q2/Q1 at ``omega`` [rad/s] [-]."""
-        s = 1j * np.asarray(omega, dtype=float)[..., None]
+        s = 1j * np.asarray(omega)[..., None]
         return np.sum((self.g_res + s * self.gd_res) / (s - self.lam), axis=-1)
 
 
@@ -155,8 +156,11 @@ class ContinuousFoundation:
     sleeper: ModalSleeper
 
     def kf(self, omega: np.ndarray) -> np.ndarray:
-        """Foundation stiffness per metre of rail k_f(w) = k1*/(1 + k1* d W2) [N/m^2]."""
-        omega = np.asarray(omega, dtype=float)
+        """Foundation stiffness per metre of rail k_f(w) = k1*/(1 + k1* d W2) [N/m^2].
+
+        ``omega`` [rad/s] real of any sign, or complex (analytic continuation).
+        """
+        omega = np.asarray(omega)
         k1s = self.k1 + 1j * omega * self.b1
         return k1s / (1.0 + k1s * self.spacing * self.sleeper.W2(omega))
 
@@ -166,7 +170,7 @@ class ContinuousFoundation:
         ``Q1``: railpad force per rail seat d k_f [N/m]; ``v2``: sleeper deflection at the rail
         seat d k_f W2 [-]; ``Q2``: force into the ground per half sleeper d k_f Q2/Q1 [N/m].
         """
-        omega = np.asarray(omega, dtype=float)
+        omega = np.asarray(omega)
         seat = self.spacing * self.kf(omega)
         if name == "Q1":
             return seat
@@ -198,9 +202,8 @@ def continuous_foundation(track, sleeper_modes: int | None = None) -> Continuous
 
 # ------------------------------------------------------------------------------- quadrature
 def _rail_props(rail) -> tuple[float, float, float]:
-    EI = rail.youngs_modulus * rail.second_moment
-    rhoI = rail.density * rail.second_moment if rail.beam == "rayleigh" else 0.0
-    return EI, rhoI, rail.mass_per_length
+    b = _bay.beam_section(rail)
+    return b.EI, b.rhoI, b.m
 
 
 def _k_nodes(EI: float, m: float, k_static: float, omega_max: float, panel: float | None,

@@ -1,0 +1,231 @@
+"""Exact dynamic stiffness of one rail bay: the spectral element of the Euler/Rayleigh beam.
+
+One bay is the rail between two neighbouring sleepers, 0 <= y <= d, free of load; the rail obeys
+(exp(+i w t), as in :mod:`frequency.rail`)
+
+    E I w'''' + rho I w^2 w'' - m w^2 w = 0.
+
+With the state z = [w, w', w'', w'''] the equation is z' = A z, A a companion matrix, and the
+bay's transfer matrix is T(y) = expm(A y) (exact; no shape-function approximation). The dynamic
+stiffness relates the nodal displacements u = [w_L, theta_L, w_R, theta_R] (theta = w') to the
+nodal forces f applied to the bay at its ends, f = K_b(w) u, by the weak form
+
+    f = [ V(0), -E I w''(0), -V(d), E I w''(d) ],   V = E I w''' + rho I w^2 w'.
+
+It tends to the static beam stiffness matrix as w -> 0 and its w^2 coefficient there is minus the
+consistent mass matrix (the Euler-Bernoulli result of Paz / Banerjee; tested). ``expm`` is
+evaluated by scaling and squaring of the Taylor series, batched over frequency, on the
+dimensionless state [w, d w', d^2 w'', d^3 w''']: well conditioned at w -> 0, where the
+exponential form sum a_r exp(-i k_r y) degenerates.
+
+For the infinite periodic track (Floquet-Bloch waves u_{s+1} = lam u_s, lam = exp(-i kappa d)),
+the bay stiffness condenses to the 2 x 2 Bloch stiffness at a node
+A(lam) = K_LL + K_RR + lam K_LR + K_RL / lam (:func:`bloch_stiffness`); the free rail's nodal
+receptance to Bloch point loads exp(-i kappa s d) is [A^-1]_00, which also has the closed form
+(1/d) sum_m 1/D(kappa + 2 pi m / d, w) (:func:`periodic_flexibility`, Poisson summation).
+Both are used by :mod:`frequency.periodic` and by the exact discrete track.
+
+References
+----------
+.. [1] Banerjee, J. R. (1997). Dynamic stiffness formulation for structural elements: a general
+       approach. Computers & Structures 63, 101-103.
+.. [2] Mead, D. J. (1996). Wave propagation in continuous periodic structures: research
+       contributions from Southampton, 1964-1995. J. Sound Vib. 190, 495-524.
+.. [3] Sheng, X., Jones, C. J. C. & Thompson, D. J. (2005). Responses of infinite periodic
+       structures to moving or stationary harmonic loads. J. Sound Vib. 282, 125-149.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "BeamSection", "beam_section", "state_matrix", "transfer_matrix", "dynamic_stiffness",
+    "bloch_stiffness", "periodic_flexibility", "beam_stiffness",
+]
+
+
+@dataclass(frozen=True)
+class BeamSection:
+    """Bending properties of the rail.
+
+    Attributes
+    ----------
+    EI : float
+        Bending stiffness E I [N m^2].
+    rhoI : float
+        Rotary inertia rho I per metre [kg m] (0 for the Euler beam).
+    m : float
+        Mass per metre [kg/m].
+    """
+
+    EI: float
+    rhoI: float
+    m: float
+
+
+def beam_section(rail: Any) -> BeamSection:
+    """Bending properties of a scenario ``[track.rail]`` (``beam = "euler"``: no rotary inertia)."""
+    rhoI = rail.density * rail.second_moment if rail.beam == "rayleigh" else 0.0
+    return BeamSection(EI=rail.youngs_modulus * rail.second_moment, rhoI=float(rhoI),
+                       m=float(rail.mass_per_length))
+
+
+def beam_stiffness(beam: BeamSection, k: np.ndarray, omega: np.ndarray) -> np.ndarray:
+    """Free-rail dynamic stiffness D(k, w) = E I k^4 - rho I w^2 k^2 - m w^2 [N/m^2].
+
+    For a wave exp(i(w t - k x)); ``k``, ``omega`` broadcast (real or complex).
+    """
+    w2 = np.asarray(omega) ** 2
+    k2 = np.asarray(k) ** 2
+    return beam.EI * k2 * k2 - beam.rhoI * w2 * k2 - beam.m * w2
+
+
+def state_matrix(beam: BeamSection, omega: np.ndarray, length: float) -> np.ndarray:
+    """Dimensionless state matrix A d of the bay, shape (nf, 4, 4).
+
+    State [w, d w', d^2 w'', d^3 w''']; the last row is w'''' = (m w^2 w - rho I w^2 w'')/E I.
+    """
+    om = np.atleast_1d(np.asarray(omega))
+    A = np.zeros(om.shape + (4, 4), dtype=complex if np.iscomplexobj(om) else float)
+    A[..., 0, 1] = A[..., 1, 2] = A[..., 2, 3] = 1.0
+    A[..., 3, 0] = beam.m * om**2 * length**4 / beam.EI
+    A[..., 3, 2] = -beam.rhoI * om**2 * length**2 / beam.EI
+    return A
+
+
+def _expm(A: np.ndarray) -> np.ndarray:
+    """Batched matrix exponential by scaling and squaring of the Taylor series (order 16).
+
+    ``A`` (..., n, n); each matrix is scaled by 2^-s with ||A||_1 2^-s <= 1/2 (truncation error
+    < 1e-19 relative), then squared s times. scipy.linalg.expm loops over a stack in Python.
+    """
+    norm = np.max(np.sum(np.abs(A), axis=-2), axis=-1)
+    s = np.maximum(0, np.ceil(np.log2(np.maximum(norm, 1e-300) / 0.5))).astype(int)
+    smax = int(s.max()) if s.size else 0
+    X = A / (2.0 ** s)[..., None, None]
+    eye = np.broadcast_to(np.eye(A.shape[-1]), A.shape)
+    E = eye + X
+    term = X
+    for j in range(2, 17):
+        term = term @ X / j
+        E = E + term
+    for i in range(smax):  # square those that still need it
+        need = (s > i)[..., None, None]
+        E = np.where(need, E @ E, E)
+    return E
+
+
+def transfer_matrix(beam: BeamSection, omega: np.ndarray, length: float) -> np.ndarray:
+    """Transfer matrix T of a bay of ``length`` [m] on the physical state [w, w', w'', w'''].
+
+    z(length) = T z(0); shape (nf, 4, 4); ``omega`` [rad/s] real or complex.
+    """
+    E = _expm(state_matrix(beam, omega, length))
+    scale = length ** np.arange(4.0)  # z_dimless = scale * z
+    return E * scale[None, :] / scale[:, None]
+
+
+def _end_states(beam: BeamSection, omega: np.ndarray, length: float
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Maps E0, Ed (nf, 4, 4) from nodal displacements u to the states z(0), z(length)."""
+    T = transfer_matrix(beam, omega, length)
+    P = T[..., :2, 2:]
+    Pinv = np.linalg.inv(P)
+    nf = T.shape[0]
+    E0 = np.zeros((nf, 4, 4), dtype=T.dtype)
+    E0[:, 0, 0] = E0[:, 1, 1] = 1.0
+    E0[:, 2:, :2] = -Pinv @ T[..., :2, :2]
+    E0[:, 2:, 2:] = Pinv
+    return E0, T @ E0
+
+
+def dynamic_stiffness(beam: BeamSection, omega: np.ndarray, length: float) -> np.ndarray:
+    """Exact dynamic stiffness K_b(w) of a bay, shape (nf, 4, 4) [N/m, N, N m].
+
+    Parameters
+    ----------
+    beam : BeamSection
+        Rail bending properties.
+    omega : array_like (nf,)
+        Angular frequencies [rad/s], real or complex.
+    length : float
+        Bay length (sleeper spacing) d [m].
+
+    Returns
+    -------
+    ndarray
+        f = K_b u with u = [w_L, theta_L, w_R, theta_R] [m, rad] and f the forces and moments
+        applied to the bay at its ends [N, N m] (theta = dw/dx, moments conjugate to theta).
+        Singular at the clamped-clamped natural frequencies of the bay (exactly, not
+        approximately).
+    """
+    om = np.atleast_1d(np.asarray(omega))
+    E0, Ed = _end_states(beam, om, length)
+    rot = (beam.rhoI * om**2)[:, None]
+    K = np.empty_like(E0, dtype=complex if np.iscomplexobj(E0) else float)
+    K[:, 0] = beam.EI * E0[:, 3] + rot * E0[:, 1]
+    K[:, 1] = -beam.EI * E0[:, 2]
+    K[:, 2] = -(beam.EI * Ed[:, 3] + rot * Ed[:, 1])
+    K[:, 3] = beam.EI * Ed[:, 2]
+    return K
+
+
+def bloch_stiffness(Kb: np.ndarray, lam: np.ndarray) -> np.ndarray:
+    """Bloch stiffness A(lam) = K_LL + K_RR + lam K_LR + K_RL / lam at a node, (..., 2, 2).
+
+    For the periodic chain of bays with nodal displacements u_s = lam^s u_0 the nodal forces at
+    node 0 are A(lam) u_0. ``Kb`` (nf, 4, 4) broadcasts against ``lam`` (nf, ...) by a trailing
+    2 x 2 block.
+    """
+    lam = np.asarray(lam)[..., None, None]
+    shape = lam.shape[:-2]
+    Kb = Kb.reshape(Kb.shape[:1] + (1,) * (len(shape) - 1) + (4, 4))
+    return (Kb[..., :2, :2] + Kb[..., 2:, 2:] + lam * Kb[..., :2, 2:]
+            + Kb[..., 2:, :2] / lam)
+
+
+def _sum_inv_quadratic(p: np.ndarray, kappa: np.ndarray, d: float) -> np.ndarray:
+    """sum_m 1/((kappa + 2 pi m/d)^2 - p) = (d/2) sin(a d) / (a (cos(a d) - cos(kappa d))).
+
+    a = sqrt(p); the right-hand side is even in a, so the branch does not matter (entire in p
+    away from the poles cos(a d) = cos(kappa d)).
+    """
+    a = np.sqrt(p.astype(complex))
+    ad = a * d
+    small = np.abs(ad) < 1e-4
+    sinc = np.where(small, d * (1.0 - ad**2 / 6.0), np.sin(ad) / np.where(small, 1.0, a))
+    return 0.5 * d * sinc / (np.cos(ad) - np.cos(kappa * d))
+
+
+def periodic_flexibility(beam: BeamSection, omega: np.ndarray, kappa: np.ndarray,
+                         d: float) -> np.ndarray:
+    """Closed-form lattice sum S(kappa, w) = sum_m 1/D(kappa + 2 pi m/d, w) [m/N * m].
+
+    (1/d) S is the nodal receptance of the free rail under the Bloch point loads
+    exp(-i kappa s d) at the nodes s d [m/N]. With D = E I (k^2 - p)(k^2 - q), p and q the roots
+    of E I s^2 - rho I w^2 s - m w^2 in s = k^2, partial fractions give
+    S = (F(p) - F(q)) / (E I (p - q)), F(p) = sum_m 1/(kappa_m^2 - p) in closed form
+    (:func:`_sum_inv_quadratic`). The divided difference loses about log10(1/|p - q| d^2) digits
+    as w -> 0 (1e-10 relative at k d = 1e-3). ``omega`` and ``kappa`` broadcast.
+    """
+    om = np.asarray(omega)
+    kap = np.asarray(kappa)
+    b = beam.rhoI * om**2
+    c = beam.m * om**2
+    disc = np.sqrt((b * b + 4.0 * beam.EI * c).astype(complex))
+    p = (b + disc) / (2.0 * beam.EI)
+    q = (b - disc) / (2.0 * beam.EI)
+    Fp = _sum_inv_quadratic(np.broadcast_to(p, np.broadcast(p, kap).shape), kap, d)
+    Fq = _sum_inv_quadratic(np.broadcast_to(q, np.broadcast(q, kap).shape), kap, d)
+    pq = p - q
+    tiny = np.abs(pq) * d**2 < 1e-12
+    # static limit (w = 0): sum_m kappa_m^-4 = -dF/dp at p = 0 by the series of F
+    out = (Fp - Fq) / (beam.EI * np.where(tiny, 1.0, pq))
+    if np.any(tiny):
+        kd = kap * d
+        stat = d**4 * (2.0 + np.cos(kd)) / (12.0 * (1.0 - np.cos(kd)) ** 2) / beam.EI
+        out = np.where(tiny, stat, out)
+    return out
