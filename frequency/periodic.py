@@ -466,77 +466,94 @@ class StabilityResult:
     warnings: list[str]
 
 
-def _winding(f: Callable[[np.ndarray], np.ndarray], path: np.ndarray) -> tuple[float, float]:
-    """Winding number of f along a closed polygon path and the largest phase step [rad]."""
-    val = f(path)
+def _edge_winding(f: Callable[[np.ndarray], np.ndarray], p0: complex, p1: complex,
+                  points: int, max_points: int) -> tuple[float, float]:
+    """Change of arg f / 2 pi along the segment p0 -> p1, bisecting steps > pi/4.
+
+    Returns the winding contribution and the largest remaining phase step [rad].
+    """
+    s = np.linspace(0.0, 1.0, points)
+    val = f(p0 + (p1 - p0) * s)
+    while True:
+        step = np.abs(np.angle(val[1:] / val[:-1]))
+        bad = np.nonzero(step > 0.25 * np.pi)[0]
+        if bad.size == 0 or s.size + bad.size > max_points:
+            break
+        mid = 0.5 * (s[bad] + s[bad + 1])
+        vm = f(p0 + (p1 - p0) * mid)
+        s = np.insert(s, bad + 1, mid)
+        val = np.insert(val, bad + 1, vm)
     ph = np.angle(val[1:] / val[:-1])
     return float(np.sum(ph) / (2.0 * np.pi)), float(np.max(np.abs(ph)))
 
 
-def hill_stability(rail_harm: Callable[[np.ndarray], np.ndarray],
+def hill_stability(rail_harm: Callable[[np.ndarray, int], np.ndarray],
                    wheel: Callable[[np.ndarray], np.ndarray], speed: float, spacing: float,
                    nharm: int, compliance: float = 0.0, growth_threshold: float | None = None,
-                   depth: float | None = None, points: int = 96) -> StabilityResult:
-    """Count unstable Floquet exponents of a wheel on the periodic track (Hill's method).
+                   depth: float | None = None, points: int = 64,
+                   max_points: int = 4096) -> StabilityResult:
+    """Count growing Floquet exponents of a wheel on the periodic track (Hill's method).
 
-    The Hill determinant is analytic below the real axis when track and wheel are stable on
-    their own (their poles lie at Im W > 0 for exp(i W t)); its zeros there are growing
-    solutions. The zeros in the strip -ws/2 <= Re W < ws/2 (ws = 2 pi v/d) between
-    Im W = -growth_threshold and Im W = -depth are counted by the argument principle on the
-    rectangle (each edge sampled with ``points`` points, refined x4 if a phase step exceeds
-    pi/4). The count is repeated with nharm + 2 harmonics; a change is reported as a warning.
+    The Hill determinant (:func:`hill_matrix`) is analytic below the real axis when track and
+    wheel are stable on their own (their poles lie at Im W >= 0 for exp(i W t)); its zeros there
+    are the growing solutions exp(i W t) sum_n Q_n exp(i n ws t), ws = 2 pi v/d. The zeros in one
+    period strip -0.3 ws <= Re W < 0.7 ws with -depth < Im W < -growth_threshold are counted by the
+    argument principle around that rectangle (edges sampled adaptively until no phase step
+    exceeds pi/4). Each Floquet exponent has exactly one image in the strip. The count is
+    repeated with nharm + 2 harmonics; a difference, or a winding that is not an integer, is
+    reported in ``warnings``.
 
     Parameters
     ----------
-    rail_harm, wheel, compliance, nharm
-        As in :func:`hill_matrix` (``rail_harm`` must accept 4 (nharm + 2) + 1 harmonics when
-        called through the check: it is called with the harmonic count it is given by
-        ``nharm_of(rail_harm)`` - see the notes).
+    rail_harm : callable
+        ``rail_harm(W, nh)``: rail harmonics alpha_j(W) [m/N] at the wheel's phase, shape
+        (nw, 4 nh + 1), j = -2 nh..2 nh, for complex W (nw,) [rad/s]; e.g. ``lambda W, nh:
+        harmonics(pt, W, v, 2 * nh).outputs["v1"]`` (offset 0).
+    wheel : callable
+        Wheel receptance alpha_w(W) [m/N], displacement per compressive contact force.
     speed, spacing : float
         v [m/s], d [m].
+    nharm : int
+        Hill truncation, harmonics -nharm..nharm.
+    compliance : float
+        Contact compliance 1/k_H [m/N].
     growth_threshold : float, optional
         Smallest growth rate counted [1/s] (default 1e-3 ws).
     depth : float, optional
-        Lower edge of the rectangle [1/s] (default 4 ws).
-    points : int
-        Samples per edge.
+        Largest growth rate counted [1/s] (default 4 ws).
+    points, max_points : int
+        Initial and largest number of samples per edge.
 
-    Notes
-    -----
-    ``rail_harm(W, nh)`` is called with the frequency array and the number of harmonics
-    2 nh needed (returns (nw, 4 nh + 1)).
+    Returns
+    -------
+    StabilityResult
     """
     ws = 2.0 * np.pi * speed / spacing
     eta = 1e-3 * ws if growth_threshold is None else float(growth_threshold)
     Y = 4.0 * ws if depth is None else float(depth)
     warnings: list[str] = []
     counts = []
+    # the strip -0.3 ws <= Re W < 0.7 ws: parametric-resonance exponents lock to Re W = 0 or
+    # ws/2 (mod ws), which must not fall on the sides
+    a, b = -0.3 * ws, 0.7 * ws
+    # counter-clockwise around the rectangle below the top edge Im W = -eta
+    corners = [complex(a, -eta), complex(a, -Y), complex(b, -Y), complex(b, -eta),
+               complex(a, -eta)]
     for nh in (nharm, nharm + 2):
-        def det(W: np.ndarray, nh: int = nh) -> np.ndarray:
+        def phase(W: np.ndarray, nh: int = nh) -> np.ndarray:
             H = hill_matrix(lambda x: rail_harm(x, nh), wheel, W, speed, spacing, nh,
                             compliance)
-            sign, logabs = np.linalg.slogdet(H)
-            return sign
-        a, b = -0.5 * ws, 0.5 * ws
-        corners = [complex(a, -eta), complex(b, -eta), complex(b, -Y), complex(a, -Y)]
-        # counter-clockwise around the region below the top edge: a-i eta -> a-iY -> b-iY -> b-i eta
-        order = [corners[0], corners[3], corners[2], corners[1], corners[0]]
+            return np.linalg.slogdet(H)[0]
         total = 0.0
-        for p0, p1 in zip(order[:-1], order[1:]):
-            m = points
-            while True:
-                path = p0 + (p1 - p0) * np.linspace(0.0, 1.0, m)
-                w, step = _winding(det, path)
-                if step < 0.25 * np.pi or m >= 16 * points:
-                    break
-                m *= 4
-            if step >= 0.25 * np.pi:
-                warnings.append(
-                    f"Hill determinant phase not resolved on an edge (step {step:.2f} rad)")
+        for p0, p1 in zip(corners[:-1], corners[1:]):
+            w, step = _edge_winding(phase, p0, p1, points, max_points)
+            if step > 0.25 * np.pi:
+                warnings.append(f"Hill determinant phase not resolved on an edge "
+                                f"(step {step:.2f} rad, nharm = {nh})")
             total += w
         counts.append(int(round(total)))
         if abs(total - round(total)) > 0.05:
-            warnings.append(f"winding number {total:.3f} not an integer (nharm = {nh})")
+            warnings.append(f"winding number {total:.3f} is not an integer (nharm = {nh})")
     if counts[0] != counts[1]:
         warnings.append(f"zero count changes with the truncation: {counts[0]} (nharm = {nharm}) "
                         f"vs {counts[1]} (nharm = {nharm + 2})")
