@@ -80,7 +80,7 @@ def beam_stiffness(beam: BeamSection, k: np.ndarray, omega: np.ndarray) -> np.nd
     """
     w2 = np.asarray(omega) ** 2
     k2 = np.asarray(k) ** 2
-    return beam.EI * k2 * k2 - beam.rhoI * w2 * k2 - beam.m * w2
+    return beam.EI * k2 * k2 - w2 * (beam.rhoI * k2 + beam.m)  # fewest broadcast temporaries
 
 
 def state_matrix(beam: BeamSection, omega: np.ndarray, length: float) -> np.ndarray:

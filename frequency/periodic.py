@@ -81,7 +81,7 @@ from frequency import moving_load as _ml
 __all__ = [
     "PeriodicTrack", "periodic_track", "quadrature", "MovingHarmonics", "harmonics",
     "harmonics_tm", "wheel_harmonics", "support_force_kernel", "StabilityResult",
-    "hill_stability", "hill_matrix",
+    "hill_stability", "hill_matrix", "wheel_stability",
 ]
 
 
@@ -129,21 +129,13 @@ def quadrature(pt: PeriodicTrack, omega_max: float, speed: float, nharm: int,
                ) -> tuple[np.ndarray, np.ndarray, float]:
     """Composite Gauss-Legendre nodes and weights in kappa on the whole real line.
 
-    Fine panels of width ``panel`` [rad/m] (default min(0.02, 0.004 k_c)) up to
+    Fine panels of width ``panel`` [rad/m] (default min(0.05, 0.01 k_c)) up to
     K1 = 6 k_c + 2 pi nharm/d, where k_c is the largest of the free bending wavenumber at the
     largest fixed-frame frequency reached, the support wavenumber (K_s(0)/(d E I))^(1/4) and
     1 rad/m; geometric panels to 40 K1 beyond. Returns nodes, weights and the cut-off [rad/m].
     """
-    b = pt.beam
-    ks = float(np.real(pt.seat_impedance(np.array([0.0])))[0]) / pt.spacing
-    k_found = (max(ks, 1.0) / b.EI) ** 0.25
-    shift = 2.0 * np.pi * nharm / pt.spacing
-    kc = max(k_found, 1.0, (b.m * max(omega_max, 1.0) ** 2 / b.EI) ** 0.25)
-    for _ in range(2):  # the frequencies reached grow with the range: w = W + kappa v
-        K1 = 6.0 * kc + shift
-        kc = max(kc, (b.m * (omega_max + abs(speed) * K1) ** 2 / b.EI) ** 0.25)
-    K1 = 6.0 * kc + shift
-    h = panel if panel is not None else min(0.02, 0.004 * kc)
+    kc, K1 = _scales(pt, omega_max, speed, nharm)
+    h = panel if panel is not None else min(0.05, 0.01 * kc)
     fine = np.linspace(-K1, K1, int(np.ceil(2 * K1 / h)) + 1)
     tail = np.geomspace(K1, 40.0 * K1, 120)[1:]
     e = np.concatenate([-tail[::-1], fine, tail])
@@ -152,6 +144,20 @@ def quadrature(pt: PeriodicTrack, omega_max: float, speed: float, nharm: int,
     k = (0.5 * (c - a) * xg + 0.5 * (a + c)).ravel()
     w = (0.5 * (c - a) * wg).ravel()
     return k, w, float(e[-1])
+
+
+def _scales(pt: PeriodicTrack, omega_max: float, speed: float, nharm: int
+            ) -> tuple[float, float]:
+    """Characteristic wavenumber k_c and fine-panel range K1 of :func:`quadrature` [rad/m]."""
+    b = pt.beam
+    ks = float(np.real(pt.seat_impedance(np.array([0.0])))[0]) / pt.spacing
+    k_found = (max(ks, 1.0) / b.EI) ** 0.25
+    shift = 2.0 * np.pi * nharm / pt.spacing
+    kc = max(k_found, 1.0, (b.m * max(omega_max, 1.0) ** 2 / b.EI) ** 0.25)
+    for _ in range(2):  # the frequencies reached grow with the range: w = W + kappa v
+        K1 = 6.0 * kc + shift
+        kc = max(kc, (b.m * (omega_max + abs(speed) * K1) ** 2 / b.EI) ** 0.25)
+    return kc, 6.0 * kc + shift
 
 
 @dataclass(frozen=True)
@@ -178,6 +184,8 @@ class MovingHarmonics:
         Sleeper spacing d [m].
     nodes : int
         Number of wavenumber quadrature nodes.
+    warnings : list of str
+        Doubts found by the checks of :func:`harmonics` (quadrature, truncation).
     """
 
     omega: np.ndarray
@@ -219,7 +227,8 @@ def _bay_points(d: float, m: int = 24) -> tuple[np.ndarray, np.ndarray]:
 
 def harmonics(pt: PeriodicTrack, omega: np.ndarray, speed: float, nharm: int,
               offsets: np.ndarray | float = 0.0, outputs: tuple[str, ...] = ("v1",),
-              panel: float | None = None, chunk: int | None = None) -> MovingHarmonics:
+              panel: float | None = None, chunk: int | None = None,
+              check: bool = True) -> MovingHarmonics:
     """Moving-load harmonics alpha_n(W; xi) by the Fourier-transform method, batched over W.
 
     Parameters
@@ -242,11 +251,51 @@ def harmonics(pt: PeriodicTrack, omega: np.ndarray, speed: float, nharm: int,
         Fine quadrature panel width [rad/m].
     chunk : int, optional
         Frequencies per block (memory); default from the problem size.
+    check : bool
+        Recompute the lowest and highest frequency with panels of half the width and warn if
+        any output changes by more than 1e-6 of its largest harmonic; warn if an outer harmonic
+        +-nharm exceeds 1e-3 of the largest (truncation).
 
     Returns
     -------
     MovingHarmonics
     """
+    res = _harmonics(pt, omega, speed, nharm, offsets, outputs, panel, chunk)
+    if not check:
+        return res
+    om = res.omega
+    if om.size and np.all(np.isfinite(om)):
+        idx = [int(np.argmin(np.abs(om))), int(np.argmax(np.abs(om)))]
+        ends = om[idx]
+        h = panel if panel is not None else _default_panel(pt, om, speed, nharm)
+        fine = _harmonics(pt, ends, speed, nharm, offsets, outputs, 0.5 * h, chunk)
+        for name, a in res.outputs.items():
+            ref = fine.outputs[name]
+            scale = np.max(np.abs(ref))
+            change = float(np.max(np.abs(a[idx] - ref)) / scale) if scale > 0 else 0.0
+            if change > 1e-6:
+                res.warnings.append(f"{name}: wavenumber quadrature changes by {change:.1e} "
+                                    f"with panels of half the width ({h:.3g} rad/m): give a "
+                                    "smaller panel")
+    for name, a in res.outputs.items():
+        big = np.max(np.abs(a), axis=1)
+        outer = np.maximum(np.abs(a[:, 0]), np.abs(a[:, -1]))
+        ratio = float(np.max(outer / np.where(big > 0, big, 1.0)))
+        if ratio > 1e-3:
+            res.warnings.append(f"{name}: outer harmonics +-{nharm} are {ratio:.1e} of the "
+                                "largest: raise nharm")
+    return res
+
+
+def _default_panel(pt: PeriodicTrack, omega: np.ndarray, speed: float, nharm: int) -> float:
+    kc, _ = _scales(pt, float(np.max(np.abs(np.real(omega)))), speed, nharm)
+    return min(0.05, 0.01 * kc)
+
+
+def _harmonics(pt: PeriodicTrack, omega: np.ndarray, speed: float, nharm: int,
+               offsets: np.ndarray | float = 0.0, outputs: tuple[str, ...] = ("v1",),
+               panel: float | None = None, chunk: int | None = None) -> MovingHarmonics:
+    """The Fourier-transform method of :func:`harmonics`, without the checks."""
     om_in = np.atleast_1d(np.asarray(omega))
     xi = np.asarray(offsets, dtype=float)
     xshape, xi = xi.shape, xi.ravel()
@@ -271,9 +320,10 @@ def harmonics(pt: PeriodicTrack, omega: np.ndarray, speed: float, nharm: int,
         common = K * G0 / (d + K * S)  # (nc, nk)
         for name in outputs:
             if name in ("v1", "M1"):
-                tau = np.ones_like(kn) if name == "v1" else b.EI * kn**2
-                Gn = tau[None] / _bay.beam_stiffness(b, kn[None], om[:, None, :])  # (nc, nh, nk)
-                sec = np.einsum("cnk,kx->cnx", common[:, None, :] * Gn, phase)
+                Dn = _bay.beam_stiffness(b, kn[None], om[:, None, :])  # (nc, nh, nk)
+                if name == "M1":
+                    Dn /= b.EI * kn**2
+                sec = np.einsum("cnk,kx->cnx", common[:, None, :] / Dn, phase)
                 a = -sec * sideband[None]
                 tau0 = 1.0 if name == "v1" else b.EI * kap**2
                 a[:, nharm] += (tau0 * G0) @ phase
@@ -560,3 +610,32 @@ def hill_stability(rail_harm: Callable[[np.ndarray, int], np.ndarray],
     zeros = counts[1]
     return StabilityResult(unstable=zeros > 0, zeros=zeros, growth_threshold=eta, nharm=nharm,
                            warnings=warnings)
+
+
+def wheel_stability(pt: PeriodicTrack, speed: float, wheel: Callable[[np.ndarray], np.ndarray],
+                    compliance: float = 0.0, nharm: int = 3, panel: float | None = None,
+                    growth_threshold: float | None = None) -> StabilityResult:
+    """Parametric stability of one wheel on the periodic track (:func:`hill_stability`).
+
+    Parameters
+    ----------
+    pt : PeriodicTrack
+        The periodic track.
+    speed : float
+        Train speed v [m/s].
+    wheel : callable
+        Wheel receptance alpha_w(W) [m/N] at complex W [rad/s] (e.g. an unsprung mass m:
+        ``lambda W: -1 / (m * W**2)``).
+    compliance : float
+        Linearised contact compliance 1/k_H [m/N].
+    nharm : int
+        Hill truncation; the rail harmonics are computed to 2 nharm (+4 for the check).
+    panel : float, optional
+        Wavenumber panel width [rad/m].
+    growth_threshold : float, optional
+        Smallest growth rate counted [1/s].
+    """
+    def rail(W: np.ndarray, nh: int) -> np.ndarray:
+        return harmonics(pt, W, speed, 2 * nh, 0.0, panel=panel, check=False).outputs["v1"]
+
+    return hill_stability(rail, wheel, speed, pt.spacing, nharm, compliance, growth_threshold)
