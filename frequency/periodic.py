@@ -311,6 +311,11 @@ def _harmonics(pt: PeriodicTrack, omega: np.ndarray, speed: float, nharm: int,
     sideband = np.exp(2j * np.pi * np.outer(n, xi) / d)  # (nh, nx)
     yb, wb = _bay_points(d)
     sup = [s for s in outputs if s in _SUPPORT]
+    if sup:
+        # kernel rho(y) at y - xi and y - xi - d for the bay points y of the response point
+        yy = np.concatenate([yb[:, None] - xi[None, :], yb[:, None] - xi[None, :] - d])
+        ker = np.exp(1j * np.outer(kap, yy.ravel())) * wk[:, None] / (2.0 * np.pi)
+        four = np.exp(-2j * np.pi * np.outer(yb, n) / d) * (wb / d)[:, None]  # (ny, nh)
     res: dict[str, list[np.ndarray]] = {name: [] for name in outputs}
     for s0 in range(0, om_in.size, chunk):
         om = om_in[s0:s0 + chunk, None] + kap[None, :] * speed  # (nc, nk)
@@ -329,10 +334,6 @@ def _harmonics(pt: PeriodicTrack, omega: np.ndarray, speed: float, nharm: int,
                 a[:, nharm] += (tau0 * G0) @ phase
                 res[name].append(a)
         if sup:
-            # kernel rho(y) at y - xi and y - xi - d for the bay points y of the response point
-            yy = np.concatenate([yb[:, None] - xi[None, :], yb[:, None] - xi[None, :] - d])
-            ker = np.exp(1j * np.outer(kap, yy.ravel())) * wk[:, None] / (2.0 * np.pi)
-            four = np.exp(-2j * np.pi * np.outer(yb, n) / d) * (wb / d)[:, None]  # (ny, nh)
             for name in sup:
                 r = d * common * _support_transfer(pt, name, om)
                 rho = (r @ ker).reshape(r.shape[0], 2, yb.size, nx)

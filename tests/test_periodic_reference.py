@@ -101,11 +101,12 @@ def test_standing_limit_matches_discrete_model(pt: per.PeriodicTrack) -> None:
     yg, wg = np.polynomial.legendre.leggauss(16)
     x0 = np.concatenate([[0.0, 0.5 * D], 0.5 * D * (yg + 1)])
     h = per.harmonics(pt, om, v, N, 0.0)
-    # standing reference: hinged rail of 2 x 40 m, sleepers every d from the centre
-    L = 40.0
-    xs = np.arange(-66, 67) * D
+    # standing reference: hinged rail of 2 x 30 m, 1000 modes (2e-6 from 2 x 40 m, 2000 modes),
+    # sleepers every d from the centre
+    L = 30.0
+    xs = np.arange(-49, 50) * D
     K = pt.seat_impedance(om)
-    ref = _rail.rail_discrete(tr.rail, L, 2000, x0, om, K, xs)
+    ref = _rail.rail_discrete(tr.rail, L, 1000, x0, om, K, xs)
     st = np.einsum("fii->fi", ref.receptance)
     series = np.einsum("fn,xn->fx", h.outputs["v1"], np.exp(2j * np.pi * np.outer(x0, h.n) / D))
     err = np.abs(series / st - 1)
@@ -118,7 +119,7 @@ def test_standing_limit_matches_discrete_model(pt: per.PeriodicTrack) -> None:
     assert np.max(np.abs(st[:, 0] / st[:, 1] - 1)) > 1e-2
     # cross terms between co-moving points (0.2 and 2.9 m past a sleeper)
     xw = np.array([0.2, 2.9])
-    refx = _rail.rail_discrete(tr.rail, L, 2000, xw, om, K, xs).receptance
+    refx = _rail.rail_discrete(tr.rail, L, 1000, xw, om, K, xs).receptance
     ch0 = per.wheel_harmonics(pt, om, 0.0, N, xw)["v1"]
     assert np.max(np.abs(ch0.sum(axis=-1) - refx) / np.abs(refx)) < 2e-5
     # at 0.2 m/s the cross terms 2.7 m apart carry the Doppler shift kappa v: 1.1e-3 at 1 kHz
@@ -132,8 +133,8 @@ def test_standing_limit_support_outputs(pt: per.PeriodicTrack) -> None:
     om = 2 * np.pi * np.array([80.0, 400.0])
     x0 = np.array([0.18, 0.3])
     h = per.harmonics(pt, om, 0.2, 12, 0.0, outputs=("M1", "Q1"))
-    xs = np.arange(-66, 67) * D
-    ref = _rail.rail_discrete(tr.rail, 40.0, 2000, x0, om, pt.seat_impedance(om), xs)
+    xs = np.arange(-49, 50) * D
+    ref = _rail.rail_discrete(tr.rail, 30.0, 1000, x0, om, pt.seat_impedance(om), xs)
     ph = np.exp(2j * np.pi * np.outer(x0, h.n) / D)
     for name, r in (("M1", ref.moment), ("Q1", ref.seat_force)):
         series = np.einsum("fn,xn->fx", h.outputs[name], ph)
@@ -170,3 +171,14 @@ def test_transfer_matrix_method_and_symmetry(pt: per.PeriodicTrack) -> None:
     # the moving load differs from the standing one at this speed (the test can fail)
     st = per.harmonics(pt, om, 0.0, N, 0.0).outputs["v1"]
     assert np.max(np.abs(st - ft)) > 1e-3 * np.max(np.abs(ft))
+
+
+def test_harmonics_checks_warn_when_doubtful(pt: per.PeriodicTrack) -> None:
+    """The quadrature and truncation warnings: silent by default, raised on coarse settings."""
+    om = 2 * np.pi * np.array([60.0, 900.0])
+    good = per.harmonics(pt, om, 30.0, 4)
+    assert good.warnings == []
+    coarse = per.harmonics(pt, om, 30.0, 4, panel=2.0)
+    assert any("quadrature" in w for w in coarse.warnings)
+    short = per.harmonics(pt, om, 30.0, 1, outputs=("M1",))
+    assert any("raise nharm" in w for w in short.warnings)
