@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from frequency import bay, moving_load as ml, periodic as per, rail as _rail
+from frequency import sleeper as _sleeper
 from frequency import scenario as sc
 
 BEAM = bay.BeamSection(EI=2.1e11 * 3.038e-5, rhoI=7850.0 * 3.038e-5, m=60.21)
@@ -140,6 +141,21 @@ def test_standing_limit_support_outputs(pt: per.PeriodicTrack) -> None:
         series = np.einsum("fn,xn->fx", h.outputs[name], ph)
         st = np.einsum("fii->fi", r)
         assert np.max(np.abs(series / st - 1)) < 2e-3, (name, series, st)
+    # sleeper deflection and ballast force: standing chain v2 = W2 Q1, Q2 = (Q2/Q1) Q1 with the
+    # Ritz/rigid sleeper FRF of frequency/sleeper.py (not the modal form used by periodic.py)
+    sl = _sleeper.sleeper_frf(tr, om)
+    h2 = per.harmonics(pt, om, 0.2, 12, 0.0, outputs=("v2", "Q2"))
+    seat = np.einsum("fii->fi", ref.seat_force)
+    for name, T in (("v2", sl.W2), ("Q2", sl.ground)):
+        series = np.einsum("fn,xn->fx", h2.outputs[name], ph)
+        assert np.max(np.abs(series / (T[:, None] * seat) - 1)) < 2e-3, name
+    # field at a fixed sleeper: load over it (y = 0) and half a bay either side
+    rho = per.support_force_kernel(pt, om, 0.2, np.array([0.0, 0.3, -0.3]))
+    ref2 = _rail.rail_discrete(tr.rail, 30.0, 1000, np.array([0.0, 0.3]), om,
+                               pt.seat_impedance(om), xs)
+    assert np.max(np.abs(rho[:, 0] / ref2.seat_force[:, 0, 0] - 1)) < 1e-4
+    mid = 0.5 * (rho[:, 1] + rho[:, 2])  # interpolated under a load at mid-span
+    assert np.max(np.abs(mid / ref2.seat_force[:, 1, 1] - 1)) < 1e-4
 
 
 def test_continuous_limit_small_spacing() -> None:
