@@ -129,13 +129,13 @@ def quadrature(pt: PeriodicTrack, omega_max: float, speed: float, nharm: int,
                ) -> tuple[np.ndarray, np.ndarray, float]:
     """Composite Gauss-Legendre nodes and weights in kappa on the whole real line.
 
-    Fine panels of width ``panel`` [rad/m] (default min(0.05, 0.01 k_c)) up to
+    Fine panels of width ``panel`` [rad/m] (default min(0.1, 0.02 k_c)) up to
     K1 = 6 k_c + 2 pi nharm/d, where k_c is the largest of the free bending wavenumber at the
     largest fixed-frame frequency reached, the support wavenumber (K_s(0)/(d E I))^(1/4) and
     1 rad/m; geometric panels to 40 K1 beyond. Returns nodes, weights and the cut-off [rad/m].
     """
     kc, K1 = _scales(pt, omega_max, speed, nharm)
-    h = panel if panel is not None else min(0.05, 0.01 * kc)
+    h = panel if panel is not None else min(0.1, 0.02 * kc)
     fine = np.linspace(-K1, K1, int(np.ceil(2 * K1 / h)) + 1)
     tail = np.geomspace(K1, 40.0 * K1, 120)[1:]
     e = np.concatenate([-tail[::-1], fine, tail])
@@ -289,7 +289,7 @@ def harmonics(pt: PeriodicTrack, omega: np.ndarray, speed: float, nharm: int,
 
 def _default_panel(pt: PeriodicTrack, omega: np.ndarray, speed: float, nharm: int) -> float:
     kc, _ = _scales(pt, float(np.max(np.abs(np.real(omega)))), speed, nharm)
-    return min(0.05, 0.01 * kc)
+    return min(0.1, 0.02 * kc)
 
 
 def _harmonics(pt: PeriodicTrack, omega: np.ndarray, speed: float, nharm: int,
