@@ -53,3 +53,17 @@ def test_hill_verdict_matches_floquet_multipliers(eps: float, ws: float) -> None
     assert res.unstable == (sigma > res.growth_threshold), (sigma, res)
     # both outcomes occur in this set (principal zone at ws = 2 omega0, eps > 4 zeta)
     assert (sigma > 0.01) or (sigma < 0)
+
+
+@pytest.mark.slow
+def test_bundled_track_with_unsprung_mass_is_stable_at_40_ms() -> None:
+    """600 kg on the Hertz spring over the one-axle UIC60 discrete track at 40 m/s is stable.
+
+    No growing Floquet exponent above 1e-3 ws (165 s under load; a spurious zero would fail it).
+    """
+    from test_periodic_reference import _track
+
+    pt = per.periodic_track(_track())
+    res = per.wheel_stability(pt, 40.0, lambda W: -1.0 / (600.0 * W**2), 1.0 / 1.4e9, nharm=1)
+    assert not res.warnings, res.warnings
+    assert not res.unstable and res.zeros == 0
