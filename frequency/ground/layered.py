@@ -44,6 +44,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import special
 
 from frequency.ground.halfspace import Soil, _gauss, _nu, surface_green
@@ -265,69 +266,177 @@ def _real_axis_nodes(omega: float, layers: list[Layer], halfspace: Soil, r_max: 
     return (lo + (hi - lo) * (g + 1) / 2).ravel(), ((hi - lo) / 2 * w).ravel()
 
 
+def _chebyshev_matrix(degree: int) -> tuple[np.ndarray, np.ndarray]:
+    """Chebyshev-Lobatto points on [-1, 1] and the matrix from values there to coefficients.
+
+    Returns ``(x, m)`` with ``x_j = -cos(pi j / p)``, ``j = 0..p`` (ascending), and ``m`` such
+    that ``c = m @ v`` are the coefficients of the interpolant ``sum_n c_n T_n(x)`` of the values
+    ``v`` at ``x`` (Trefethen 2013, ch. 3).
+    """
+    x = -np.cos(np.pi * np.arange(degree + 1) / degree)
+    return x, np.linalg.inv(np.polynomial.chebyshev.chebvander(x, degree))
+
+
+def _clenshaw(c: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Chebyshev series ``sum_n c[n] T_n(x)`` by Clenshaw's recurrence (``c`` (p+1, ...))."""
+    b1 = np.zeros_like(c[0])
+    b2 = np.zeros_like(b1)
+    x2 = 2 * x
+    for cj in c[:0:-1]:
+        b1, b2 = cj + x2 * b1 - b2, b1
+    return c[0] + x * b1 - b2
+
+
+#: Chebyshev degree of the panels of :class:`LayeredGreenTable` [-]
+_TABLE_DEGREE = 32
+#: node density of the table's real-axis quadrature (measured error <= 5e-8 of max(|G|, |G_top|))
+_TABLE_QUADRATURE = 0.5
+#: panel bisections allowed below the a priori width (there 3 points per 0.07 wavelength)
+_TABLE_MAX_SPLITS = 6
+
+
 class LayeredGreenTable:
-    """Layered-soil receptance at many (f, r) by per-frequency spline tables in r [m/N].
+    """Layered-soil receptance at many (f, r) by per-frequency Chebyshev tables in r [m/N].
 
     ``G = G_top + dG``: ``G_top`` is the half-space of the top layer (a
-    :class:`~frequency.ground.halfspace.GreenInterpolator`, exact to 1e-5), ``dG`` the layering
-    correction integrated along the **real** wavenumber axis (fast real J0; requires damping
-    ratios >= 0.005 in every material, so that the poles lie off the axis) on an r grid of
-    spacing lambda_s/12 and splined (about 1e-4). Checked against
-    :func:`layered_surface_green` (lifted path).
+    :class:`~frequency.ground.halfspace.GreenInterpolator`), ``dG`` the layering correction,
+    integrated along the **real** wavenumber axis (fast real J0; requires damping ratios >= 0.005
+    in every material, so that the poles lie off the axis). Per frequency, ``dG`` is sampled at
+    the Chebyshev-Lobatto points of panels in r and the demodulated ``dG exp(i k_c r)`` is
+    interpolated by its degree-32 Chebyshev series on each panel (``k_c = omega / (1.8 c_min)``,
+    the middle of the wavenumber band 0 .. omega / (0.9 c_min) of the guided and body waves, so
+    that the interpolated function oscillates at half the rate of ``dG``). The a priori panel
+    width is ``80 / k_hi`` (``k_hi = omega / (0.9 c_min)``, about 11 shear wavelengths); a panel
+    whose last two Chebyshev coefficients exceed ``tol * s`` is bisected (at most 6 times), where
+    ``s`` is the smallest of ``max(|G|, |G_top|)`` on the panel's nodes. The interpolation error
+    is so controlled relative to ``max(|G|, |G_top|)``: the pointwise relative error where
+    ``|G| >= |G_top|``, and relative to the top layer's half-space field near an interference
+    minimum of ``G`` (where ``|G| << |G_top|`` and a pointwise relative error is ill-posed).
 
     Parameters
     ----------
     layers : list of Layer
+        Layers from the surface down (at least one).
     halfspace : Soil
+        The underlying half-space.
     f_hz : array_like (nf,)
         The frequencies that will be requested [Hz].
     r_min, r_max : float
-        Distance range needed [m].
+        Distance range needed [m]; the table covers ``0.9 r_min .. 1.02 r_max``.
+    tol : float
+        Interpolation tolerance relative to ``max(|G|, |G_top|)`` [-].
+
+    Attributes
+    ----------
+    error_estimate : ndarray (nf,)
+        Largest a posteriori interpolation error estimate per frequency, relative to
+        ``max(|G|, |G_top|)`` [-] (<= ``tol`` unless the bisection limit was reached).
+    samples : ndarray (nf,)
+        Distances at which ``dG`` was evaluated per frequency (rejected panels included) [-].
+
+    Notes
+    -----
+    Measured against :func:`layered_surface_green` (lifted path) at off-grid distances, 1-250 Hz,
+    1-64 m, three soils: see ``docs/ground.md`` and ``tests/test_ground_layered.py``. The error
+    then includes the real-axis quadrature (about 5e-8) and the ``GreenInterpolator`` of the
+    top half-space (1e-7, up to 1e-4 of very small values far out).
+
+    References
+    ----------
+    Trefethen, L. N. (2013). Approximation Theory and Approximation Practice. SIAM, ch. 3-4
+    (Chebyshev interpolation; coefficient decay as error estimate).
     """
 
-    def __init__(self, layers: list[Layer], halfspace: Soil, f_hz, r_min: float, r_max: float):
-        from scipy.interpolate import CubicSpline
-
+    def __init__(self, layers: list[Layer], halfspace: Soil, f_hz: ArrayLike, r_min: float,
+                 r_max: float, tol: float = 1e-6) -> None:
         from frequency.ground.halfspace import GreenInterpolator
 
         if not layers:
             raise ValueError("LayeredGreenTable needs at least one layer")
+        if not tol > 0:
+            raise ValueError(f"LayeredGreenTable tol must be > 0 [-], got {tol}")
         soils = [lay.soil for lay in layers] + [halfspace]
         if min(min(s.shear_damping, s.compression_damping) for s in soils) < 0.005:
             raise ValueError("layered soil in the passage computation needs damping ratios "
                              ">= 0.005 in every layer and the half-space [-]")
         self.f_hz = np.asarray(f_hz, dtype=float)
-        top = layers[0].soil
-        c_min = min(s.shear_wave_speed for s in soils)
+        self.tol = float(tol)
         r_lo, r_hi = 0.9 * r_min, 1.02 * r_max
-        self._top = GreenInterpolator(top, a0_max=2 * np.pi * self.f_hz.max() * r_hi
-                                      / top.shear_wave_speed)
-        self._splines = []
-        for fi in self.f_hz:
-            omega = 2 * np.pi * fi
-            dr = min(c_min / fi / 12, (r_hi - r_lo) / 24)
-            rg = np.arange(r_lo, r_hi + dr, dr)
-            k, dk = _real_axis_nodes(omega, layers, halfspace, r_hi)
-            rem = (surface_kernel(k, layers, halfspace, omega)
-                   - surface_kernel(k, [], top, omega)) * k * dk
-            j0 = special.j0(np.outer(rg, k))
-            dg = j0 @ rem.real + 1j * (j0 @ rem.imag)
-            self._splines.append(CubicSpline(rg, np.column_stack([dg.real, dg.imag])))
         self._r_range = (r_lo, r_hi)
+        self._top = GreenInterpolator(layers[0].soil, a0_max=2 * np.pi * self.f_hz.max() * r_hi
+                                      / layers[0].soil.shear_wave_speed)
+        c_min = min(s.shear_wave_speed for s in soils)
+        self._kc = 2 * np.pi * self.f_hz / (1.8 * c_min)
+        self._edges: list[np.ndarray] = []
+        self._coef: list[np.ndarray] = []
+        self.error_estimate = np.zeros(self.f_hz.size)
+        self.samples = np.zeros(self.f_hz.size, dtype=int)
+        for i, fi in enumerate(self.f_hz):
+            edges, coef, est, n = self._row(layers, halfspace, fi, self._kc[i],
+                                            80.0 / (2 * self._kc[i]))
+            self._edges.append(edges)
+            self._coef.append(coef)
+            self.error_estimate[i], self.samples[i] = est, n
 
-    def __call__(self, f_hz, r) -> np.ndarray:
-        """Receptance [m/N] broadcast over ``f_hz`` (values of the table) and ``r``."""
+    def _row(self, layers: list[Layer], halfspace: Soil, f_hz: float, kc: float,
+             width: float) -> tuple[np.ndarray, np.ndarray, float, int]:
+        """One frequency's panels: edges (np+1,) [m], coefficients (<= p+1, np), error, samples."""
+        omega = 2 * np.pi * f_hz
+        r_lo, r_hi = self._r_range
+        k, dk = _real_axis_nodes(omega, layers, halfspace, r_hi, accuracy=_TABLE_QUADRATURE)
+        rem = (surface_kernel(k, layers, halfspace, omega)
+               - surface_kernel(k, [], layers[0].soil, omega)) * k * dk
+        rem2 = np.column_stack([rem.real, rem.imag])
+        noise = 100 * np.finfo(float).eps * np.abs(rem).sum()  # rounding floor of the J0 sums
+        x, to_coef = _chebyshev_matrix(_TABLE_DEGREE)
+        e = np.linspace(r_lo, r_hi, int(np.ceil((r_hi - r_lo) / width)) + 1)
+        a, b = e[:-1], e[1:]
+        kept_a, kept_c, kept_s, est_max, n = [], [], [], 0.0, 0
+        for depth in range(_TABLE_MAX_SPLITS + 1):
+            rr = 0.5 * (a + b)[:, None] + 0.5 * (b - a)[:, None] * x
+            v = special.j0(np.outer(rr.ravel(), k)) @ rem2
+            n += rr.size
+            dg = (v[:, 0] + 1j * v[:, 1]).reshape(rr.shape)
+            gt = self._top(f_hz, rr)
+            scale = np.maximum(np.abs(gt), np.abs(gt + dg)).min(axis=1)
+            c = (dg * np.exp(1j * kc * rr)) @ to_coef.T
+            tail = np.abs(c[:, -1]) + np.abs(c[:, -2])
+            ok = (tail <= np.maximum(self.tol * scale, noise)) | (depth == _TABLE_MAX_SPLITS)
+            kept_a.append(a[ok])
+            kept_c.append(c[ok])
+            kept_s.append(scale[ok])
+            if ok.any():
+                est_max = max(est_max, float((tail[ok] / scale[ok]).max()))
+            mid = 0.5 * (a + b)
+            a, b = np.concatenate([a[~ok], mid[~ok]]), np.concatenate([mid[~ok], b[~ok]])
+            if a.size == 0:
+                break
+        lo = np.concatenate(kept_a)
+        order = np.argsort(lo)
+        coef = np.concatenate(kept_c)[order].T
+        # drop the trailing coefficients below 0.1 tol s / (p + 1) on every panel (together
+        # < 0.1 tol s; cheaper evaluation)
+        big = np.abs(coef) > np.concatenate(kept_s)[order] * 0.1 * self.tol / (_TABLE_DEGREE + 1)
+        length = max(2, int(np.flatnonzero(big.any(axis=1)).max(initial=0)) + 1)
+        return np.append(lo[order], r_hi), coef[:length], est_max, n
+
+    def __call__(self, f_hz: ArrayLike, r: ArrayLike) -> np.ndarray:
+        """Receptance [m/N] broadcast over ``f_hz`` (values of the table) and ``r`` [m]."""
         f, rr = np.broadcast_arrays(np.asarray(f_hz, dtype=float), np.asarray(r, dtype=float))
         if rr.min() < self._r_range[0] or rr.max() > self._r_range[1]:
             raise ValueError(f"distances {rr.min():.4g}..{rr.max():.4g} m outside the table "
                              f"{self._r_range[0]:.4g}..{self._r_range[1]:.4g} m")
-        idx = np.searchsorted(self.f_hz, f)
-        idx = np.clip(idx, 0, self.f_hz.size - 1)
-        if not np.allclose(self.f_hz[idx], f, rtol=1e-12, atol=0):
+        idx = np.clip(np.searchsorted(self.f_hz, f.ravel()), 0, self.f_hz.size - 1)
+        if not np.allclose(self.f_hz[idx], f.ravel(), rtol=1e-12, atol=0):
             raise ValueError("LayeredGreenTable: frequency not in the table")
-        out = self._top(f, rr).astype(complex)
-        for i in np.unique(idx):
-            sel = idx == i
-            v = self._splines[i](rr[sel])
-            out[sel] += v[..., 0] + 1j * v[..., 1]
-        return out
+        out = self._top(f, rr).astype(complex).ravel()
+        r_flat = rr.ravel()
+        order = np.argsort(idx, kind="stable")
+        rows, start = np.unique(idx[order], return_index=True)
+        for i, sel in zip(rows, np.split(order, start[1:])):
+            ri = r_flat[sel]
+            e = self._edges[i]
+            j = np.clip(np.searchsorted(e, ri, side="right") - 1, 0, e.size - 2)
+            x = (2 * ri - e[j] - e[j + 1]) / (e[j + 1] - e[j])
+            out[sel] += _clenshaw(self._coef[i][:, j], x) * np.exp(-1j * self._kc[i] * ri)
+        return out.reshape(rr.shape)
