@@ -2,10 +2,16 @@
 
 Run ``python benchmarks/bench_ground.py``; prints the wall time of
 :func:`frequency.ground.halfspace.surface_green` (best of 3) and of building a
-:class:`~frequency.ground.halfspace.GreenInterpolator` for the same range.
+:class:`~frequency.ground.halfspace.GreenInterpolator` for the same range. With ``--layered``
+it also times the layered-soil ground prediction of the default scenario (sandy loam 3.5 m over
+gravel sand, the docs/ground.md example) over its ground band 1-250 Hz: wall and CPU time of
+:func:`frequency.ground.track_to_ground.predict`, best of ``--repeat``, with the load average
+(the machine may be shared).
 """
 from __future__ import annotations
 
+import argparse
+import os
 import time
 
 import numpy as np
@@ -31,5 +37,39 @@ def main() -> None:
           f"{time.perf_counter() - t0:.3f} s")
 
 
+LAYER = ("ground.layers=[{thickness=3.5, shear_wave_speed=180.0, poisson_ratio=0.33, "
+         "density=1850.0, shear_damping=0.03, compression_damping=0.03}]")
+
+
+def layered(repeat: int) -> None:
+    """Time the layered-soil prediction of the default scenario over its ground band."""
+    from frequency import load_scenario, solve
+    from frequency.ground.track_to_ground import predict
+
+    sc = load_scenario("scenarios/skoda_e699_r65_sb8.toml",
+                       [LAYER, "ground.shear_wave_speed=300", "ground.density=2000"])
+    res = solve(sc)
+    wall, cpu = np.inf, np.inf
+    for _ in range(repeat):
+        load = os.getloadavg()[0]
+        t0, c0 = time.perf_counter(), time.process_time()
+        pred = predict(res, sc.ground, sc.track.sleeper.length)
+        wall = min(wall, time.perf_counter() - t0)
+        cpu = min(cpu, time.process_time() - c0)
+        print(f"  layered predict: {time.perf_counter() - t0:.2f} s wall (load {load:.1f})")
+    v = pred.rms()["velocity"]
+    print(f"layered prediction, {pred.f_hz.size} frequencies {pred.f_hz[0]:g}-{pred.f_hz[-1]:g} "
+          f"Hz: best {wall:.2f} s wall, {cpu:.2f} s CPU; v_rms = "
+          + ", ".join(f"{x * 1e3:.4f}" for x in v) + " mm/s at "
+          + ", ".join(f"{d:g}" for d in pred.distances) + " m; table error estimate "
+          f"{pred.info.get('layered_table_error_estimate', float('nan')):.1e}")
+
+
 if __name__ == "__main__":
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--layered", action="store_true", help="also time the layered prediction")
+    ap.add_argument("--repeat", type=int, default=3, help="repetitions of the layered timing")
+    args = ap.parse_args()
     main()
+    if args.layered:
+        layered(args.repeat)

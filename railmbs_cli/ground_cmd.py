@@ -8,6 +8,8 @@ for the paper's Bratislava site). Writes ``ground_frf.csv``, ``psd.csv``, ``thir
 from __future__ import annotations
 
 import argparse
+import sys
+import warnings
 
 import numpy as np
 
@@ -52,7 +54,10 @@ def run(args: argparse.Namespace) -> int:
             "[m] (see scenarios/skoda_e699_r65_sb8.toml)"
         )
     res = solve(sc)
-    pred = predict(res, sc.ground, sc.track.sleeper.length)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        pred = predict(res, sc.ground, sc.track.sleeper.length)
+    notes = sorted({str(w.message) for w in caught})
     out = out_dir(args, sc.name, "ground")
     out.mkdir(parents=True, exist_ok=True)
     f, d = pred.f_hz, pred.distances
@@ -96,6 +101,7 @@ def run(args: argparse.Namespace) -> int:
         "distances_m": d,
         "soil": sc.ground.model_dump(),
         "assumptions": pred.info,
+        "warnings": notes,
         "rms": {
             "displacement_m": r["displacement"],
             "velocity_m_s": r["velocity"],
@@ -153,4 +159,6 @@ def run(args: argparse.Namespace) -> int:
         print(f"{dist:9.3g} {r['velocity'][j] * 1e3:11.4g} {lv[j]:7.1f} "
               f"{r['acceleration'][j]:11.4g} {r['kb_eff'][j] * 1e3:12.4g}")
     print(f"written {len(written)} files to {out}/")
+    for note in notes:
+        print(f"warning: {note}", file=sys.stderr)
     return 0

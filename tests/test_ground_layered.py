@@ -123,3 +123,73 @@ def test_ground_command_with_layers(tmp_path, capsys):
     capsys.readouterr()
     assert main(base + ["--set", bad]) == 2
     assert "ground.layers.0" in capsys.readouterr().err
+
+
+LOAM = Soil(180.0, 1850.0, poisson_ratio=0.33, shear_damping=0.03, compression_damping=0.03)
+GRAVEL = Soil(300.0, 2000.0, poisson_ratio=0.3, shear_damping=0.02, compression_damping=0.02)
+CLAY = Soil(100.0, 1700.0, poisson_ratio=0.45, shear_damping=0.04, compression_damping=0.04)
+MEDIUM = Soil(200.0, 1900.0, poisson_ratio=0.3, shear_damping=0.025, compression_damping=0.025)
+ROCK = Soil(600.0, 2300.0, poisson_ratio=0.25, shear_damping=0.01, compression_damping=0.01)
+# (layers, half-space, interference minima of |G| along r: (f [Hz], r [m]), |G| < 0.1 |G_top|)
+TABLE_CASES = {
+    "soft 3 m over stiff": ([Layer(3.0, SOFT)], STIFF, [(10.0, 28.36), (72.0, 50.68)]),
+    "loam 3.5 m over gravel": ([Layer(3.5, LOAM)], GRAVEL, [(128.0, 36.23), (228.0, 27.76)]),
+    "clay 2 m, medium 5 m over rock": ([Layer(2.0, CLAY), Layer(5.0, MEDIUM)], ROCK,
+                                       [(48.0, 26.47), (76.0, 18.65)]),
+}
+
+
+@pytest.mark.parametrize("case", list(TABLE_CASES))
+def test_layered_table_off_grid_against_lifted_path(case):
+    """LayeredGreenTable over 1-250 Hz and its whole range 0.9-65.3 m, interference minima too.
+
+    Reference: :func:`layered_surface_green` (lifted path, no interpolation). Metric
+    ``|G_tab - G| / max(|G|, |G_top|)`` (``G_top``: the top layer as a half-space): the pointwise
+    relative error where ``|G| >= |G_top|``, else relative to the field that cancels at an
+    interference minimum. The old cubic spline (lambda_s/12 grid) gave up to 1.5e-3 in this
+    metric and 4e-2 pointwise (range ends); measured now <= 7e-7, and <= 4e-5 pointwise at the
+    minima.
+    """
+    from frequency.ground.layered import LayeredGreenTable
+
+    layers, hs, minima = TABLE_CASES[case]
+    fm, rm = np.array(minima).T
+    f = np.array([1.0, 3.0, 10.0, 30.0, 100.0, 250.0])
+    tab = LayeredGreenTable(layers, hs, np.union1d(f, fm), r_min=1.0, r_max=64.0)
+    rng = np.random.default_rng(21)
+    r = np.sort(np.concatenate([rng.uniform(1.0, 64.0, 30), [0.9, 64 * 1.02]]))
+    ref = layered_surface_green(layers, hs, f, r)
+    top = surface_green(layers[0].soil, f, r)
+    got = tab(f[:, None], r[None, :])
+    err = np.abs(got - ref) / np.maximum(np.abs(ref), np.abs(top))
+    assert err.max() < 1e-5, (err.max(), f[err.max(axis=1).argmax()])
+    assert np.all(np.abs(got - ref) <= 1e-3 * np.abs(ref).max(axis=1, keepdims=True))
+    ref_m = np.array([layered_surface_green(layers, hs, [a], [b])[0, 0] for a, b in minima])
+    top_m = np.array([surface_green(layers[0].soil, [a], [b])[0, 0] for a, b in minima])
+    assert np.all(np.abs(ref_m) < 0.1 * np.abs(top_m))  # the points do probe minima
+    pointwise = np.abs(tab(fm, rm) - ref_m) / np.abs(ref_m)
+    assert pointwise.max() < 1e-3, pointwise
+    assert tab.error_estimate.max() <= tab.tol
+
+
+def test_layered_table_tolerance_is_met_and_warned_when_not():
+    """A looser tol gives fewer samples and still meets tol; an unreachable tol warns."""
+    from frequency.ground.layered import LayeredGreenTable
+
+    layers, hs, _ = TABLE_CASES["soft 3 m over stiff"]
+    f = np.array([8.0, 60.0, 200.0])
+    r = np.linspace(4.0, 32.0, 41) + 0.0137
+    ref = layered_surface_green(layers, hs, f, r)
+    scale = np.maximum(np.abs(ref), np.abs(surface_green(SOFT, f, r)))
+    samples = []
+    for tol in (1e-3, 1e-6):
+        tab = LayeredGreenTable(layers, hs, f, 4.0, 32.0, tol=tol)
+        err = np.abs(tab(f[:, None], r[None, :]) - ref) / scale
+        assert err.max() <= tol and tab.error_estimate.max() <= tol, (tol, err.max())
+        samples.append(tab.samples.sum())
+    assert samples[0] < 0.8 * samples[1], samples
+    with pytest.warns(UserWarning, match="interpolation error estimate"):
+        tab = LayeredGreenTable(layers, hs, f[:1], 4.0, 32.0, tol=1e-15)
+    assert tab.error_estimate.max() > 1e-15
+    with pytest.raises(ValueError, match="tol"):
+        LayeredGreenTable(layers, hs, f, 4.0, 32.0, tol=0.0)

@@ -41,6 +41,7 @@ Haskell, N. A. (1953). The dispersion of surface waves on multilayered media. Bu
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -236,7 +237,7 @@ def layered_surface_green(layers: list[Layer], halfspace: Soil, f_hz, r,
 
 
 def _real_axis_nodes(omega: float, layers: list[Layer], halfspace: Soil, r_max: float,
-                     accuracy: float = 1.0):
+                     accuracy: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     """Real-axis Gauss nodes for damped soils [rad/m].
 
     Geometric panels (width zeta x) where the poles and branch points lie, uniform panels of
@@ -289,9 +290,24 @@ def _clenshaw(c: np.ndarray, x: np.ndarray) -> np.ndarray:
 
 #: Chebyshev degree of the panels of :class:`LayeredGreenTable` [-]
 _TABLE_DEGREE = 32
+
+
+def _panel_argument(tol: float, degree: int = _TABLE_DEGREE) -> float:
+    """A priori half-width K [rad] of a panel, in radians of the demodulated phase.
+
+    ``exp(i K x)`` on [-1, 1] has the Chebyshev coefficients ``2 i^n J_n(K)`` (Trefethen 2013,
+    ch. 4): K is the largest argument with ``2 (|J_{p-1}(K)| + |J_p(K)|) <= 100 tol``. The
+    factor 100 is calibrated (the band edge omega / (0.9 c_min) is conservative and the waves
+    near it carry a fraction of the field): at tol = 1e-6 few panels are bisected.
+    """
+    k = np.linspace(1.0, degree, 10 * degree)
+    tail = 2 * (np.abs(special.jv(degree - 1, k)) + np.abs(special.jv(degree, k)))
+    return float(k[tail <= 100 * tol].max(initial=1.0))
+
+
 #: node density of the table's real-axis quadrature (measured error <= 5e-8 of max(|G|, |G_top|))
 _TABLE_QUADRATURE = 0.5
-#: panel bisections allowed below the a priori width (there 3 points per 0.07 wavelength)
+#: panel bisections allowed below the a priori width (then 33 nodes on about 0.18 shear wavelength)
 _TABLE_MAX_SPLITS = 6
 
 
@@ -302,16 +318,19 @@ class LayeredGreenTable:
     :class:`~frequency.ground.halfspace.GreenInterpolator`), ``dG`` the layering correction,
     integrated along the **real** wavenumber axis (fast real J0; requires damping ratios >= 0.005
     in every material, so that the poles lie off the axis). Per frequency, ``dG`` is sampled at
-    the Chebyshev-Lobatto points of panels in r and the demodulated ``dG exp(i k_c r)`` is
-    interpolated by its degree-32 Chebyshev series on each panel (``k_c = omega / (1.8 c_min)``,
-    the middle of the wavenumber band 0 .. omega / (0.9 c_min) of the guided and body waves, so
-    that the interpolated function oscillates at half the rate of ``dG``). The a priori panel
-    width is ``80 / k_hi`` (``k_hi = omega / (0.9 c_min)``, about 11 shear wavelengths); a panel
-    whose last two Chebyshev coefficients exceed ``tol * s`` is bisected (at most 6 times), where
-    ``s`` is the smallest of ``max(|G|, |G_top|)`` on the panel's nodes. The interpolation error
-    is so controlled relative to ``max(|G|, |G_top|)``: the pointwise relative error where
+    the Chebyshev-Lobatto points of panels in r, and the demodulated ``dG exp(i k_c r)`` is
+    interpolated by its degree-32 Chebyshev series on each panel; ``k_c = omega / (1.8 c_min)``
+    is the middle of the band 0 .. omega / (0.9 c_min) holding the wavenumbers of the guided and
+    body waves, so the interpolated function oscillates at half the rate of ``dG``.
+
+    Error control: the a priori panel width ``2 K / k_c`` follows from ``tol``
+    (:func:`_panel_argument`; K = 19.8 rad at 1e-6, about 11 shear wavelengths of the slowest
+    material); a panel whose last two Chebyshev coefficients exceed ``tol * s`` is bisected (at
+    most 6 times), ``s`` being the smallest ``max(|G|, |G_top|)`` on its nodes. The error is so
+    measured relative to ``max(|G|, |G_top|)``: the pointwise relative error wherever
     ``|G| >= |G_top|``, and relative to the top layer's half-space field near an interference
-    minimum of ``G`` (where ``|G| << |G_top|`` and a pointwise relative error is ill-posed).
+    minimum of ``G``, where ``|G| << |G_top|`` and a pointwise relative error is ill-posed (the
+    table's error is an absolute error in ``dG``, and ``|dG| ~ |G_top|`` there).
 
     Parameters
     ----------
@@ -333,6 +352,12 @@ class LayeredGreenTable:
         ``max(|G|, |G_top|)`` [-] (<= ``tol`` unless the bisection limit was reached).
     samples : ndarray (nf,)
         Distances at which ``dG`` was evaluated per frequency (rejected panels included) [-].
+
+    Warns
+    -----
+    UserWarning
+        When the bisection limit or the rounding floor of the wavenumber sums leaves
+        ``error_estimate`` above ``tol``.
 
     Notes
     -----
@@ -373,10 +398,17 @@ class LayeredGreenTable:
         self.samples = np.zeros(self.f_hz.size, dtype=int)
         for i, fi in enumerate(self.f_hz):
             edges, coef, est, n = self._row(layers, halfspace, fi, self._kc[i],
-                                            80.0 / (2 * self._kc[i]))
+                                            2 * _panel_argument(self.tol) / self._kc[i])
             self._edges.append(edges)
             self._coef.append(coef)
             self.error_estimate[i], self.samples[i] = est, n
+        worst = int(np.argmax(self.error_estimate))
+        if self.error_estimate[worst] > self.tol:
+            warnings.warn(
+                f"layered soil table: interpolation error estimate "
+                f"{self.error_estimate[worst]:.1e} (relative to max(|G|, |G_top|)) above the "
+                f"tolerance {self.tol:.0e} at {self.f_hz[worst]:g} Hz: bisection limit or "
+                "rounding floor of the wavenumber sums reached", UserWarning, stacklevel=2)
 
     def _row(self, layers: list[Layer], halfspace: Soil, f_hz: float, kc: float,
              width: float) -> tuple[np.ndarray, np.ndarray, float, int]:

@@ -37,6 +37,7 @@ the response is the stationary equivalent over the passage time.
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -253,13 +254,22 @@ def predict(res, ground, sleeper_length: float | None = None) -> GroundPredictio
     k_max = 2 * np.pi * f[-1] / soil.shear_wave_speed
     r_max = np.hypot(np.abs(xk).max() + width, y.max() + length)
     layers = list(getattr(ground, "layers", None) or [])
+    table_info: dict[str, Any] = {}
+    table: Callable[..., np.ndarray]  # green(f_hz, r) [m/N]
     if layers:
         from frequency.ground.layered import Layer, LayeredGreenTable
 
         stack = [Layer(lay.thickness, soil_from_section(lay)) for lay in layers]
         k_max = 2 * np.pi * f[-1] / min([lay.soil.shear_wave_speed for lay in stack]
                                         + [soil.shear_wave_speed])
-        table = LayeredGreenTable(stack, soil, f, r_min=y.min() - length / 2, r_max=r_max)
+        layered = LayeredGreenTable(stack, soil, f, r_min=y.min() - length / 2, r_max=r_max)
+        table_info = {
+            "layered_table_error_estimate": float(layered.error_estimate.max()),
+            "layered_table_error_note": "largest a posteriori estimate of the layered table's "
+            "interpolation error in r, relative to max(|G|, |G_top|) [-] (tolerance "
+            f"{layered.tol:.0e})",
+        }
+        table = layered
     else:
         table = GreenInterpolator(soil, a0_max=k_max * r_max * 1.01)
     gfp = footprint_green(table, f, xk, y, length, width, k_max)
@@ -283,6 +293,7 @@ def predict(res, ground, sleeper_length: float | None = None) -> GroundPredictio
         "soil_model": (f"{len(layers)} layer(s) over a half-space" if layers
                        else "homogeneous half-space"),
         "halfspace_rayleigh_speed_m_s": soil.rayleigh_speed,
+        **table_info,
         "damping_convention": "mu* = mu (1 + 2 i zeta), zeta = damping ratio (loss factor 2 zeta)",
     }
     floors = None
