@@ -84,7 +84,7 @@ def test_layer_errors():
 
 
 def test_real_axis_table_matches_lifted_path():
-    """Passage table (real axis, damped poles, r-splines) vs the lifted-path integration."""
+    """Passage table (real axis, damped poles, Chebyshev panels) vs the lifted-path integration."""
     from frequency.ground.layered import LayeredGreenTable
 
     loam = Soil(180.0, 1850.0, poisson_ratio=0.33, shear_damping=0.03, compression_damping=0.03)
@@ -94,7 +94,7 @@ def test_real_axis_table_matches_lifted_path():
     ref = layered_surface_green([Layer(3.5, loam)], gravel, f, r)
     tab = LayeredGreenTable([Layer(3.5, loam)], gravel, f, r_min=6.0, r_max=30.0)
     err = np.abs(tab(f[:, None], r[None, :]) - ref) / np.abs(ref)
-    assert err.max() < 5e-4, err.max()  # measured 1.1e-4
+    assert err.max() < 1e-5, err.max()  # measured 9.7e-8 (the old cubic spline 1.1e-4)
     with pytest.raises(ValueError, match="outside the table"):
         tab(f[:1], [40.0])
     with pytest.raises(ValueError, match="damping ratios >= 0.005"):
@@ -146,9 +146,10 @@ def test_layered_table_off_grid_against_lifted_path(case):
     Reference: :func:`layered_surface_green` (lifted path, no interpolation). Metric
     ``|G_tab - G| / max(|G|, |G_top|)`` (``G_top``: the top layer as a half-space): the pointwise
     relative error where ``|G| >= |G_top|``, else relative to the field that cancels at an
-    interference minimum. The old cubic spline (lambda_s/12 grid) gave up to 1.5e-3 in this
-    metric and 4e-2 pointwise (range ends); measured now <= 7e-7, and <= 4e-5 pointwise at the
-    minima.
+    interference minimum. The old cubic spline (lambda_s/12 grid) gave 2.6e-3 to 7.2e-3 in this
+    metric (at 3 Hz), 1.2e-3 to 3.0e-2 pointwise at the minima. Measured now: <= 6.8e-6, all of
+    it from the top half-space's GreenInterpolator at 100-250 Hz beyond 45 m, values < 1.4e-6 of
+    the row's largest (the Chebyshev part alone <= 7e-8); <= 1.8e-6 pointwise at the minima.
     """
     from frequency.ground.layered import LayeredGreenTable
 
@@ -162,13 +163,13 @@ def test_layered_table_off_grid_against_lifted_path(case):
     top = surface_green(layers[0].soil, f, r)
     got = tab(f[:, None], r[None, :])
     err = np.abs(got - ref) / np.maximum(np.abs(ref), np.abs(top))
-    assert err.max() < 1e-5, (err.max(), f[err.max(axis=1).argmax()])
-    assert np.all(np.abs(got - ref) <= 1e-3 * np.abs(ref).max(axis=1, keepdims=True))
+    assert err.max() < 3e-5, (err.max(), f[err.max(axis=1).argmax()])
+    assert np.all(np.abs(got - ref) <= 1e-6 * np.abs(ref).max(axis=1, keepdims=True))
     ref_m = np.array([layered_surface_green(layers, hs, [a], [b])[0, 0] for a, b in minima])
     top_m = np.array([surface_green(layers[0].soil, [a], [b])[0, 0] for a, b in minima])
     assert np.all(np.abs(ref_m) < 0.1 * np.abs(top_m))  # the points do probe minima
     pointwise = np.abs(tab(fm, rm) - ref_m) / np.abs(ref_m)
-    assert pointwise.max() < 1e-3, pointwise
+    assert pointwise.max() < 1e-4, pointwise
     assert tab.error_estimate.max() <= tab.tol
 
 
