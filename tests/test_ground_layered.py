@@ -115,6 +115,8 @@ def test_ground_command_with_layers(tmp_path, capsys):
     assert main(base + ["--set", layer]) == 0
     s = json.loads((tmp_path / "summary.json").read_text())
     assert s["assumptions"]["soil_model"] == "1 layer(s) over a half-space"
+    assert 0 < s["assumptions"]["layered_table_error_estimate"] <= 1e-6
+    assert s["warnings"] == []
     layered_v = s["rms"]["velocity_m_s"]
     assert main(base) == 0
     stiff_v = json.loads((tmp_path / "summary.json").read_text())["rms"]["velocity_m_s"]
@@ -123,6 +125,28 @@ def test_ground_command_with_layers(tmp_path, capsys):
     capsys.readouterr()
     assert main(base + ["--set", bad]) == 2
     assert "ground.layers.0" in capsys.readouterr().err
+
+
+def test_ground_command_warns_when_the_layered_table_misses_its_tolerance(tmp_path, capsys,
+                                                                          monkeypatch):
+    """Degree 4, panels far too wide, no bisection: the estimate exceeds tol and is reported."""
+    import json
+
+    import frequency.ground.layered as layered
+    from railmbs_cli.main import main
+
+    monkeypatch.setattr(layered, "_panel_argument", lambda tol: 200.0)
+    monkeypatch.setattr(layered, "_TABLE_MAX_SPLITS", 0)
+    monkeypatch.setattr(layered, "_TABLE_DEGREE", 4)
+    layer = ("ground.layers=[{thickness=3.5, shear_wave_speed=180.0, poisson_ratio=0.33, "
+             "density=1850.0, shear_damping=0.03, compression_damping=0.03}]")
+    assert main(["ground", "-o", str(tmp_path), "--no-figures", "--set", "frequency.count=256",
+                 "--set", "ground.max_hz=60.0", "--set", "ground.shear_wave_speed=300.0",
+                 "--set", layer]) == 0
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["assumptions"]["layered_table_error_estimate"] > 1e-6
+    assert any("interpolation error estimate" in w for w in s["warnings"])
+    assert "warning: layered soil table: interpolation error estimate" in capsys.readouterr().err
 
 
 LOAM = Soil(180.0, 1850.0, poisson_ratio=0.33, shear_damping=0.03, compression_damping=0.03)
