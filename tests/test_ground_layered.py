@@ -218,3 +218,5 @@ def test_layered_table_tolerance_is_met_and_warned_when_not():
     assert tab.error_estimate.max() > 1e-15
     with pytest.raises(ValueError, match="tol"):
         LayeredGreenTable(layers, hs, f, 4.0, 32.0, tol=0.0)
+    with pytest.raises(ValueError, match="increasing"):
+        LayeredGreenTable(layers, hs, f[::-1], 4.0, 32.0)

@@ -288,6 +288,18 @@ def _clenshaw(c: np.ndarray, x: np.ndarray) -> np.ndarray:
     return c[0] + x * b1 - b2
 
 
+def _j0_sums(r: np.ndarray, k: np.ndarray, w: np.ndarray, block: int = 2**22) -> np.ndarray:
+    """Hankel sums ``sum_j J0(k_j r_i) w_j`` -> (nr, m), in blocks of ``block`` J0 values.
+
+    ``r`` (nr,) [m], ``k`` (nk,) real [rad/m], ``w`` (nk, m); the blocks bound the memory.
+    """
+    out = np.empty((r.size, w.shape[1]))
+    step = max(1, block // k.size)
+    for i in range(0, r.size, step):
+        out[i:i + step] = special.j0(np.outer(r[i:i + step], k)) @ w
+    return out
+
+
 #: Chebyshev degree of the panels of :class:`LayeredGreenTable` [-]
 _TABLE_DEGREE = 32
 
@@ -349,7 +361,8 @@ class LayeredGreenTable:
     ----------
     error_estimate : ndarray (nf,)
         Largest a posteriori interpolation error estimate per frequency, relative to
-        ``max(|G|, |G_top|)`` [-] (<= ``tol`` unless the bisection limit was reached).
+        ``max(|G|, |G_top|)`` [-] (<= ``tol`` unless the bisection limit or the rounding floor
+        of the wavenumber sums was reached).
     samples : ndarray (nf,)
         Distances at which ``dG`` was evaluated per frequency (rejected panels included) [-].
 
@@ -384,7 +397,9 @@ class LayeredGreenTable:
         if min(min(s.shear_damping, s.compression_damping) for s in soils) < 0.005:
             raise ValueError("layered soil in the passage computation needs damping ratios "
                              ">= 0.005 in every layer and the half-space [-]")
-        self.f_hz = np.asarray(f_hz, dtype=float)
+        self.f_hz = np.atleast_1d(np.asarray(f_hz, dtype=float))
+        if np.any(self.f_hz <= 0) or np.any(np.diff(self.f_hz) <= 0):
+            raise ValueError("LayeredGreenTable frequencies [Hz] must be > 0 and increasing")
         self.tol = float(tol)
         r_lo, r_hi = 0.9 * r_min, 1.02 * r_max
         self._r_range = (r_lo, r_hi)
@@ -396,9 +411,10 @@ class LayeredGreenTable:
         self._coef: list[np.ndarray] = []
         self.error_estimate = np.zeros(self.f_hz.size)
         self.samples = np.zeros(self.f_hz.size, dtype=int)
+        k_half = _panel_argument(self.tol)
         for i, fi in enumerate(self.f_hz):
             edges, coef, est, n = self._row(layers, halfspace, fi, self._kc[i],
-                                            2 * _panel_argument(self.tol) / self._kc[i])
+                                            2 * k_half / self._kc[i])
             self._edges.append(edges)
             self._coef.append(coef)
             self.error_estimate[i], self.samples[i] = est, n
@@ -426,7 +442,7 @@ class LayeredGreenTable:
         kept_a, kept_c, kept_s, est_max, n = [], [], [], 0.0, 0
         for depth in range(_TABLE_MAX_SPLITS + 1):
             rr = 0.5 * (a + b)[:, None] + 0.5 * (b - a)[:, None] * x
-            v = special.j0(np.outer(rr.ravel(), k)) @ rem2
+            v = _j0_sums(rr.ravel(), k, rem2)
             n += rr.size
             dg = (v[:, 0] + 1j * v[:, 1]).reshape(rr.shape)
             gt = self._top(f_hz, rr)
