@@ -260,8 +260,9 @@ def _real_axis_nodes(omega: float, layers: list[Layer], halfspace: Soil, r_max: 
     tail = np.arange(edges[-1], max(xb, edges[-1]) + 20.0 / h1 + wmax, wmax)
     edges = np.unique(np.concatenate([edges, tail]))
     gaps = np.ceil(np.diff(edges) / wmax).astype(int)
-    edges = np.concatenate([np.linspace(a, b, n + 1)[:-1] for a, b, n in
-                            zip(edges[:-1], edges[1:], gaps)] + [edges[-1:]])
+    sub = np.arange(gaps.sum()) - np.repeat(np.cumsum(gaps) - gaps, gaps)  # 0..n-1 per gap
+    edges = np.append(np.repeat(edges[:-1], gaps)
+                      + sub * np.repeat(np.diff(edges) / gaps, gaps), edges[-1])
     g, w = _gauss(12)
     lo, hi = edges[:-1, None], edges[1:, None]
     return (lo + (hi - lo) * (g + 1) / 2).ravel(), ((hi - lo) / 2 * w).ravel()
