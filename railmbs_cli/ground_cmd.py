@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from typing import Any
 
 import numpy as np
@@ -60,7 +61,10 @@ def run(args: argparse.Namespace) -> int:
         )
     out = out_dir(args, sc.name, "ground")
     res = solve(sc)
-    pred = predict(res, sc.ground, sc.track.sleeper.length)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        pred = predict(res, sc.ground, sc.track.sleeper.length)
+    notes = sorted({str(w.message) for w in caught})
     f, d = pred.f_hz, pred.distances
 
     cols = {"f_hz": f}
@@ -102,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
         "distances_m": d,
         "soil": sc.ground.model_dump(),
         "assumptions": pred.info,
-        "warnings": pred.info["warnings"],
+        "warnings": list(pred.info["warnings"]) + notes,
         "rms": {
             "displacement_m": r["displacement"],
             "velocity_m_s": r["velocity"],
@@ -167,4 +171,6 @@ def run(args: argparse.Namespace) -> int:
         print(f"{dist:9.3g} {r['velocity'][j] * 1e3:11.4g} {lv[j]:7.1f} "
               f"{r['acceleration'][j]:11.4g} {r['kb_eff'][j] * 1e3:12.4g}")
     print(f"written {len(written)} files to {out}/")
+    for note in notes:
+        print(f"warning: {note}", file=sys.stderr)
     return 0
