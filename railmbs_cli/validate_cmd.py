@@ -67,7 +67,7 @@ def _passage_fn(spec: str | None):
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the validation; exit code 0 on pass (or nothing to judge), 1 on failure."""
+    """Run the validation; exit code 0 on PASS (or nothing to judge), 1 on FAIL, 3 UNRESOLVED."""
     import frequency
     from validation import pipeline
 
@@ -100,7 +100,8 @@ def run(args: argparse.Namespace) -> int:
     for cname, c in s["cases"].items():
         print(f"{cname} support ({c['reference']} load reference), {c['passages']} passages, "
               f"{c['record_total_s']:.4g} s of record:")
-        print(f"  {'qty':<4} {'sigma_FD':>11} {'sigma_TD':>11} {'95% CI':>23} {'ratio':>7} "
+        lvl = f"{100 * next(iter(c['quantities'].values()))['ci_level']:.3g}% CI"
+        print(f"  {'qty':<4} {'sigma_FD':>11} {'sigma_TD':>11} {lvl:>23} {'ratio':>7} "
               f"{'rms diff':>8} {'PSD in':>7}  status")
         for n, q in c["quantities"].items():
             print(f"  {n:<4} {q['sigma_fd']:11.4g} {q['sigma_td']:11.4g} "
@@ -121,8 +122,13 @@ def run(args: argparse.Namespace) -> int:
     acc = s["acceptance"]
     print(f"wall time {s['wall_s']:.0f} s; written to {out}/")
     if acc.get("evaluated"):
-        what = "acceptance" if acc.get("acceptance_case", True) else "issue-4 criteria"
-        print(f"{what}: " + ("PASS" if acc["pass"] else "FAIL ") + " ".join(
-            k for k, v in acc["criteria"].items() if not v))
-        return 0 if acc["pass"] else 1
+        what = "acceptance" if acc.get("acceptance_case", True) else "acceptance rule"
+        extra = ""
+        if acc["failed"]:
+            extra += " failed: " + ", ".join(acc["failed"])
+        if acc["unresolved"]:
+            extra += " unresolved: " + ", ".join(
+                f"{k} (~{acc['resolve_passages'].get(k)} passages)" for k in acc["unresolved"])
+        print(f"{what}: {acc['verdict']}{extra}")
+        return {"PASS": 0, "FAIL": 1}.get(acc["verdict"], 3)
     return 0

@@ -3,9 +3,12 @@
 It imitates :func:`railmbs.simulate.simulate` closely enough to exercise the whole validation
 machinery: a profile drawn from the scenario's PSD with ``SeedSequence(seed)``, the roughness seen
 by each wheel (delayed by a_i / v, faded in over ``fade`` seconds), the under-wheel records
-obtained by filtering it through the frequency-domain FRFs (standing load), plus white noise of a
-given relative level, and for ``contact="hertz"`` the contact force clipped at zero (loss of
-contact). ``sleep`` slows a passage down for the interruption test.
+obtained by filtering it through the frequency-domain FRFs (``kind``: standing load, or the
+moving-load prediction that the validation takes as its continuous-support reference), scaled by
+1 + ``bias`` and with white noise of relative level ``noise`` (both a number for every quantity
+or a mapping quantity -> value; the noise is drawn from the passage's own generator after the
+profile), and for ``contact="hertz"`` the contact force clipped at zero (loss of contact).
+``sleep`` slows a passage down for the interruption test.
 """
 from __future__ import annotations
 
@@ -20,15 +23,30 @@ from validation.records import WHEEL_QUANTITIES, PassageRecord
 _CACHE: dict = {}
 
 
+def cached_prediction(scenario, dt, n_samples, pad_time=6.0, moving=None, **kw):
+    """:func:`validation.prediction.build_prediction`, memoised for the tests (same keys)."""
+    moving = scenario.track.support == "continuous" if moving is None else moving
+    key = (scenario.name, scenario.speed_ms, scenario.roughness.amplitude_scale,
+           scenario.track.support, dt, n_samples, moving, pad_time)
+    if key not in _CACHE:
+        _CACHE[key] = build_prediction(scenario, dt, n_samples, pad_time=pad_time,
+                                       moving=moving, **kw)
+    return _CACHE[key]
+
+
+def _per_quantity(x, name):
+    if isinstance(x, dict):
+        return float(x.get(name, 0.0))
+    return float(x)
+
+
 def standin_passage(scenario, index, seed, contact="linear", defects=None, dt=1.0 / 2000,
-                    settle=0.3, duration=1.0, fade=0.1, noise=0.0, sleep=0.0):
+                    settle=0.3, duration=1.0, fade=0.1, noise=0.0, bias=0.0, kind="standing",
+                    sleep=0.0):
     """One synthetic passage; see the module docstring."""
     v = scenario.speed_ms
     nt = int(round((settle + duration) / dt)) + 1
-    key = (scenario.name, scenario.speed_ms, scenario.roughness.amplitude_scale, dt, nt)
-    if key not in _CACHE:
-        _CACHE[key] = build_prediction(scenario, dt, nt, moving=False)
-    pred = _CACHE[key]
+    pred = cached_prediction(scenario, dt, nt, moving=kind != "standing")
     t = dt * np.arange(nt)
     a = pred.wheel_positions
     rng = np.random.default_rng(np.random.SeedSequence(seed))
@@ -39,13 +57,15 @@ def standin_passage(scenario, index, seed, contact="linear", defects=None, dt=1.
     r = np.stack([prof.at(-ai + v * t) for ai in a], axis=1) * taper[:, None]
     if scenario.simulation.roughness_source == "none":
         r = 0.0 * r
-    y = pred.predict(r, "standing", list(WHEEL_QUANTITIES))
+    y = pred.predict(r, kind, list(WHEEL_QUANTITIES))
     static = {"Q": 70e3, "Q1": 30e3, "Q2": 30e3, "v1": 1e-3, "v2": 5e-4, "z": 2e-3,
               "M1": 2e4, "a2": 0.0}
     wheel = {}
     for n, yn in y.items():
-        if noise:
-            yn = yn + noise * yn.std() * rng.standard_normal(yn.shape)
+        yn = (1.0 + _per_quantity(bias, n)) * yn
+        eps = _per_quantity(noise, n)
+        if eps:
+            yn = yn + eps * yn.std() * rng.standard_normal(yn.shape)
         wheel[n] = static[n] + yn
     if contact == "hertz":
         wheel["Q"] = np.maximum(wheel["Q"], 0.0)

@@ -13,71 +13,19 @@
   the same in every passage (the wheels start at the same place relative to the sleepers), so the
   ensemble-mean record isolates it; its share of the variance and its PSD lines are reported.
 
-Tolerances (:data:`TOLERANCES`) are stated per quantity with the reason.
+Tolerances (:data:`validation.policy.TOLERANCES`, re-exported here) are stated per quantity with
+the reason; the pass/fail policy is :mod:`validation.policy`.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
+import scipy.signal
 
 from validation import statistics as st
+from validation.policy import DISCRETE_SIGMA_TOL, TOLERANCES, Tolerance
 
-__all__ = ["Tolerance", "TOLERANCES", "deterministic", "statistical", "sleeper_passing",
-           "analysis_band", "notch_lines", "passing_lines", "discretisation_lines"]
-
-
-@dataclass(frozen=True)
-class Tolerance:
-    """Acceptance tolerances of one quantity.
-
-    Attributes
-    ----------
-    rms : float
-        Largest normalised rms difference, same realisation [-].
-    sigma : float
-        Largest |sigma_td/sigma_fd - 1| of the ensemble [-].
-    reason : str
-        Why this tolerance.
-    """
-
-    rms: float
-    sigma: float
-    reason: str
-
-
-TOLERANCES = {
-    "Q": Tolerance(0.02, 0.03, "the acceptance quantity (issue 4): both models solve the same "
-                   "linear vehicle-contact-track system; what differs is numerics (time step, FE "
-                   "rail, lumped support, finite track with damped ends)"),
-    "v1": Tolerance(0.02, 0.03, "rail deflection under the wheel = receptance x Q: same "
-                    "mechanics as Q, the same numerics"),
-    "z": Tolerance(0.02, 0.03, "wheel displacement: dominated by the roughness itself at long "
-                   "wavelengths; checks the bookkeeping of profile, delays and window"),
-    "Q1": Tolerance(0.05, 0.05, "railpad force under the wheel, d (k1 (v1 - v2) + b1 (v1' - v2')) "
-                    "at the contact point as in frequency/ (d k_f v1): v1 from the rail element's "
-                    "shape functions, v2 from the sleeper layer's nodal (projected) values, "
-                    "unprojected and interpolated cubically; a residual ripple at v/l_e "
-                    "(rms judged without the passing lines)"),
-    "v2": Tolerance(0.05, 0.05, "sleeper deflection at the wheel: the sleeper layer is a linear "
-                    "finite-element field read out at the moving wheel (as Q1)"),
-    "Q2": Tolerance(0.05, 0.05, "force into the ground: as v2, through the ballast spring and "
-                    "damper"),
-    "M1": Tolerance(0.03, 0.03, "rail bending moment under the wheel, -EI w'' of the cubic "
-                    "element plus the element's clamped local solution under the contact force "
-                    "and the pad reaction; -EI w'' alone is linear within the element while the "
-                    "moment has a kink under the point load and converges only like O(l_e) "
-                    "(static: -12 %, -3.3 %, -3.4 % at l_e = 0.20, 0.10, 0.05 m by the wheel's "
-                    "place in the element; 33 Hz sinusoid: -5.3 %, -4.1 %, -1.8 %); with the "
-                    "correction -0.01 % static and 0.00 % at 33 Hz, rms 3 % because the rail "
-                    "inertia within the element is left out of the correction"),
-    "a2": Tolerance(0.05, 0.05, "sleeper acceleration at the rail seat under the wheel: Exudyn's "
-                    "accelerations of the sleeper-layer coordinates read out at the wheel as v2 "
-                    "(the fixed-frame acceleration of the layer at the wheel's place), weighted by "
-                    "w^2 towards the top of the band where the discretisation matters most"),
-}
-#: looser sigma tolerance for the discrete support, where eq. 2.10 holds the wheel at one place
-DISCRETE_SIGMA_TOL = 0.10
+__all__ = ["Tolerance", "TOLERANCES", "DISCRETE_SIGMA_TOL", "deterministic", "statistical",
+           "sleeper_passing", "band_variances", "analysis_band", "notch_lines", "passing_lines", "discretisation_lines"]
 
 
 def analysis_band(pred, records, segment: int) -> tuple[float, float]:
@@ -196,9 +144,43 @@ def deterministic(records, pred, kind: str, names, lines_hz=(), line_width_hz: f
     return res
 
 
+def band_variances(dyn, fs: float, nperseg: int, band: tuple[float, float],
+                   window: str = "hann") -> tuple[np.ndarray, np.ndarray]:
+    """Variance of each record within ``band`` from its Welch PSD, sum S_k df over the bins.
+
+    Parameters
+    ----------
+    dyn : sequence of ndarray (n, p)
+        Records (equal length) [unit].
+    fs : float
+        Sampling frequency [Hz].
+    nperseg : int
+        Welch segment [samples] (50 % overlap, ``detrend="constant"``).
+    band : (float, float)
+        Band [Hz], bins with f_lo <= f <= f_hi.
+    window : str
+        Welch window.
+
+    Returns
+    -------
+    (ndarray (N, p), ndarray (nb,))
+        Band variances [unit^2] and the boolean bin mask (on the Welch grid).
+    """
+    out = []
+    sel = None
+    for d in dyn:
+        f, P = scipy.signal.welch(np.asarray(d, dtype=float), fs=fs, window=window,
+                                  nperseg=nperseg, noverlap=nperseg // 2, detrend="constant",
+                                  axis=0)
+        P = P.reshape(P.shape[0], -1)
+        sel = (f >= band[0]) & (f <= band[1])
+        out.append(P[sel].sum(axis=0) * (f[1] - f[0]))
+    return np.array(out), sel
+
+
 def statistical(records, pred, kind: str, names, confidence: float = 0.95,
                 segment: int | None = None, window: str = "hann", lines_hz=(),
-                line_width_hz: float = 3.0) -> dict:
+                line_width_hz: float = 3.0, resolved=None) -> dict:
     """Ensemble sigma and Welch PSD against eq. 2.10 over the same band.
 
     Parameters
@@ -223,12 +205,17 @@ def statistical(records, pred, kind: str, names, confidence: float = 0.95,
         of them are left out of the in-band fraction (and counted apart).
     line_width_hz : float
         Half width around each line [Hz].
+    resolved : sequence of str, optional
+        Quantities whose sigma is taken over the PSD band (:func:`band_variances` of each
+        passage; FD: the expected Welch PSD summed over the same bins) instead of the whole
+        window; default those with ``band = "resolved"`` in :data:`TOLERANCES`. Their
+        whole-window values are kept under ``window``.
 
     Returns
     -------
     dict
-        name -> per wheel ``sigma_td``, ``ci_low``, ``ci_high``, ``sigma_fd`` (band-weighted),
-        ``ratio``, ``in_ci``; ``psd`` (f, td, expected, low, high, in-band mask, fraction) for
+        name -> per wheel ``sigma_td``, ``ci_low``, ``ci_high``, ``dof``, ``sigma_fd``
+        (band-weighted), ``ratio``, ``in_ci``, ``measure`` (``window`` or ``band``); ``psd`` (f, td, expected, low, high, in-band mask, fraction) for
         the leading wheel; and the common ``welch`` settings and ``band``.
     """
     n_win = _window_len(records)
@@ -239,23 +226,26 @@ def statistical(records, pred, kind: str, names, confidence: float = 0.95,
     weight = lambda f: st.mean_removal_weight(f, n_win, dt)  # noqa: E731
     res = {"band_hz": band, "welch": {"window": window, "nperseg": seg, "noverlap": seg // 2,
                                       "fs_hz": fs}, "quantities": {}}
+    if resolved is None:
+        resolved = [n for n in names if n in TOLERANCES and TOLERANCES[n].band == "resolved"]
     for n in names:
         dyn = [r.dynamic(n) for r in records]
         var = np.array([d.var(axis=0) for d in dyn])  # (N, p)
         sfd = pred.sigma(kind, n, weight)
-        per = []
-        for i in range(var.shape[1]):
-            if len(records) >= 5:
-                e = st.ensemble_sigma(var[:, i], confidence)
-            else:
-                W1 = st.ensemble_welch([d[:, i] for d in dyn], fs, seg, window)
-                sel = (W1.f_hz > 0) & (W1.f_hz <= pred.f_hz[-1])
-                Be = st.equivalent_bandwidth(W1.f_hz[sel], W1.psd[sel, 0])
-                e = st.ensemble_sigma(var[:, i], confidence, bandwidth=Be, duration=n_win * dt)
-            per.append({"sigma_td": e.sigma, "ci_low": e.low, "ci_high": e.high, "dof": e.dof,
-                        "ci_method": e.method, "sigma_fd": float(sfd[i]),
-                        "ratio": e.sigma / float(sfd[i]),
-                        "in_ci": bool(e.low <= sfd[i] <= e.high)})
+        per = [_sigma_entry(var[:, i], float(sfd[i]), dyn, i, fs, seg, window,
+                            (0.0, float(pred.f_hz[-1])), n_win * dt, confidence, "window")
+               for i in range(var.shape[1])]
+        if n in resolved:
+            vb, bins = band_variances(dyn, fs, seg, band, window)
+            f_w = np.fft.rfftfreq(seg, dt)
+            Sb = st.expected_welch(pred.f_hz, pred.psd(kind, n), f_w[bins], fs, seg, window)
+            sfd_b = np.sqrt(Sb.sum(axis=0) * (f_w[1] - f_w[0]))
+            for i, w_entry in enumerate(per):
+                b = _sigma_entry(vb[:, i], float(sfd_b[i]), dyn, i, fs, seg, window,
+                                 band, n_win * dt, confidence, "band")
+                b["band_hz"] = band
+                b["window"] = w_entry
+                per[i] = b
         W = st.ensemble_welch([d[:, 0] for d in dyn], fs, seg, window)
         Se = st.expected_welch(pred.f_hz, pred.psd(kind, n)[:, 0], W.f_hz, fs, seg, window)
         lo, hi = st.chi2_band(Se, W.dof, confidence)
@@ -275,6 +265,26 @@ def statistical(records, pred, kind: str, names, confidence: float = 0.95,
                     "bins": int(judged.sum())},
         }
     return res
+
+
+def _sigma_entry(var: np.ndarray, sigma_fd: float, dyn: list, i: int, fs: float, seg: int,
+                 window: str, band: tuple[float, float], duration: float, confidence: float,
+                 measure: str) -> dict:
+    """Ensemble sigma of passage variances ``var`` (N,) with its interval, against sigma_fd.
+
+    Satterthwaite degrees of freedom from the passage scatter; with fewer than five passages
+    2 B_e N T, B_e [Hz] of the ensemble Welch PSD over ``band`` [Hz], T = ``duration`` [s].
+    """
+    if len(var) >= 5:
+        e = st.ensemble_sigma(var, confidence)
+    else:
+        W1 = st.ensemble_welch([d[:, i] for d in dyn], fs, seg, window)
+        sel = (W1.f_hz > max(band[0], 0.0)) & (W1.f_hz <= band[1])
+        Be = st.equivalent_bandwidth(W1.f_hz[sel], W1.psd[sel, 0])
+        e = st.ensemble_sigma(var, confidence, bandwidth=Be, duration=duration)
+    return {"sigma_td": e.sigma, "ci_low": e.low, "ci_high": e.high, "dof": e.dof,
+            "ci_method": e.method, "sigma_fd": sigma_fd, "ratio": e.sigma / sigma_fd,
+            "in_ci": bool(e.low <= sigma_fd <= e.high), "measure": measure}
 
 
 def sleeper_passing(records, pred, kind: str, names, spacing: float, harmonics: int = 4,

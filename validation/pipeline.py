@@ -17,16 +17,19 @@ discrete support (sleeper passing quantified). For each case:
 """
 from __future__ import annotations
 
+import dataclasses
 import functools
 import json
 import math
 import platform
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
 from validation import compare as cmp
+from validation import policy
 from validation import statistics as st
 from validation.ensemble import EnsembleStore, make_executor, run_ensemble
 from validation.passages import td_passage
@@ -35,7 +38,7 @@ from railmbs.results import _jsonable
 from validation.records import WHEEL_QUANTITIES
 
 __all__ = ["ACCEPTANCE_SCENARIO", "software_versions", "window_plan", "size_ensemble",
-           "run_case", "validate", "validate_linearity", "case_summary"]
+           "run_case", "judge_case", "validate", "validate_linearity", "case_summary"]
 
 #: bundled scenario of the acceptance case
 ACCEPTANCE_SCENARIO = "one_axle_uic60"
@@ -69,26 +72,62 @@ def window_plan(scenario, contact: str = "linear") -> dict:
             "window_s": nw * float(plan.h), "element_length": float(plan.le)}
 
 
-def size_ensemble(scenario, window: dict, vs) -> dict:
-    """Number of passages giving a sigma_Q interval of about +-``vs.target_halfwidth``.
+def size_ensemble(scenario, window: dict, vs, rule: policy.Rule | None = None) -> dict:
+    """Number of passages with which a correct model's primary quantity passes (the rule).
 
     The equivalent bandwidth B_e of the eq. 2.10 PSD of Q (weighted by the window's mean
-    removal) gives the total record length T = required_duration(target, B_e); the number of
-    passages is T over the window length, clipped to [min_passages, max_passages].
+    removal) gives nu = 2 B_e N T_window degrees of freedom for N passages; N is the least with
+    :func:`validation.policy.pass_probability` (nu) >= ``vs.power`` at the rule's per-test level
+    (or, with ``vs.target_halfwidth`` set, the least giving that interval half width), clipped to
+    [min_passages, max_passages].
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Scenario of the passages.
+    window : dict
+        ``dt`` [s], ``n_window`` [-], ``window_s`` [s] (:func:`window_plan`).
+    vs : ValidationSection
+        ``[validation]`` settings.
+    rule : policy.Rule, optional
+        Default: the family of all under-wheel quantities of one case.
+
+    Returns
+    -------
+    dict
+        ``bandwidth_hz``, ``required_dof``, ``required_record_s``, ``window_s``,
+        ``passages_needed``, ``passages``, ``expected_halfwidth`` (at the per-test level),
+        ``expected_pass_probability``, ``capped``.
     """
     import frequency
 
+    rule = rule or policy.Rule.from_settings(vs, len(WHEEL_QUANTITIES))
+    tol = policy.TOLERANCES[rule.primary].sigma
     res = frequency.solve(scenario)
     w = st.mean_removal_weight(res.f_hz, window["n_window"], window["dt"])
-    S = res.quantity("Q").psd[:, 0] * w
+    S = res.quantity(rule.primary).psd[:, 0] * w
     Be = st.equivalent_bandwidth(res.f_hz, S)
-    T = st.required_duration(vs.target_halfwidth, Be, vs.confidence)
-    n = int(math.ceil(T / window["window_s"]))
+    if vs.target_halfwidth is not None:
+        nu = 2.0 * Be * st.required_duration(vs.target_halfwidth, Be, rule.test_confidence)
+    else:
+        nu = policy.dof_for_power(tol, rule.test_confidence, rule.power)
+    n = policy.passages_for(nu, Be, window["window_s"])
     n_used = int(min(max(n, vs.min_passages), vs.max_passages))
-    return {"bandwidth_hz": Be, "required_record_s": T, "window_s": window["window_s"],
-            "passages_needed": n, "passages": n_used,
-            "expected_halfwidth": st.relative_halfwidth(2 * Be * n_used * window["window_s"],
-                                                        vs.confidence)}
+    dof = 2 * Be * n_used * window["window_s"]
+    return {"bandwidth_hz": Be, "required_dof": nu, "required_record_s": nu / (2.0 * Be),
+            "window_s": window["window_s"], "passages_needed": n, "passages": n_used,
+            "capped": n > vs.max_passages, "per_test_confidence": rule.test_confidence,
+            "expected_halfwidth": st.relative_halfwidth(dof, rule.test_confidence),
+            "expected_pass_probability": policy.pass_probability(dof, tol,
+                                                                 rule.test_confidence)}
+
+
+def _engine_label(fn) -> str:
+    """``module.name`` of a passage function; a ``functools.partial`` adds its keywords."""
+    if isinstance(fn, functools.partial):
+        kw = ", ".join(f"{k}={v!r}" for k, v in sorted(fn.keywords.items()))
+        return f"{_engine_label(fn.func)}({kw})"
+    return f"{fn.__module__}.{fn.__qualname__}"
 
 
 def _description(scenario, contact, defects, engine) -> dict:
@@ -99,7 +138,7 @@ def _description(scenario, contact, defects, engine) -> dict:
 def run_case(name: str, scenario, outdir: Path, *, contact: str = "linear", defects=None,
              passages: int | None = None, executor=None, passage_fn=td_passage,
              progress: bool = True, window: dict | None = None, names=None,
-             prediction=True) -> dict:
+             prediction=True, rule: policy.Rule | None = None, pred=None) -> dict:
     """Run (or resume) one ensemble and compare it with the frequency domain.
 
     Parameters
@@ -128,6 +167,11 @@ def run_case(name: str, scenario, outdir: Path, *, contact: str = "linear", defe
         Quantities compared (default all under-wheel records).
     prediction : bool
         Build the frequency-domain prediction and the comparisons.
+    rule : policy.Rule, optional
+        Rule the ensemble is sized for (default: one case of ``names``).
+    pred : FDPrediction, optional
+        Prediction on the records' grid to reuse (:func:`validation.prediction.build_prediction`
+        of the same scenario, step and length; its kinds are the kinds compared).
 
     Returns
     -------
@@ -137,7 +181,7 @@ def run_case(name: str, scenario, outdir: Path, *, contact: str = "linear", defe
     """
     vs = scenario.validation
     names = list(names or WHEEL_QUANTITIES)
-    engine = f"{passage_fn.__module__}.{passage_fn.__qualname__}"
+    engine = _engine_label(passage_fn)
     store = EnsembleStore(Path(outdir) / "passages" / name,
                           _description(scenario, contact, defects, engine))
     task = functools.partial(passage_fn, scenario, contact=contact, defects=defects)
@@ -151,7 +195,8 @@ def run_case(name: str, scenario, outdir: Path, *, contact: str = "linear", defe
             window = {"dt": rec0.dt, "n_samples": rec0.t.size,
                       "n_window": int(np.count_nonzero(rec0.window)),
                       "window_s": rec0.duration}
-        sizing = size_ensemble(scenario, window, vs)
+        sizing = size_ensemble(scenario, window, vs,
+                               rule or policy.Rule.from_settings(vs, len(names)))
         n = sizing["passages"]
     else:
         n = int(passages if passages is not None else vs.passages)
@@ -171,8 +216,9 @@ def run_case(name: str, scenario, outdir: Path, *, contact: str = "linear", defe
     t1 = time.perf_counter()
     recs = ens.records
     # moving-load FRFs also for the discrete support (smeared continuous track, informative)
-    pred = build_prediction(scenario, recs[0].dt, recs[0].t.size, pad_time=vs.pad_time,
-                            moving=True)
+    if pred is None:
+        pred = build_prediction(scenario, recs[0].dt, recs[0].t.size, pad_time=vs.pad_time,
+                                moving=True)
     out["pred"] = pred
     ref = "moving" if scenario.track.support == "continuous" else "standing"
     out["reference"] = ref
@@ -200,66 +246,102 @@ def run_case(name: str, scenario, outdir: Path, *, contact: str = "linear", defe
     return out
 
 
-def case_summary(case: dict) -> dict:
-    """JSON-ready summary of a case: per quantity sigma_fd, sigma_td, CI, ratio, rms, pass."""
+def _judged(scenario) -> bool:
+    """Whether a case's statuses enter the verdict (continuous support: eq. 2.10 applies)."""
+    return scenario.track.support == "continuous"
+
+
+def judge_case(case: dict, rule: policy.Rule) -> dict[str, policy.QuantityVerdict]:
+    """Status of every quantity of a case by the rule (:mod:`validation.policy`).
+
+    The leading wheel's sigma (for ``band = "resolved"`` quantities over the PSD band), the
+    same-realisation rms difference (support quantities Q1, Q2, v2: without the passing lines,
+    their time-domain output being interpolated between lumped supports) and the PSD fraction
+    in band. On the discrete support the sigma tolerance is widened to
+    :data:`validation.policy.DISCRETE_SIGMA_TOL` (the statuses are informative there).
+    """
+    ref = case["reference"]
+    discrete = not _judged(case["scenario"])
+    n_pass = len(case["records"])
+    out = {}
+    for n, st_ref in case["stat"][ref]["quantities"].items():
+        w0 = st_ref["per_wheel"][0]
+        det = case["det"][ref][n]
+        tol = policy.TOLERANCES[n]
+        if discrete:
+            tol = dataclasses.replace(tol, sigma=max(tol.sigma, policy.DISCRETE_SIGMA_TOL))
+        rms_used = det["rms_difference"]
+        if n in policy.LINE_JUDGED and det["rms_difference_no_lines"] is not None:
+            rms_used = det["rms_difference_no_lines"]
+        out[n] = policy.judge_quantity(n, w0["sigma_td"], w0["dof"], w0["sigma_fd"], rms_used,
+                                       st_ref["psd"]["fraction_in_band"], rule, n_pass,
+                                       tolerance=tol)
+    return out
+
+
+def case_summary(case: dict, rule: policy.Rule | None = None,
+                 verdicts: dict[str, policy.QuantityVerdict] | None = None) -> dict:
+    """JSON-ready summary of a case: per quantity sigma_fd, sigma_td, CI, ratio, rms, status.
+
+    Parameters
+    ----------
+    case : dict
+        Result of :func:`run_case`.
+    rule : policy.Rule, optional
+        Default: the case's own quantities as the family.
+    verdicts : dict, optional
+        :func:`judge_case` of the case under ``rule`` (computed if not given).
+    """
     sc = case["scenario"]
-    vs = sc.validation
     ref = case["reference"]
     pred = case["pred"]
-    discrete = sc.track.support == "discrete"
+    discrete = not _judged(sc)
+    if rule is None:
+        rule = policy.Rule.from_settings(sc.validation, len(case["stat"][ref]["quantities"]))
+    verdicts = verdicts or judge_case(case, rule)
     q = {}
     for n, st_ref in case["stat"][ref]["quantities"].items():
         w0 = st_ref["per_wheel"][0]
         det = case["det"][ref][n]
-        tol = cmp.TOLERANCES[n]
-        tol_sigma = max(tol.sigma, cmp.DISCRETE_SIGMA_TOL) if discrete else tol.sigma
-        ratio = w0["ratio"]
-        half = 0.5 * (w0["ci_high"] - w0["ci_low"]) / w0["sigma_td"]
-        in_ci = w0["in_ci"]
-        # rms: with the rail-node / sleeper passing lines removed for the support quantities,
-        # whose time-domain output is interpolated between lumped supports (reported apart)
-        rms_used = det["rms_difference"]
-        if n in ("Q1", "Q2", "v2") and det["rms_difference_no_lines"] is not None:
-            rms_used = det["rms_difference_no_lines"]
-        rms_ok = rms_used <= tol.rms
-        # sigma, as an equivalence test: the CI of sigma_td/sigma_fd inside 1 +- tol, or the FD
-        # value inside the CI with the estimate within tolerance -> pass; CI across a tolerance
-        # edge -> unresolved; CI wholly outside 1 +- tol -> fail
-        lo_r, hi_r = w0["ci_low"] / w0["sigma_fd"], w0["ci_high"] / w0["sigma_fd"]
-        inside = lo_r >= 1.0 - tol_sigma and hi_r <= 1.0 + tol_sigma
-        sig_ok = inside or (in_ci and abs(ratio - 1.0) <= tol_sigma)
-        sig_fail = hi_r < 1.0 - tol_sigma or lo_r > 1.0 + tol_sigma
-        psd_ok = st_ref["psd"]["fraction_in_band"] >= vs.psd_fraction
-        if discrete:  # eq. 2.10 holds the wheel at one place: informative comparison
-            status = "informative"
-        elif rms_ok and sig_ok and psd_ok:
-            status = "pass"
-        elif rms_ok and not sig_fail and psd_ok:
-            status = "unresolved"  # the interval reaches across a tolerance edge
-        else:
-            status = "fail"
+        v = verdicts[n]
+        sg = v.sigma
+        status = "informative" if discrete else v.status
         entry = {
             "unit": WHEEL_QUANTITIES[n],
-            "sigma_fd": w0["sigma_fd"],
+            "sigma_measure": w0["measure"],
+            "sigma_fd": sg.sigma_fd,
             "sigma_fd_eq210_axis": float(pred.sigma_eq210[n][0]),
-            "sigma_td": w0["sigma_td"], "ci_low": w0["ci_low"], "ci_high": w0["ci_high"],
-            "ci_method": w0["ci_method"], "ci_halfwidth_rel": half,
-            "ratio": ratio, "in_ci": in_ci,
+            "sigma_td": sg.sigma_td, "ci_low": sg.ci_low, "ci_high": sg.ci_high,
+            "ci_level": sg.confidence, "ci_method": w0["ci_method"], "dof": sg.dof,
+            "ci_halfwidth_rel": 0.5 * (sg.ci_high - sg.ci_low) / sg.sigma_td,
+            "ci_low_stated_level": w0["ci_low"], "ci_high_stated_level": w0["ci_high"],
+            "ratio": sg.ratio, "in_ci": sg.fd_in_ci,
             "rms_difference": det["rms_difference"],
             "rms_difference_no_lines": det["rms_difference_no_lines"],
-            "rms_difference_judged": rms_used,
+            "rms_difference_judged": v.rms,
             "same_realisation_sigma_ratio": det["sigma_td"][0] / det["sigma_fd"][0],
             "psd_fraction_in_band": st_ref["psd"]["fraction_in_band"],
             "psd_fraction_in_band_all_bins": st_ref["psd"]["fraction_in_band_all_bins"],
             "psd_line_bins": st_ref["psd"]["line_bins"],
             "psd_bins": st_ref["psd"]["bins"],
             "generator_sigma_factor": case["generator_factor"][n],
-            "tolerance": {"rms": tol.rms, "sigma": tol_sigma, "psd_fraction": vs.psd_fraction,
-                          "reason": tol.reason},
-            "checks": {"rms": rms_ok, "sigma": sig_ok, "psd": psd_ok},
+            "tolerance": {"rms": v.tolerance.rms, "sigma": v.tolerance.sigma,
+                          "psd_fraction": rule.psd_fraction, "band": v.tolerance.band,
+                          "reason": v.tolerance.reason},
+            "checks": dict(v.checks),
+            "passages_to_resolve": v.passages_to_resolve,
             "pass": status == "pass",
             "status": status,
         }
+        if w0["measure"] == "band":
+            ww = w0["window"]
+            entry.update({"sigma_band_hz": list(w0["band_hz"]),
+                          "sigma_fd_window": ww["sigma_fd"], "sigma_td_window": ww["sigma_td"],
+                          "ci_low_window": ww["ci_low"], "ci_high_window": ww["ci_high"],
+                          "ratio_window": ww["ratio"],
+                          "band_variance_share_fd": (w0["sigma_fd"] / ww["sigma_fd"]) ** 2})
+        if discrete:
+            entry["status_if_judged"] = v.status
         for kind in pred.kinds:
             if kind == ref:
                 continue
@@ -347,16 +429,25 @@ def validate(scenario=None, outdir="validation-out", *, overrides=None, support:
         cases.append((scenario.track.support, scenario, passages))
     results = {}
     raw = {}
+    verdicts = {}
+    # the family: every under-wheel quantity of every judged (continuous-support) case
+    n_judged = sum(1 for _, sc, _ in cases if _judged(sc))
+    rule = policy.Rule.from_settings(vs, max(n_judged, 1) * len(WHEEL_QUANTITIES))
+    warnings: list[str] = []
     with make_executor(kind, workers, scheduler) as (ex, label):
         for name, sc, n in cases:
             window = None
             if passage_fn is td_passage:
                 window = window_plan(sc, vs.contact)
             case = run_case(name, sc, out, contact=vs.contact, passages=n, executor=ex,
-                            passage_fn=passage_fn, progress=progress, window=window)
+                            passage_fn=passage_fn, progress=progress, window=window, rule=rule)
             raw[name] = case
-            results[name] = case_summary(case)
+            v = judge_case(case, rule)
+            if _judged(sc):
+                verdicts[name] = v
+            results[name] = case_summary(case, rule, v)
             results[name]["ensemble"]["executor"] = label
+            warnings += _case_warnings(name, results[name], rule, _judged(sc))
         lin = None
         if linearity:
             from validation import linearity as _lin
@@ -375,7 +466,9 @@ def validate(scenario=None, outdir="validation-out", *, overrides=None, support:
         "scenario": _scenario_info(scenario, scenario_path),
         "software": software_versions(),
         "cases": results,
-        "acceptance": _acceptance(results, scenario.name == ACCEPTANCE_SCENARIO),
+        "acceptance": _acceptance(verdicts, rule, results,
+                                  scenario.name == ACCEPTANCE_SCENARIO),
+        "warnings": warnings,
         "wall_s": time.perf_counter() - t0,
         "created_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
     }
@@ -387,6 +480,8 @@ def validate(scenario=None, outdir="validation-out", *, overrides=None, support:
     if lin is not None:
         summary["linearity"] = lin
         lin_figs = _linearity_figures(lin, out) if figures else []
+    for w in warnings:
+        print(f"warning: {w}", file=sys.stderr)
     report.write(summary, raw, out, figures=figures, linearity_figs=lin_figs)
     summary["wall_s"] = time.perf_counter() - t0
     (out / "validation.json").write_text(json.dumps(summary, indent=2, default=_jsonable))
@@ -432,25 +527,45 @@ def _with_support(scenario, support: str):
     return scenario.model_copy(update={"track": tr})
 
 
-def _acceptance(results: dict, acceptance_scenario: bool = True) -> dict:
-    """The acceptance criteria of issue 4 on the continuous case.
+def _case_warnings(name: str, c: dict, rule: policy.Rule, judged: bool) -> list[str]:
+    """Warnings of a case: a capped ensemble, quantities the ensemble cannot resolve."""
+    out = []
+    sz = c.get("sizing")
+    if sz and sz["capped"]:
+        out.append(f"{name}: {rule.primary} needs {sz['passages_needed']} passages to pass with "
+                   f"probability {rule.power:g} if the model is right; capped at "
+                   f"validation.max_passages = {sz['passages']} (expected "
+                   f"{sz['expected_pass_probability']:.2f})")
+    if judged:
+        for n, q in c["quantities"].items():
+            need = q["passages_to_resolve"]
+            if need is not None and need > c["passages"]:
+                out.append(f"{name}/{n}: {c['passages']} passages resolve sigma_{n} to "
+                           f"+-{100 * q['ci_halfwidth_rel']:.2g} % against a "
+                           f"{100 * q['tolerance']['sigma']:.2g} % tolerance; about {need} "
+                           f"passages would resolve it (status {q['status']})")
+    return out
 
-    Evaluated for any scenario; ``acceptance_case`` tells whether it is the bundled acceptance
-    scenario (for which the criteria were set).
+
+def _acceptance(verdicts: dict[str, dict[str, policy.QuantityVerdict]], rule: policy.Rule,
+                results: dict, acceptance_scenario: bool = True) -> dict:
+    """Acceptance verdict of the judged cases by :func:`validation.policy.acceptance`.
+
+    Evaluated for any scenario with a judged (continuous-support) case; ``acceptance_case``
+    tells whether it is the bundled acceptance scenario.
     """
-    c = results.get("continuous")
-    if c is None:
+    if not verdicts:
         return {"evaluated": False}
-    q = c["quantities"]["Q"]
-    crit = {
-        "rms_difference_Q_below_2pct": q["rms_difference"] < 0.02,
-        "sigma_Q_fd_within_ci": q["in_ci"],
-        "sigma_Q_within_3pct": abs(q["ratio"] - 1.0) <= 0.03,
-        "psd_Q_bins_in_band_ge_90pct": q["psd_fraction_in_band"] >= 0.9,
-    }
-    return {"evaluated": True, "acceptance_case": acceptance_scenario, "criteria": crit,
-            "pass": all(crit.values()),
-            "load_motion_effect_Q": c.get("load_motion_effect", {}).get("Q")}
+    acc = policy.acceptance(verdicts, rule)
+    crit = {f"{c}/{n}": v.status for c, q in verdicts.items() for n, v in q.items()}
+    c0 = results.get("continuous", next(iter(results.values())))
+    return {"evaluated": True, "acceptance_case": acceptance_scenario,
+            "verdict": acc.verdict, "pass": acc.passed,
+            "rule": {**dataclasses.asdict(rule), "per_test_confidence": rule.test_confidence,
+                     "statement": rule.describe()},
+            "failed": acc.failed, "unresolved": acc.unresolved, "primary": acc.primary,
+            "resolve_passages": acc.resolve_passages, "criteria": crit,
+            "load_motion_effect_Q": c0.get("load_motion_effect", {}).get("Q")}
 
 
 def validate_linearity(scenario=None, outdir="validation-linearity", *, overrides=None,

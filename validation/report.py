@@ -61,10 +61,21 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs=None) -> st
     acc = summary.get("acceptance", {})
     if acc.get("evaluated"):
         what = ("Acceptance (issue 4)" if acc.get("acceptance_case", True)
-                else "Criteria of the issue-4 acceptance case applied to this scenario")
-        L.append(f"**{what}: {'PASS' if acc['pass'] else 'FAIL'}**\n")
-        for k, v in acc["criteria"].items():
-            L.append(f"- {k}: {'yes' if v else 'NO'}")
+                else "Acceptance rule of the issue-4 case applied to this scenario")
+        L.append(f"**{what}: {acc['verdict']}**\n")
+        L.append(f"Rule: {acc['rule']['statement']}.\n")
+        if acc["failed"]:
+            L.append("- failed: " + ", ".join(acc["failed"]))
+        if acc["unresolved"]:
+            L.append("- unresolved (not resolved by this ensemble; passages that would resolve "
+                     "it if the model is right): " + ", ".join(
+                         f"{k} ({_fmt(acc['resolve_passages'].get(k))})"
+                         for k in acc["unresolved"]))
+        L.append("- primary quantity: " + ", ".join(f"{c} {s}" for c, s in acc["primary"].items()))
+        L.append("")
+    for w in summary.get("warnings", []):
+        L.append(f"- warning: {w}")
+    if summary.get("warnings"):
         L.append("")
     for name, c in summary.get("cases", {}).items():
         L.append(f"## {name} support ({c['sleeper_model']} sleepers), {c['contact']} contact\n")
@@ -79,31 +90,56 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs=None) -> st
         if c.get("sizing"):
             s = c["sizing"]
             L.append(f"Ensemble sized from the eq. 2.10 PSD of Q: equivalent bandwidth "
-                     f"{s['bandwidth_hz']:.3g} Hz, needed record {s['required_record_s']:.4g} s "
-                     f"for +-1.5 % ({s['passages_needed']} passages; used {s['passages']}, "
-                     f"expected half width {100 * s['expected_halfwidth']:.2f} %).\n")
-        L.append("| quantity | sigma FD | sigma TD | 95 % CI | TD/FD | same-real. TD/FD | "
+                     f"{s['bandwidth_hz']:.3g} Hz; {s['required_dof']:.4g} degrees of freedom "
+                     f"({s['required_record_s']:.4g} s of record, {s['passages_needed']} "
+                     f"passages) for Q to pass with probability "
+                     f"{summary.get('acceptance', {}).get('rule', {}).get('power', float('nan')):.2g} "
+                     f"if the model is right; used {s['passages']}, expected interval half "
+                     f"width {100 * s['expected_halfwidth']:.2f} % at "
+                     f"{100 * s['per_test_confidence']:.3g} %, expected pass probability "
+                     f"{s['expected_pass_probability']:.3f}.\n")
+        q0 = next(iter(c["quantities"].values()))
+        lvl = f"{100 * q0['ci_level']:.3g} %"
+        L.append(f"| quantity | sigma FD | sigma TD | {lvl} CI | TD/FD | same-real. TD/FD | "
                  "rms diff | rms diff w/o lines | rms diff vs eq. 2.10 standing | PSD in band | "
-                 "tol rms/sigma | status |")
-        L.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
+                 "tol rms/sigma | checks sigma/rms/psd | status | passages to resolve |")
+        L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for n, q in c["quantities"].items():
             u = q["unit"]
+            ch = q["checks"]
             L.append(
-                f"| {n} | {_fmt(q['sigma_fd'], u)} | {_fmt(q['sigma_td'], u)} | "
+                f"| {n}{' (band)' if q['sigma_measure'] == 'band' else ''} | "
+                f"{_fmt(q['sigma_fd'], u)} | {_fmt(q['sigma_td'], u)} | "
                 f"{_fmt(q['ci_low'])}-{_fmt(q['ci_high'])} | {q['ratio']:.4f} | "
                 f"{q['same_realisation_sigma_ratio']:.4f} | {100 * q['rms_difference']:.2f} % | "
                 f"{_pct(q['rms_difference_no_lines'])} | "
                 f"{_pct(q.get('rms_difference_standing', q['rms_difference']))} | "
                 f"{100 * q['psd_fraction_in_band']:.0f} % | "
                 f"{100 * q['tolerance']['rms']:.0f} %/{100 * q['tolerance']['sigma']:.0f} % | "
-                f"{q['status']} |")
+                f"{ch['sigma']}/{ch['rms']}/{ch['psd']} | {q['status']} | "
+                f"{_fmt(q['passages_to_resolve'])} |")
+        for n, q in c["quantities"].items():
+            if q["sigma_measure"] == "band":
+                b = q["sigma_band_hz"]
+                L.append(f"\n{n} (band): sigma compared over {b[0]:.3g}-{b[1]:.4g} Hz "
+                         f"(wavelengths {c['speed_m_per_s'] / b[1]:.3g}-"
+                         f"{c['speed_m_per_s'] / b[0]:.3g} m), which the {c['window_s']:.3g} s "
+                         f"window resolves; it holds {100 * q['band_variance_share_fd']:.3g} % "
+                         f"of the FD variance over the window. Whole window: TD/FD "
+                         f"{q['ratio_window']:.4f}, CI {_fmt(q['ci_low_window'])}-"
+                         f"{_fmt(q['ci_high_window'])} (stated level; not judged).")
         L.append("")
-        L.append("Status: *pass* when the rms difference (support quantities Q1, Q2, v2: with the "
-                 "passing lines removed, see below) is within tolerance, the sigma interval lies "
-                 "within 1 +- tolerance of eq. 2.10 (or contains it with the estimate within "
-                 "tolerance) and enough PSD bins are in band; *unresolved* when the interval "
-                 "reaches across a tolerance edge; *informative* on the discrete support, where "
-                 "eq. 2.10 holds the wheel at one place over the sleepers.\n")
+        L.append("Status (rule of `validation.policy`): the sigma check *passes* when the "
+                 "interval of sigma TD (level in the header: Bonferroni over the judged "
+                 "quantities) lies within (1 +- tolerance) sigma FD, *fails* when sigma FD lies "
+                 "outside the interval, and is *unresolved* when the interval contains sigma FD "
+                 "but reaches across a tolerance edge; the rms check (support quantities Q1, Q2, "
+                 "v2: with the passing lines removed) and the PSD check (fraction of bins in "
+                 "band) pass or fail. A quantity fails if a check fails, is unresolved if one is "
+                 "unresolved, else passes; *informative* on the discrete support, where eq. 2.10 "
+                 "holds the wheel at one place over the sleepers. 'passages to resolve': how "
+                 "many passages would let a correct model pass the sigma check with the rule's "
+                 "power, from the measured degrees of freedom per passage.\n")
         L.append("Tolerances and why:\n")
         for n, q in c["quantities"].items():
             L.append(f"- **{n}**: {q['tolerance']['reason']}.")

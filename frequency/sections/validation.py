@@ -14,14 +14,21 @@ class ValidationSection(BaseModel):
     seed: int = Field(0, ge=0, description="root seed of the ensemble SeedSequence [-]")
     passages: int | None = Field(
         None, ge=1,
-        description="number of passages; default: sized so that the confidence interval of "
-        "sigma_Q is about +-target_halfwidth [-]")
-    target_halfwidth: float = Field(
-        0.015, gt=0, lt=0.5,
-        description="relative half width of the sigma_Q confidence interval the ensemble is "
-        "sized for [-]")
+        description="number of passages; default: sized so that a correct model's primary "
+        "quantity (sigma_Q) passes its interval test with probability power [-]")
+    target_halfwidth: float | None = Field(
+        None, gt=0, lt=0.5,
+        description="size the ensemble for this relative half width of the sigma_Q interval "
+        "(at the per-test level) instead of by power; default: by power [-]")
     confidence: float = Field(
-        0.95, gt=0.5, lt=1, description="confidence level of intervals and PSD bands [-]")
+        0.95, gt=0.5, lt=1,
+        description="family-wise confidence of the verdict: each of the m judged quantities' "
+        "sigma intervals is taken at 1 - (1 - confidence)/m (Bonferroni); also the level of the "
+        "PSD bands [-]")
+    power: float = Field(
+        0.9, gt=0.5, lt=1,
+        description="probability with which a correct model's primary quantity (Q) passes in a "
+        "sized ensemble [-]")
     min_passages: int = Field(8, ge=2, description="fewest passages of a sized ensemble [-]")
     max_passages: int = Field(
         160, ge=2, description="most passages of a sized ensemble (run-time cap) [-]")

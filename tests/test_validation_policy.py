@@ -1,0 +1,225 @@
+"""Pass/fail policy of the validation (issue 12): statuses, combination, sizing, verdicts.
+
+The pure-policy tests check the interval test and the sizing against independent references
+(scipy's chi-square quantiles, a Monte Carlo of chi-square variance estimates, the normal
+approximation). The stand-in tests drive :func:`validation.pipeline.validate` with passages
+that carry a bias or noise (``tests/standin.py``) and must produce ``fail``, ``unresolved`` and
+an acceptance FAIL; a correct stand-in must PASS at the stated rate.
+"""
+import functools
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import scipy.stats
+
+import frequency
+from validation import pipeline, policy
+
+sys.path.insert(0, str(Path(__file__).parent))
+import standin  # noqa: E402
+
+#: the stand-in imitating the reference (moving-load) prediction exactly
+CORRECT = functools.partial(standin.standin_passage, kind="moving")
+
+
+@pytest.fixture
+def cached(monkeypatch):
+    """The pipeline's FD prediction memoised (it is the stand-in's own, built once)."""
+    monkeypatch.setattr(pipeline, "build_prediction", standin.cached_prediction)
+
+
+# ---------------------------------------------------------------- the interval test alone
+def _ci(sigma, dof, conf):
+    a = 1 - conf
+    return (sigma * np.sqrt(dof / scipy.stats.chi2.ppf(1 - a / 2, dof)),
+            sigma * np.sqrt(dof / scipy.stats.chi2.ppf(a / 2, dof)))
+
+
+@pytest.mark.parametrize("sigma_td, dof, expect", [
+    (1.000, 1e6, "pass"),        # CI +-0.27 % inside +-3 %
+    (1.020, 1e5, "pass"),        # FD outside the CI but the CI inside the band: equivalent
+    (1.050, 1e5, "fail"),        # CI wholly above the band
+    (1.028, 2e4, "fail"),        # FD below the CI, CI across the upper edge
+    (1.000, 2e3, "unresolved"),  # CI +-6 % contains FD and reaches across both edges
+    (0.985, 8e3, "unresolved"),  # CI contains FD, reaches below 0.97
+])
+def test_sigma_test_statuses(sigma_td, dof, expect):
+    """pass: CI inside (1 +- tol) sigma_FD; fail: sigma_FD outside the CI; else unresolved."""
+    conf = 1 - 0.05 / 8
+    t = policy.sigma_test(sigma_td, dof, 1.0, 0.03, conf)
+    lo, hi = _ci(sigma_td, dof, conf)
+    assert (t.ci_low, t.ci_high) == pytest.approx((lo, hi), rel=1e-12)
+    assert t.status == expect
+    assert t.fd_in_ci == (lo <= 1.0 <= hi)
+
+
+def test_bonferroni_level_and_rule_from_settings():
+    """Each of m intervals at 1 - alpha/m; the settings are the scenario's."""
+    sc = frequency.load_scenario("one_axle_uic60", ["validation.confidence=0.9",
+                                                    "validation.psd_fraction=0.8"])
+    r = policy.Rule.from_settings(sc.validation, 8)
+    assert r.test_confidence == pytest.approx(1 - 0.1 / 8)
+    assert r.psd_fraction == 0.8 and r.power == sc.validation.power
+    assert "Bonferroni" in r.describe()
+
+
+def test_pass_probability_against_monte_carlo():
+    """P(pass | correct) of the chi-square model against simulated variance estimates."""
+    conf, tol = 1 - 0.05 / 8, 0.03
+    rng = np.random.default_rng(np.random.SeedSequence(12))
+    for dof in (4000.0, 10000.0, 20000.0):
+        s = np.sqrt(rng.chisquare(dof, 20000) / dof)  # sigma_hat / sigma of a correct model
+        lo, hi = _ci(s, dof, conf)
+        mc = np.mean((lo >= 1 - tol) & (hi <= 1 + tol))
+        p = policy.pass_probability(dof, tol, conf)
+        assert p == pytest.approx(mc, abs=4 * np.sqrt(p * (1 - p) / s.size) + 1e-3), dof
+        # a correct model fails (FD outside the CI) with probability 1 - conf
+        assert np.mean((lo > 1) | (hi < 1)) == pytest.approx(1 - conf, abs=0.003)
+
+
+def test_dof_for_power_solves_the_power_equation():
+    """nu(power) exact, close to (z_a + z_p)^2 / (2 tol^2), and the sizing uses it."""
+    conf, tol, power = 1 - 0.05 / 8, 0.03, 0.9
+    nu = policy.dof_for_power(tol, conf, power)
+    assert policy.pass_probability(nu, tol, conf) == pytest.approx(power, abs=1e-8)
+    za, zp = scipy.stats.norm.ppf(0.5 + conf / 2), scipy.stats.norm.ppf(0.5 + power / 2)
+    assert nu == pytest.approx((za + zp) ** 2 / (2 * tol**2), rel=0.03)
+    sc = frequency.load_scenario("one_axle_uic60")
+    win = {"dt": 1e-4, "n_samples": 12001, "n_window": 10001, "window_s": 1.0001}
+    s = pipeline.size_ensemble(sc, win, sc.validation)
+    n = s["passages"]
+    dof = lambda k: 2 * s["bandwidth_hz"] * k * win["window_s"]  # noqa: E731
+    assert s["required_dof"] == pytest.approx(nu)
+    assert policy.pass_probability(dof(n), tol, conf) >= power
+    assert policy.pass_probability(dof(n - 1), tol, conf) < power  # the least such n
+    assert s["expected_pass_probability"] >= power
+
+
+def _verdict(name, sigma_td, dof, rms=0.0, psd=1.0, rule=None):
+    rule = rule or policy.Rule(0.95, 3, 0.9, 0.9)
+    return policy.judge_quantity(name, sigma_td, dof, 1.0, rms, psd, rule, 100)
+
+
+def test_acceptance_combination():
+    """FAIL on any judged failure; UNRESOLVED while the primary is; unresolved secondaries
+    listed with the passages that would resolve them."""
+    rule = policy.Rule(0.95, 3, 0.9, 0.9)
+    ok = _verdict("Q", 1.0, 1e6)
+    z_open = _verdict("z", 1.0, 2e3)
+    acc = policy.acceptance({"continuous": {"Q": ok, "z": z_open}}, rule)
+    assert acc.verdict == "PASS" and acc.unresolved == ["continuous/z"]
+    need = policy.dof_for_power(0.03, rule.test_confidence, 0.9) / (2e3 / 100)
+    assert acc.resolve_passages["continuous/z"] == int(np.ceil(need))
+    acc = policy.acceptance({"continuous": {"Q": _verdict("Q", 1.0, 2e3), "z": ok}}, rule)
+    assert acc.verdict == "UNRESOLVED"
+    bad_rms = _verdict("v1", 1.0, 1e6, rms=0.021)
+    assert bad_rms.checks == {"sigma": "pass", "rms": "fail", "psd": "pass"}
+    acc = policy.acceptance({"continuous": {"Q": ok, "v1": bad_rms}}, rule)
+    assert acc.verdict == "FAIL" and acc.failed == ["continuous/v1"]
+    bad_psd = _verdict("Q", 1.0, 1e6, psd=0.89)
+    assert bad_psd.status == "fail"
+    assert _verdict("Q", 1.0, 1e6, psd=0.89, rule=policy.Rule(0.95, 3, 0.9, 0.8)).status == "pass"
+
+
+# ---------------------------------------------------------------- stand-in ensembles
+def test_biased_and_noisy_standin_fail_the_acceptance(tmp_path, cached):
+    """A 10 % gain on v1 fails its sigma (and rms) check, 5 % noise on M1 its rms check:
+    acceptance FAIL although Q passes; z (band) stays unresolved and the report says how many
+    passages would resolve it."""
+    fn = functools.partial(standin.standin_passage, kind="moving", bias={"v1": 0.10},
+                           noise={"M1": 0.05})
+    s = pipeline.validate(None, tmp_path, support="continuous", kind="serial", passage_fn=fn,
+                          progress=False, figures=False)
+    c = s["cases"]["continuous"]
+    q = c["quantities"]
+    assert c["passages"] == c["sizing"]["passages"] > 100  # sized by the rule
+    assert q["Q"]["status"] == "pass"
+    assert q["v1"]["status"] == "fail" and q["v1"]["checks"]["sigma"] == "fail"
+    assert q["v1"]["ratio"] == pytest.approx(1.10, abs=0.03)
+    assert q["M1"]["status"] == "fail"
+    assert q["M1"]["checks"] == {"sigma": "pass", "rms": "fail", "psd": "pass"}
+    assert q["M1"]["rms_difference"] == pytest.approx(0.05, rel=0.1)
+    assert q["z"]["sigma_measure"] == "band" and q["z"]["status"] == "unresolved"
+    assert q["z"]["passages_to_resolve"] > c["passages"]
+    acc = s["acceptance"]
+    assert acc["verdict"] == "FAIL" and not acc["pass"]
+    assert set(acc["failed"]) == {"continuous/v1", "continuous/M1"}
+    assert "continuous/z" in acc["unresolved"]
+    assert any("continuous/z" in w for w in s["warnings"])
+    md = (tmp_path / "report.md").read_text()
+    assert "Acceptance (issue 4): FAIL" in md and "continuous/z" in md
+
+
+def test_few_passages_leave_the_verdict_unresolved(tmp_path, cached):
+    """A correct stand-in with 12 passages cannot resolve sigma_Q to 3 %: UNRESOLVED, not PASS,
+    with the number of passages that would resolve it."""
+    s = pipeline.validate(None, tmp_path, support="continuous", passages=12, kind="serial",
+                          passage_fn=CORRECT, progress=False, figures=False)
+    q = s["cases"]["continuous"]["quantities"]["Q"]
+    assert q["status"] == "unresolved" and q["in_ci"]
+    acc = s["acceptance"]
+    assert acc["verdict"] == "UNRESOLVED" and not acc["pass"] and not acc["failed"]
+    assert 60 < acc["resolve_passages"]["continuous/Q"] < 400
+
+
+def test_psd_fraction_setting_drives_the_verdict(tmp_path, cached):
+    """validation.psd_fraction changes both the statuses and the acceptance verdict."""
+    s = pipeline.validate(None, tmp_path, overrides=["validation.psd_fraction=0.995"],
+                          support="continuous", passages=40, kind="serial", passage_fn=CORRECT,
+                          progress=False, figures=False)
+    q = s["cases"]["continuous"]["quantities"]["Q"]
+    assert q["psd_fraction_in_band"] < 0.995
+    assert q["checks"]["psd"] == "fail" and q["status"] == "fail"
+    assert q["tolerance"]["psd_fraction"] == 0.995
+    assert s["acceptance"]["verdict"] == "FAIL"
+    assert "continuous/Q" in s["acceptance"]["failed"]
+
+
+def _rate(tmp_path, replicates, rule):
+    """Verdicts of ``replicates`` independent sized ensembles of the correct stand-in."""
+    from validation.ensemble import make_executor
+
+    sc0 = frequency.load_scenario("one_axle_uic60")
+    window = {"dt": 1 / 2000, "n_samples": 2601, "n_window": 2001, "window_s": 1.0005}
+    out = []
+    with make_executor("serial") as (ex, _):
+        for k in range(replicates):
+            sc = sc0.model_copy(update={"validation": sc0.validation.model_copy(
+                update={"seed": 1000 + k})})
+            case = pipeline.run_case("continuous", sc, tmp_path / str(k), passage_fn=CORRECT,
+                                     progress=False, rule=rule, window=window, executor=ex)
+            out.append(policy.acceptance({"continuous": pipeline.judge_case(case, rule)}, rule))
+    return out
+
+
+def test_correct_standin_passes_at_the_stated_rate(tmp_path, cached, monkeypatch):
+    """Sized ensembles of a correct model PASS with probability >= power - alpha (union
+    bound) and FAIL with probability <= alpha plus the PSD check's rate; here with every
+    tolerance at 10 % so that an ensemble is ~15 passages (the table drives the sizing)."""
+    for n, t in policy.TOLERANCES.items():
+        monkeypatch.setitem(policy.TOLERANCES, n, policy.Tolerance(0.1, 0.1, "test", t.band))
+    rule = policy.Rule(0.95, 8, 0.9, 0.9)
+    R = 24
+    acc = _rate(tmp_path, R, rule)
+    n_pass = sum(a.verdict == "PASS" for a in acc)
+    n_fail = sum(a.verdict == "FAIL" for a in acc)
+    stated = rule.power - (1 - rule.confidence)
+    # one-sided binomial bounds at 0.1 %: the test fails if the rate is really below stated
+    assert n_pass >= scipy.stats.binom.ppf(0.001, R, stated), [a.verdict for a in acc]
+    assert n_fail <= scipy.stats.binom.isf(0.001, R, 0.10), [a.failed for a in acc]
+
+
+@pytest.mark.slow
+def test_correct_standin_pass_rate_with_the_real_table(tmp_path, cached):
+    """As above with the real tolerance table (~158 passages per ensemble, 30 ensembles)."""
+    rule = policy.Rule.from_settings(frequency.load_scenario("one_axle_uic60").validation, 8)
+    R = 30
+    acc = _rate(tmp_path, R, rule)
+    verdicts = [a.verdict for a in acc]
+    print("verdicts", {v: verdicts.count(v) for v in set(verdicts)},
+          "failed", [a.failed for a in acc if a.failed])
+    stated = rule.power - (1 - rule.confidence)
+    assert verdicts.count("PASS") >= scipy.stats.binom.ppf(0.001, R, stated)
+    assert verdicts.count("FAIL") <= scipy.stats.binom.isf(0.001, R, 0.10)
