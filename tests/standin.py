@@ -12,6 +12,7 @@ profile), and for ``contact="hertz"`` the contact force clipped at zero (loss of
 """
 from __future__ import annotations
 
+import functools
 import time
 
 import numpy as np
@@ -75,3 +76,7 @@ def standin_passage(scenario, index, seed, contact="linear", defects=None, dt=1.
     return PassageRecord(index=index, seed=seed, t=t, t_eval=settle, wheel=wheel, speed=v,
                          wheel_positions=a, static_loads=np.full(a.size, 70e3),
                          info={"contact": contact, "speed": v})
+
+
+#: the stand-in imitating the moving-load prediction (the continuous-support reference) exactly
+standin_moving = functools.partial(standin_passage, kind="moving")

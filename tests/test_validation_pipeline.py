@@ -39,9 +39,10 @@ def test_cli_validate_and_linearity_with_standin(tmp_path, capsys):
     """The sub-command (acceptance and linearity study) through railmbs_cli.main."""
     rc = main(["validate", "-o", str(tmp_path / "a"), "--passages", "6", "--support",
                "continuous", "--executor", "serial", "--no-progress",
-               "--passage-function", "standin:standin_passage"])
-    assert rc == 0
-    assert "acceptance: PASS" in capsys.readouterr().out
+               "--passage-function", "standin:standin_moving"])
+    # 6 passages cannot resolve sigma_Q to 3 %: the verdict says so, exit code 3
+    assert "acceptance: UNRESOLVED" in capsys.readouterr().out
+    assert rc == 3
     rc = main(["validate", "--study", "linearity", "-o", str(tmp_path / "l"), "--speeds", "20",
                "--scales", "1", "16", "--passages", "2", "--executor", "serial", "--no-progress",
                "--passage-function", "standin:standin_passage"])
@@ -55,12 +56,21 @@ def test_cli_validate_and_linearity_with_standin(tmp_path, capsys):
 
 
 def test_sizing_targets_the_halfwidth():
-    """The sized ensemble gives the +-1.5 % interval by the bandwidth formula."""
-    sc = frequency.load_scenario("one_axle_uic60")
+    """With validation.target_halfwidth set, the ensemble is sized for that interval.
+
+    +-1.5 % at the per-test level, by the bandwidth formula; capped at max_passages.
+    """
+    sc = frequency.load_scenario("one_axle_uic60", ["validation.target_halfwidth=0.015",
+                                                    "validation.max_passages=1000"])
     win = {"dt": 1e-4, "n_samples": 12001, "n_window": 10001, "window_s": 1.0001}
     s = pipeline.size_ensemble(sc, win, sc.validation)
     assert 20 < s["bandwidth_hz"] < 60
+    assert s["per_test_confidence"] == pytest.approx(1 - 0.05 / 8)
     assert s["expected_halfwidth"] == pytest.approx(0.015, abs=0.001)
+    assert not s["capped"]
+    capped = pipeline.size_ensemble(sc, win, sc.validation.model_copy(
+        update={"max_passages": 100}))
+    assert capped["capped"] and capped["passages"] == 100
 
 
 def test_reduced_acceptance_case_with_exudyn(tmp_path):
@@ -76,13 +86,16 @@ def test_reduced_acceptance_case_with_exudyn(tmp_path):
     assert q["psd_fraction_in_band"] >= 0.9
     assert c["quantities"]["v1"]["rms_difference"] < 0.02
     # under-wheel support quantities at the contact point (measured, 32 passages: Q1 rms 4.5 %,
-    # 0.8 % without the v/l_e lines, sigma ratio 0.991; M1 rms 0.8 %; a2 rms 1.8 %)
+    # 0.8 % without the v/l_e lines, sigma ratio 0.991; M1 rms 0.8 %; a2 rms 1.8 %); 32
+    # passages resolve no sigma to the tolerances at the Bonferroni level: none may fail
     q1 = c["quantities"]["Q1"]
-    assert q1["status"] == "pass" and q1["rms_difference_no_lines"] < 0.02
+    assert q1["status"] != "fail" and q1["rms_difference_no_lines"] < 0.02
     assert q1["rms_difference"] < 0.07
     for n, tol in (("M1", 0.02), ("a2", 0.03), ("v2", 0.03), ("Q2", 0.03)):
         assert c["quantities"][n]["rms_difference"] < tol, n
-        assert c["quantities"][n]["status"] == "pass", n
+        assert c["quantities"][n]["status"] != "fail", n
+    assert s["acceptance"]["verdict"] in ("PASS", "UNRESOLVED")
+    assert not s["acceptance"]["failed"]
     assert abs(c["load_motion_effect"]["Q"]) < 0.01
     assert not c["ensemble"]["failed"]
     assert np.isfinite(c["quantities"]["z"]["sigma_td"])

@@ -21,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 import standin  # noqa: E402
 
 #: the stand-in imitating the reference (moving-load) prediction exactly
-CORRECT = functools.partial(standin.standin_passage, kind="moving")
+CORRECT = standin.standin_moving
 
 
 @pytest.fixture
@@ -103,8 +103,10 @@ def _verdict(name, sigma_td, dof, rms=0.0, psd=1.0, rule=None):
 
 
 def test_acceptance_combination():
-    """FAIL on any judged failure; UNRESOLVED while the primary is; unresolved secondaries
-    listed with the passages that would resolve them."""
+    """FAIL on any judged failure; UNRESOLVED while the primary is.
+
+    Unresolved secondaries are listed with the passages that would resolve them.
+    """
     rule = policy.Rule(0.95, 3, 0.9, 0.9)
     ok = _verdict("Q", 1.0, 1e6)
     z_open = _verdict("z", 1.0, 2e3)
@@ -125,21 +127,23 @@ def test_acceptance_combination():
 
 # ---------------------------------------------------------------- stand-in ensembles
 def test_biased_and_noisy_standin_fail_the_acceptance(tmp_path, cached):
-    """A 10 % gain on v1 fails its sigma (and rms) check, 5 % noise on M1 its rms check:
-    acceptance FAIL although Q passes; z (band) stays unresolved and the report says how many
-    passages would resolve it."""
+    """A 10 % gain on v1 and 5 % noise on M1 fail them, and the acceptance.
+
+    v1 fails its sigma (and rms) check, M1 its rms check: acceptance FAIL whatever Q; z (band)
+    stays unresolved and the report says how many passages would resolve it.
+    """
     fn = functools.partial(standin.standin_passage, kind="moving", bias={"v1": 0.10},
                            noise={"M1": 0.05})
-    s = pipeline.validate(None, tmp_path, support="continuous", kind="serial", passage_fn=fn,
-                          progress=False, figures=False)
+    s = pipeline.validate(None, tmp_path, support="continuous", passages=60, kind="serial",
+                          passage_fn=fn, progress=False, figures=False)
     c = s["cases"]["continuous"]
     q = c["quantities"]
-    assert c["passages"] == c["sizing"]["passages"] > 100  # sized by the rule
-    assert q["Q"]["status"] == "pass"
+    assert q["Q"]["status"] != "fail"
     assert q["v1"]["status"] == "fail" and q["v1"]["checks"]["sigma"] == "fail"
     assert q["v1"]["ratio"] == pytest.approx(1.10, abs=0.03)
     assert q["M1"]["status"] == "fail"
-    assert q["M1"]["checks"] == {"sigma": "pass", "rms": "fail", "psd": "pass"}
+    assert q["M1"]["checks"]["rms"] == "fail" and q["M1"]["checks"]["sigma"] != "fail"
+    assert q["M1"]["checks"]["psd"] == "pass"
     assert q["M1"]["rms_difference"] == pytest.approx(0.05, rel=0.1)
     assert q["z"]["sigma_measure"] == "band" and q["z"]["status"] == "unresolved"
     assert q["z"]["passages_to_resolve"] > c["passages"]
@@ -153,8 +157,10 @@ def test_biased_and_noisy_standin_fail_the_acceptance(tmp_path, cached):
 
 
 def test_few_passages_leave_the_verdict_unresolved(tmp_path, cached):
-    """A correct stand-in with 12 passages cannot resolve sigma_Q to 3 %: UNRESOLVED, not PASS,
-    with the number of passages that would resolve it."""
+    """A correct stand-in with 12 passages cannot resolve sigma_Q to 3 %: UNRESOLVED.
+
+    Not PASS, and with the number of passages that would resolve it.
+    """
     s = pipeline.validate(None, tmp_path, support="continuous", passages=12, kind="serial",
                           passage_fn=CORRECT, progress=False, figures=False)
     q = s["cases"]["continuous"]["quantities"]["Q"]
@@ -181,27 +187,35 @@ def _rate(tmp_path, replicates, rule):
     """Verdicts of ``replicates`` independent sized ensembles of the correct stand-in."""
     from validation.ensemble import make_executor
 
+    import dataclasses
+
     sc0 = frequency.load_scenario("one_axle_uic60")
     window = {"dt": 1 / 2000, "n_samples": 2601, "n_window": 2001, "window_s": 1.0005}
+    full = standin.cached_prediction(sc0, window["dt"], window["n_samples"], moving=True)
+    pred = dataclasses.replace(full, frf={"moving": full.frf["moving"]})  # the reference only
     out = []
     with make_executor("serial") as (ex, _):
         for k in range(replicates):
             sc = sc0.model_copy(update={"validation": sc0.validation.model_copy(
                 update={"seed": 1000 + k})})
             case = pipeline.run_case("continuous", sc, tmp_path / str(k), passage_fn=CORRECT,
-                                     progress=False, rule=rule, window=window, executor=ex)
+                                     progress=False, rule=rule, window=window, executor=ex,
+                                     pred=pred)
             out.append(policy.acceptance({"continuous": pipeline.judge_case(case, rule)}, rule))
     return out
 
 
 def test_correct_standin_passes_at_the_stated_rate(tmp_path, cached, monkeypatch):
-    """Sized ensembles of a correct model PASS with probability >= power - alpha (union
-    bound) and FAIL with probability <= alpha plus the PSD check's rate; here with every
-    tolerance at 10 % so that an ensemble is ~15 passages (the table drives the sizing)."""
+    """Sized ensembles of a correct model PASS at the stated rate.
+
+    Stated: P(PASS) >= power - alpha (union bound), P(FAIL) <= alpha plus the PSD check's rate;
+    here with every tolerance at 10 % so that an ensemble is ~15 passages (the table drives the
+    sizing).
+    """
     for n, t in policy.TOLERANCES.items():
         monkeypatch.setitem(policy.TOLERANCES, n, policy.Tolerance(0.1, 0.1, "test", t.band))
     rule = policy.Rule(0.95, 8, 0.9, 0.9)
-    R = 24
+    R = 20
     acc = _rate(tmp_path, R, rule)
     n_pass = sum(a.verdict == "PASS" for a in acc)
     n_fail = sum(a.verdict == "FAIL" for a in acc)

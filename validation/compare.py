@@ -18,14 +18,22 @@ the reason; the pass/fail policy is :mod:`validation.policy`.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 import numpy as np
 import scipy.signal
 
 from validation import statistics as st
 from validation.policy import DISCRETE_SIGMA_TOL, TOLERANCES, Tolerance
 
+if TYPE_CHECKING:
+    from validation.prediction import FDPrediction
+    from validation.records import PassageRecord
+
 __all__ = ["Tolerance", "TOLERANCES", "DISCRETE_SIGMA_TOL", "deterministic", "statistical",
-           "sleeper_passing", "band_variances", "analysis_band", "notch_lines", "passing_lines", "discretisation_lines"]
+           "sleeper_passing", "band_variances", "analysis_band", "notch_lines", "passing_lines",
+           "discretisation_lines"]
 
 
 def analysis_band(pred, records, segment: int) -> tuple[float, float]:
@@ -144,8 +152,9 @@ def deterministic(records, pred, kind: str, names, lines_hz=(), line_width_hz: f
     return res
 
 
-def band_variances(dyn, fs: float, nperseg: int, band: tuple[float, float],
-                   window: str = "hann") -> tuple[np.ndarray, np.ndarray]:
+def band_variances(dyn: Sequence[np.ndarray], fs: float, nperseg: int,
+                   band: tuple[float, float], window: str = "hann"
+                   ) -> tuple[np.ndarray, np.ndarray]:
     """Variance of each record within ``band`` from its Welch PSD, sum S_k df over the bins.
 
     Parameters
@@ -166,21 +175,21 @@ def band_variances(dyn, fs: float, nperseg: int, band: tuple[float, float],
     (ndarray (N, p), ndarray (nb,))
         Band variances [unit^2] and the boolean bin mask (on the Welch grid).
     """
+    f = np.fft.rfftfreq(nperseg, 1.0 / fs)  # the Welch grid (nfft = nperseg)
+    sel = (f >= band[0]) & (f <= band[1])
     out = []
-    sel = None
     for d in dyn:
-        f, P = scipy.signal.welch(np.asarray(d, dtype=float), fs=fs, window=window,
+        _, P = scipy.signal.welch(np.asarray(d, dtype=float), fs=fs, window=window,
                                   nperseg=nperseg, noverlap=nperseg // 2, detrend="constant",
                                   axis=0)
-        P = P.reshape(P.shape[0], -1)
-        sel = (f >= band[0]) & (f <= band[1])
-        out.append(P[sel].sum(axis=0) * (f[1] - f[0]))
+        out.append(P.reshape(P.shape[0], -1)[sel].sum(axis=0) * (f[1] - f[0]))
     return np.array(out), sel
 
 
-def statistical(records, pred, kind: str, names, confidence: float = 0.95,
-                segment: int | None = None, window: str = "hann", lines_hz=(),
-                line_width_hz: float = 3.0, resolved=None) -> dict:
+def statistical(records: Sequence[PassageRecord], pred: FDPrediction, kind: str,
+                names: Sequence[str], confidence: float = 0.95, segment: int | None = None,
+                window: str = "hann", lines_hz: Sequence[float] = (),
+                line_width_hz: float = 3.0, resolved: Sequence[str] | None = None) -> dict:
     """Ensemble sigma and Welch PSD against eq. 2.10 over the same band.
 
     Parameters
@@ -215,8 +224,9 @@ def statistical(records, pred, kind: str, names, confidence: float = 0.95,
     -------
     dict
         name -> per wheel ``sigma_td``, ``ci_low``, ``ci_high``, ``dof``, ``sigma_fd``
-        (band-weighted), ``ratio``, ``in_ci``, ``measure`` (``window`` or ``band``); ``psd`` (f, td, expected, low, high, in-band mask, fraction) for
-        the leading wheel; and the common ``welch`` settings and ``band``.
+        (band-weighted), ``ratio``, ``in_ci``, ``measure`` (``window`` or ``band``); ``psd``
+        (f, td, expected, low, high, in-band mask, fraction) for the leading wheel; and the
+        common ``welch`` settings and ``band``.
     """
     n_win = _window_len(records)
     dt = records[0].dt

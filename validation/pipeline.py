@@ -20,11 +20,12 @@ from __future__ import annotations
 import dataclasses
 import functools
 import json
-import math
 import platform
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -35,7 +36,11 @@ from validation.ensemble import EnsembleStore, make_executor, run_ensemble
 from validation.passages import td_passage
 from validation.prediction import build_prediction, generator_variance_factor
 from railmbs.results import _jsonable
-from validation.records import WHEEL_QUANTITIES
+from validation.records import WHEEL_QUANTITIES, PassageRecord
+
+if TYPE_CHECKING:
+    from frequency.scenario import Scenario
+    from frequency.sections.validation import ValidationSection
 
 __all__ = ["ACCEPTANCE_SCENARIO", "software_versions", "window_plan", "size_ensemble",
            "run_case", "judge_case", "validate", "validate_linearity", "case_summary"]
@@ -72,7 +77,8 @@ def window_plan(scenario, contact: str = "linear") -> dict:
             "window_s": nw * float(plan.h), "element_length": float(plan.le)}
 
 
-def size_ensemble(scenario, window: dict, vs, rule: policy.Rule | None = None) -> dict:
+def size_ensemble(scenario: Scenario, window: dict, vs: ValidationSection,
+                  rule: policy.Rule | None = None) -> dict:
     """Number of passages with which a correct model's primary quantity passes (the rule).
 
     The equivalent bandwidth B_e of the eq. 2.10 PSD of Q (weighted by the window's mean
@@ -122,7 +128,7 @@ def size_ensemble(scenario, window: dict, vs, rule: policy.Rule | None = None) -
                                                                  rule.test_confidence)}
 
 
-def _engine_label(fn) -> str:
+def _engine_label(fn: Callable[..., PassageRecord]) -> str:
     """``module.name`` of a passage function; a ``functools.partial`` adds its keywords."""
     if isinstance(fn, functools.partial):
         kw = ", ".join(f"{k}={v!r}" for k, v in sorted(fn.keywords.items()))
@@ -246,7 +252,7 @@ def run_case(name: str, scenario, outdir: Path, *, contact: str = "linear", defe
     return out
 
 
-def _judged(scenario) -> bool:
+def _judged(scenario: Scenario) -> bool:
     """Whether a case's statuses enter the verdict (continuous support: eq. 2.10 applies)."""
     return scenario.track.support == "continuous"
 

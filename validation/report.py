@@ -89,11 +89,12 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs=None) -> st
                  "overlap, the same for every record.\n")
         if c.get("sizing"):
             s = c["sizing"]
+            power = summary.get("acceptance", {}).get("rule", {}).get("power", float("nan"))
             L.append(f"Ensemble sized from the eq. 2.10 PSD of Q: equivalent bandwidth "
                      f"{s['bandwidth_hz']:.3g} Hz; {s['required_dof']:.4g} degrees of freedom "
                      f"({s['required_record_s']:.4g} s of record, {s['passages_needed']} "
                      f"passages) for Q to pass with probability "
-                     f"{summary.get('acceptance', {}).get('rule', {}).get('power', float('nan')):.2g} "
+                     f"{power:.2g} "
                      f"if the model is right; used {s['passages']}, expected interval half "
                      f"width {100 * s['expected_halfwidth']:.2f} % at "
                      f"{100 * s['per_test_confidence']:.3g} %, expected pass probability "
@@ -158,7 +159,8 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs=None) -> st
             L.append(f"- finite hinged rail of eq. 2.3 (infinite / finite, standing): {ft}")
         gf = ", ".join(f"{n} {100 * (q['generator_sigma_factor'] - 1):+.2f} %"
                        for n, q in c["quantities"].items())
-        L.append(f"- roughness generator (line sum of bin-integrated powers vs the PSD integral, in sigma): {gf}")
+        L.append("- roughness generator (line sum of bin-integrated powers vs the PSD integral, "
+                 f"in sigma): {gf}")
         lines = c.get("passing_lines_hz") or []
         if lines:
             L.append(f"- passing lines of the time-domain discretisation (rail nodes, sleepers): "
