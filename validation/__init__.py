@@ -15,7 +15,9 @@ Modules
     Frequency-domain predictions of the same records (deterministic filtering of each passage's
     roughness, band-weighted sigmas, expected Welch PSDs), standing and moving load.
 :mod:`validation.compare`
-    Deterministic and statistical comparisons, tolerances, sleeper passing.
+    Deterministic and statistical comparisons, sleeper passing.
+:mod:`validation.policy`
+    The tolerance table, the pass/fail/unresolved statuses and the acceptance verdict.
 :mod:`validation.linearity`
     Hertz against linear contact, roughness scaling, speeds, wheel flat.
 :mod:`validation.plots`, :mod:`validation.report`

@@ -6,14 +6,17 @@ discrete support (sleeper passing quantified). For each case:
 
 1. the passage plan of the time-domain model gives the time step and the evaluation window
    (no Exudyn needed); the ensemble is sized from the equivalent bandwidth of the eq. 2.10 PSD of
-   Q so that the sigma_Q interval is about +-``target_halfwidth`` (unless ``passages`` is set);
+   Q so that a correct model's Q passes its interval test with probability ``power`` (the rule
+   of :mod:`validation.policy`; unless ``passages`` is set);
 2. the passages run in parallel (:func:`validation.ensemble.run_ensemble`), each written to disk
    as it finishes (a rerun resumes);
 3. the frequency-domain FRFs are built on the FFT grid of the records
    (:func:`validation.prediction.build_prediction`: standing, and for the continuous support the
    moving load and the standing infinite track) and the comparisons of :mod:`validation.compare`
    are made; the reference for the pass/fail decision is the moving-load prediction where it
-   exists (the time-domain wheel moves), else eq. 2.10.
+   exists (the time-domain wheel moves), else eq. 2.10;
+4. :mod:`validation.policy` gives every quantity its status and the acceptance verdict (PASS,
+   FAIL or UNRESOLVED) from its tolerance table and the ``[validation]`` settings.
 """
 from __future__ import annotations
 

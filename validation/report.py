@@ -127,8 +127,10 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs=None) -> st
                          f"{c['speed_m_per_s'] / b[0]:.3g} m), which the {c['window_s']:.3g} s "
                          f"window resolves; it holds {100 * q['band_variance_share_fd']:.3g} % "
                          f"of the FD variance over the window. Whole window: TD/FD "
-                         f"{q['ratio_window']:.4f}, CI {_fmt(q['ci_low_window'])}-"
-                         f"{_fmt(q['ci_high_window'])} (stated level; not judged).")
+                         f"{q['ratio_window']:.4f}, CI "
+                         f"{q['ci_low_window'] / q['sigma_fd_window']:.4f}-"
+                         f"{q['ci_high_window'] / q['sigma_fd_window']:.4f} of sigma FD "
+                         f"{_fmt(q['sigma_fd_window'], q['unit'])} (stated level; not judged).")
         L.append("")
         L.append("Status (rule of `validation.policy`): the sigma check *passes* when the "
                  "interval of sigma TD (level in the header: Bonferroni over the judged "
