@@ -78,5 +78,9 @@ def standin_passage(scenario, index, seed, contact="linear", defects=None, dt=1.
                          info={"contact": contact, "speed": v})
 
 
-#: the stand-in imitating the moving-load prediction (the continuous-support reference) exactly
-standin_moving = functools.partial(standin_passage, kind="moving")
+#: the stand-in imitating the moving-load prediction (the continuous-support reference) exactly;
+#: 1 s of settling: with the default 0.3 s the start-up transient of the slow vehicle modes
+#: lowers sigma_Q in the window by about 1 % (30 ensembles of 158 passages: mean TD/FD 0.989;
+#: 0.996 at 2 s, 1.000 at 1 s), enough to fail the 3 % test at the Bonferroni level
+STANDIN_SETTLE = 1.0
+standin_moving = functools.partial(standin_passage, kind="moving", settle=STANDIN_SETTLE)

@@ -132,8 +132,7 @@ def test_biased_and_noisy_standin_fail_the_acceptance(tmp_path, cached):
     v1 fails its sigma (and rms) check, M1 its rms check: acceptance FAIL whatever Q; z (band)
     stays unresolved and the report says how many passages would resolve it.
     """
-    fn = functools.partial(standin.standin_passage, kind="moving", bias={"v1": 0.10},
-                           noise={"M1": 0.05})
+    fn = functools.partial(standin.standin_moving, bias={"v1": 0.10}, noise={"M1": 0.05})
     s = pipeline.validate(None, tmp_path, support="continuous", passages=60, kind="serial",
                           passage_fn=fn, progress=False, figures=False)
     c = s["cases"]["continuous"]
@@ -190,7 +189,9 @@ def _rate(tmp_path, replicates, rule):
     import dataclasses
 
     sc0 = frequency.load_scenario("one_axle_uic60")
-    window = {"dt": 1 / 2000, "n_samples": 2601, "n_window": 2001, "window_s": 1.0005}
+    dt = 1 / 2000
+    window = {"dt": dt, "n_samples": int(round((standin.STANDIN_SETTLE + 1.0) / dt)) + 1,
+              "n_window": 2001, "window_s": 2001 * dt}
     full = standin.cached_prediction(sc0, window["dt"], window["n_samples"], moving=True)
     pred = dataclasses.replace(full, frf={"moving": full.frf["moving"]})  # the reference only
     out = []
