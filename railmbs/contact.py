@@ -11,6 +11,16 @@ coordinate xi:
   F = Q0 + k_lin (p - p0) about the static load Q0 (p0 = (Q0/kH)^(2/3)), which may go into tension;
 * generalised forces: -F on the wheel DOF and +F N on the element's four rail coordinates, i.e. the
   virtual work F (delta w - delta z) of the contact force: work-consistent with the FE rail.
+* the element's local solution: the interpolated deflection N . q_e misses the kink of the rail
+  under the load, i.e. the deflection of the element clamped at its nodes under F,
+  c(xi) F (:func:`railmbs.rail_fe.local_compliance`, L^3 xi^3 (1 - xi)^3 / 3 EI for the Euler
+  beam plus shear for the Timoshenko one). Without it the rail under the wheel is stiffer inside
+  the element than at its nodes, a parametric excitation at v / l_e that lands on a
+  sleeper-passing harmonic (l_e = d / m: the 3rd harmonic of Q 6x too large at 20 m/s). The
+  rail deflection at the contact is w = N . q_e + c(xi) F and the compression
+  p = z - N . q_e + r - c F: the law is solved for F with the local compliance in series (for
+  Hertz, s = sqrt(p) from s^2 + c kH s^3 = delta by Newton, 2 iterations from the first-order
+  guess; linear: F = (Q0 + k (delta - p0)) / (1 + k c)), and dF/d delta = k / (1 + k c).
 
 The Jacobian (``jacobianUserFunction``) is the 5 x 5 block k_j g g^T per wheel, g = [1, -N],
 k_j = dF/dp, as sparse triplets (Exudyn's sign: J_user = -fODE2 df/dq). r_j(t) is interpolated
@@ -48,6 +58,9 @@ class MovingContact:
         Wheel DOFs within the vehicle coordinates.
     n_vehicle : int
         Number of vehicle coordinates N (first in the contact object).
+    local : bool, optional
+        Include the element's local compliance under the load (default; False: the bare
+        interpolated deflection, as before issue 11).
 
     Attributes
     ----------
@@ -59,7 +72,8 @@ class MovingContact:
         Coordinates of the contact object, N + 6 p.
     """
 
-    def __init__(self, plan, track, wheel_dofs: np.ndarray, n_vehicle: int) -> None:
+    def __init__(self, plan, track, wheel_dofs: np.ndarray, n_vehicle: int,
+                 local: bool = True) -> None:
         self.x0 = np.asarray(plan.x0, dtype=float)
         self.speed = float(plan.speed)
         self.moving = False  # False: static solve (speed 0, r at t = 0)
@@ -82,6 +96,12 @@ class MovingContact:
         self.calls_jac = 0
         self.jac_span = 0.0  # look-ahead of the averaged Jacobian [m], set by the simulation
         self._exu = None
+        # local compliance of the element under the load, tabulated in xi (linear interpolation)
+        from railmbs.rail_fe import local_compliance
+
+        self.n_ctab = 1024
+        self.c_tab = (local_compliance(plan.rail, self.le, np.linspace(0.0, 1.0, self.n_ctab + 1))
+                      if local else np.zeros(self.n_ctab + 1))
         self.n_nodes = self.n_el + 1
         if self.n_nodes < 3 * self.p:
             raise ValueError("contact: the rail has fewer than 3 nodes per wheel")
@@ -132,6 +152,34 @@ class MovingContact:
         s = np.sqrt(pp)
         return self.kH * pp * s, 1.5 * self.kH * s
 
+    def compliance(self, xi: np.ndarray) -> np.ndarray:
+        """Local compliance of the element under the load at ``xi`` [m/N] (tabulated)."""
+        u = np.clip(np.asarray(xi, dtype=float), 0.0, 1.0) * self.n_ctab
+        i = np.minimum(u.astype(int), self.n_ctab - 1)
+        return self.c_tab[i] + (self.c_tab[i + 1] - self.c_tab[i]) * (u - i)
+
+    def series_law(self, delta: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Force [N] and dF/d delta [N/m] with the local compliance ``c`` [m/N] in series.
+
+        ``delta = z - N . q_e + r`` [m] is the compression without the local deflection; the
+        contact law holds for p = delta - c F (same iteration as the user functions).
+        """
+        delta = np.asarray(delta, dtype=float)
+        c = np.broadcast_to(np.asarray(c, dtype=float), delta.shape)
+        if self.linear:
+            F = (self.Q0 + self.klin * (delta - self.p0)) / (1.0 + self.klin * c)
+            return F, self.klin / (1.0 + self.klin * c)
+        kH = np.broadcast_to(self.kH, delta.shape)
+        d = np.maximum(delta, 0.0)
+        s = np.sqrt(d)
+        a = c * kH
+        s = s * (1.0 - 0.5 * a * s)
+        for _ in range(2):
+            s = s - (s * s + a * s**3 - d) / (2.0 * s + 3.0 * a * s * s + 1e-300)
+        s = np.where(delta > 0.0, s, 0.0)
+        k = 1.5 * kH * s
+        return kH * s**3, k / (1.0 + k * c)
+
     # ---------------------------------------------------------------------- user functions
     # Exudyn passes q as a Python list: converting it to numpy costs more than the whole
     # evaluation, so the user functions work on scalars (p is small) and touch only 5 entries of
@@ -144,6 +192,7 @@ class MovingContact:
         self._Q0 = self.Q0.tolist()
         self._p0 = self.p0.tolist()
         self._rows = self.r_tab.tolist()
+        self._ct = self.c_tab.tolist()
         ph = self.phi
         c = 1.0 / (1.0 + ph)
         L = self.le
@@ -184,14 +233,27 @@ class MovingContact:
         N3 = C[3][1] * xi + C[3][2] * x2 + C[3][3] * x3
         b = loc[e]
         w = N0 * q[b] + N1 * q[b + 1] + N2 * q[b + 2] + N3 * q[b + 3]
-        pen = q[self._wz[j]] - w + r[j]
+        dl = q[self._wz[j]] - w + r[j]
+        uc = xi * self.n_ctab
+        ic = int(uc)
+        if ic >= self.n_ctab:
+            ic = self.n_ctab - 1
+        ct = self._ct
+        cl = ct[ic] + (ct[ic + 1] - ct[ic]) * (uc - ic)
         if self.linear:
             k = self._kl[j]
-            F = self._Q0[j] + k * (pen - self._p0[j])
-        elif pen > 0.0:
-            s = pen ** 0.5
-            F = self._kH[j] * pen * s
-            k = 1.5 * self._kH[j] * s
+            F = (self._Q0[j] + k * (dl - self._p0[j])) / (1.0 + k * cl)
+            k = k / (1.0 + k * cl)
+        elif dl > 0.0:
+            kH = self._kH[j]
+            a = cl * kH
+            s = dl ** 0.5
+            s = s * (1.0 - 0.5 * a * s)
+            s -= (s * s + a * s * s * s - dl) / (2.0 * s + 3.0 * a * s * s)
+            s -= (s * s + a * s * s * s - dl) / (2.0 * s + 3.0 * a * s * s)
+            F = kH * s * s * s
+            k = 1.5 * kH * s
+            k = k / (1.0 + k * cl)
         else:
             F = 0.0
             k = 0.0
@@ -210,6 +272,7 @@ class MovingContact:
             self._C
         inv_le, last, v, linear = self.inv_le, self.n_el - 1, self.speed, self.linear
         rough, stat = self._rough_list, self
+        ct, nct = self._ct, self.n_ctab
         zero = [0.0] * n
         memo = [None, None]  # roughness of the last t (Newton calls again at the same t)
 
@@ -235,11 +298,21 @@ class MovingContact:
                 N2 = c21 * xi + c22 * x2 + c23 * x3
                 N3 = c31 * xi + c32 * x2 + c33 * x3
                 b = loc[e]
-                pen = q[wz] - (N0 * q[b] + N1 * q[b + 1] + N2 * q[b + 2] + N3 * q[b + 3]) + r[j]
+                dl = q[wz] - (N0 * q[b] + N1 * q[b + 1] + N2 * q[b + 2] + N3 * q[b + 3]) + r[j]
+                uc = xi * nct
+                ic = int(uc)
+                if ic >= nct:
+                    ic = nct - 1
+                cl = ct[ic] + (ct[ic + 1] - ct[ic]) * (uc - ic)
                 if linear:
-                    F = Q0 + kl * (pen - p0)
-                elif pen > 0.0:
-                    F = kH * pen * pen ** 0.5
+                    F = (Q0 + kl * (dl - p0)) / (1.0 + kl * cl)
+                elif dl > 0.0:
+                    a = cl * kH
+                    s = dl ** 0.5
+                    s = s * (1.0 - 0.5 * a * s)
+                    s -= (s * s + a * s * s * s - dl) / (2.0 * s + 3.0 * a * s * s)
+                    s -= (s * s + a * s * s * s - dl) / (2.0 * s + 3.0 * a * s * s)
+                    F = kH * s * s * s
                 else:
                     continue
                 out[wz] -= F

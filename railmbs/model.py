@@ -194,7 +194,7 @@ def build_model(scenario, plan, floor: bool = False) -> BuiltModel:
                     nodes={"vehicle": n_veh, "rail": rail_nodes[0], "sleeper": n_sl},
                     n_vehicle=N, q_guess=q0, rail_node_numbers=rail_nodes)
     if not floor:
-        mc = MovingContact(plan, track, vm.wheel_dofs, N)
+        mc = MovingContact(plan, track, vm.wheel_dofs, N, local=plan.local_compliance)
         mc._exu = exu
         bm.contact = mc
         nc = mc.n

@@ -77,6 +77,11 @@ class PassagePlan:
         Requested track coordinates of recorded sleepers [m].
     sleeper_shift : float
         Track coordinate of a sleeper (discrete support) [m].
+    local_compliance : bool
+        Contact with the element's local compliance under the load (see :mod:`railmbs.contact`);
+        False only to measure what it removes.
+    warnings : list of str
+        Settings that make the result doubtful (one line each; also in ``summary.json``).
     """
 
     speed: float
@@ -107,6 +112,8 @@ class PassagePlan:
     seed: int | np.random.SeedSequence
     vehicle: object = field(repr=False, default=None)
     rail: object = field(repr=False, default=None)
+    local_compliance: bool = True
+    warnings: list = field(default_factory=list)
 
     @property
     def end_time(self) -> float:
@@ -164,7 +171,7 @@ def make_plan(scenario, seed: int | np.random.SeedSequence | None = None,
     from frequency import contact as fcontact
     from frequency.roughness import generate_profile
     from frequency.vehicle import static_wheel_loads, train_matrices
-    from railmbs.rail_fe import element_length, rail_properties
+    from railmbs.rail_fe import bending_wavelength, rail_properties
 
     sim = scenario.simulation
     if seed is None:
@@ -191,13 +198,14 @@ def make_plan(scenario, seed: int | np.random.SeedSequence | None = None,
 
     props = rail_properties(scenario)
     f_max = float(scenario.frequency.max_hz if sim.max_frequency == "auto" else sim.max_frequency)
-    le = (element_length(props, f_max, sim.elements_per_wavelength)
-          if sim.element_length == "auto" else float(sim.element_length))
-    if scenario.track.support == "discrete":
-        d = scenario.track.sleeper.spacing
-        le = d / max(1, math.ceil(d / le - 1e-9))
+    warnings: list[str] = []
+    le, _ = _element_length(scenario, props, f_max, warnings)
     m_w = float(np.min(np.diag(vm.M)[vm.wheel_dofs]))
-    m_r = props.m * le
+    # rail mass against the wheel in the contact resonance: the rail over a tenth of the bending
+    # wavelength at f_max (the element of the 10-per-wavelength rule), not the element mass: a
+    # finer mesh does not change the physical contact resonance (measured: h = 1e-4 s at
+    # l_e = 0.10 m gives the sleeper-passing lines within 1.4 % of h = 2e-5 s)
+    m_r = props.m * bending_wavelength(props.EI, props.m, f_max) / 10.0
     w_c = math.sqrt(float(np.max(k_lin)) * (1.0 / m_w + 1.0 / m_r))
     f_contact = w_c / (2.0 * math.pi)
     h_auto = round_step(min(1.0 / (20.0 * f_max), 1.0 / (5.0 * f_contact)))
@@ -226,6 +234,17 @@ def make_plan(scenario, seed: int | np.random.SeedSequence | None = None,
         )
     extra = 0.5 * (L - need)
     x_lead0 = ez + margin + extra + L_veh
+    if scenario.track.support == "discrete":
+        # sleepers sit on rail nodes (x = k le): the track is shifted by less than one element so
+        # that a sleeper lies exactly wheel_offset behind the leading wheel's start (until issue
+        # 11 the sleepers were snapped to the nearest node instead)
+        x_s = x_lead0 - scenario.track.discrete.wheel_offset
+        delta = (-x_s) % le
+        if delta > le - 1e-9 * le:
+            delta = 0.0
+        x_lead0 += delta
+        if extra < delta:
+            L += delta - extra  # the far end keeps its end zone and margin
     x0 = x_lead0 - a
     c_end = (2.0 * props.m * 2.0 * math.pi * 200.0 if sim.end_zone_damping == "auto"
              else float(sim.end_zone_damping))
@@ -288,8 +307,51 @@ def make_plan(scenario, seed: int | np.random.SeedSequence | None = None,
         static_loads=loads, kH=kH, k_lin=k_lin, p_static=p_static, contact=contact, r_table=r,
         rail_profile_s=ps, rail_profile_z=pz, recorded_x=rec_s + x_lead0, sleeper_shift=shift,
         newton_tolerance=sim.newton_tolerance, spectral_radius=sim.spectral_radius, seed=seed,
-        vehicle=vm, rail=props,
+        vehicle=vm, rail=props, warnings=warnings,
     )
+
+
+def _element_length(scenario, props, f_max: float,
+                    warnings: list[str]) -> tuple[float, float]:
+    """Rail element length [m] and the rule's length [m]; refuse or warn on coarse meshes.
+
+    Rule (``docs/time_domain.md``): the bending wavelength of the free rail at f_max divided by
+    ``elements_per_wavelength`` (default 20), on discrete support the spacing divided into the
+    next whole number of elements. A given ``element_length`` coarser than a quarter of that
+    wavelength is refused (:class:`PlanError`); coarser than the rule, or altered to fit the
+    spacing, it is used with a warning naming the setting and the length used.
+    """
+    from railmbs.rail_fe import bending_wavelength, element_length
+
+    sim = scenario.simulation
+    lam = bending_wavelength(props.EI, props.m, f_max)
+    le_rule = element_length(props, f_max, sim.elements_per_wavelength)
+    discrete = scenario.track.support == "discrete"
+    d = float(scenario.track.sleeper.spacing)
+    if sim.element_length == "auto":
+        le = le_rule
+    else:
+        le = float(sim.element_length)
+        if le > lam / 4.0 * (1 + 1e-9):
+            raise PlanError(
+                f"simulation.element_length = {le:g} m is too coarse: fewer than 4 rail elements "
+                f"per bending wavelength ({lam:.3g} m at f_max = {f_max:g} Hz) need "
+                f"element_length <= {lam / 4.0:.3g} m (auto: {le_rule:.3g} m)")
+        if le > le_rule * (1 + 1e-9):
+            warnings.append(
+                f"simulation.element_length = {le:g} m is coarser than the mesh rule "
+                f"({le_rule:.3g} m: {sim.elements_per_wavelength:g} elements per bending "
+                f"wavelength at f_max = {f_max:g} Hz): element-passing lines at v/l_e are "
+                f"not converged")
+    if discrete:
+        n_sub = max(1, math.ceil(d / le - 1e-9))
+        le_d = d / n_sub
+        if sim.element_length != "auto" and abs(le_d - le) > 1e-9 * le:
+            warnings.append(
+                f"simulation.element_length = {le:g} m is not a divisor of the sleeper spacing "
+                f"{d:g} m: using {le_d:.6g} m ({n_sub} elements per bay)")
+        le = le_d
+    return le, le_rule
 
 
 def _wheel_radii(scenario, p: int) -> np.ndarray:

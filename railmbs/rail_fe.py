@@ -34,6 +34,7 @@ __all__ = [
     "shear_parameter",
     "hermite",
     "hermite_curvature",
+    "local_compliance",
 ]
 
 
@@ -229,3 +230,48 @@ def hermite_curvature(xi, L: float, phi: float = 0.0) -> np.ndarray:
         -c * 6.0 * (2 * xi - 1) / (L * L),
         c * (6 * xi - (2 - phi)) / L,
     ], axis=-1)
+
+
+def local_compliance(props: RailProperties, L: float, xi: np.ndarray | float) -> np.ndarray:
+    """Deflection under a unit point load at ``xi`` of the element with its ends held [m/N].
+
+    The element's interpolation misses the kink of the deflection under a point load inside it:
+    with the load applied work-consistently (``F N``, :func:`hermite`), the nodal displacements
+    of the (interdependent) beam element are those of the exact static solution, and the exact
+    deflection within the element is the interpolated one plus the local solution of the element
+    clamped at both ends. Under the load that adds the compliance computed here: the two parts
+    [0, a] and [a, L] (a = xi L) of the element clamped at their far ends, condensed to the load
+    point, c = [inv(K_a[w2 theta2] + K_b[w1 theta1])]_ww with the exact element stiffness of
+    :func:`element_matrices` (Przemieniecki [1]). For the Euler and Rayleigh rail this is
+    c = L^3 xi^3 (1 - xi)^3 / (3 EI), the clamped-clamped beam under a point load; for the
+    Timoshenko rail it includes the shear deflection (~ L xi (1 - xi) / (kappa G A), about 30
+    times the bending part at 0.2 m elements of UIC60). Rail inertia and foundation within the
+    element are left out (for the UIC60 rail at 0.2 m: m w^2 L^4 / EI = 0.05 at 300 Hz and
+    k1 L^4 / EI = 0.08).
+
+    Parameters
+    ----------
+    props : RailProperties
+        Section properties.
+    L : float
+        Element length [m].
+    xi : float or ndarray
+        Local coordinate of the load point in [0, 1] [-].
+
+    Returns
+    -------
+    ndarray
+        Local compliance [m/N], 0 at the nodes.
+    """
+    xi = np.clip(np.asarray(xi, dtype=float), 0.0, 1.0)
+    if not np.isfinite(props.kGA):
+        return L**3 * xi**3 * (1.0 - xi) ** 3 / (3.0 * props.EI)
+    out = np.zeros(xi.shape)
+    flat = out.reshape(-1)
+    for i, x in enumerate(xi.reshape(-1)):
+        if 0.0 < x < 1.0:
+            Ka, _ = element_matrices(props, x * L)
+            Kb, _ = element_matrices(props, (1.0 - x) * L)
+            A = Ka[2:, 2:] + Kb[:2, :2]
+            flat[i] = A[1, 1] / (A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0])
+    return out

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["TimeResult", "UNITS"]
+__all__ = ["TimeResult", "UNITS", "passing_lines"]
 
 UNITS = {"Q": "N", "Q1": "N", "Q2": "N", "v1": "m", "v2": "m", "z": "m", "r": "m",
          "a2": "m/s^2", "M1": "N m"}
@@ -186,3 +186,49 @@ def _jsonable(o):
     if isinstance(o, np.ndarray):
         return o.tolist()
     return str(o)
+
+
+def passing_lines(t: np.ndarray, y: np.ndarray, frequency: float, n_harmonics: int,
+                  n_periods: int | None = None) -> np.ndarray:
+    """Amplitudes of the harmonics of a passing frequency in a record, fitted jointly [unit of y].
+
+    Least-squares fit of ``c + sum_k (a_k cos(2 pi k f t) + b_k sin(2 pi k f t))``, k = 1..K,
+    to the record over the last whole number of periods 1/f (all harmonics and the constant in
+    one fit, so that no line leaks into another; ``docs/time_domain.md``), as used for the
+    sleeper-passing lines k v/d of a smooth-rail passage.
+
+    Parameters
+    ----------
+    t : ndarray, shape (n,)
+        Time [s], equally spaced.
+    y : ndarray, shape (n,) or (n, m)
+        Record(s).
+    frequency : float
+        Fundamental f [Hz], e.g. the sleeper-passing frequency v/d.
+    n_harmonics : int
+        Number of harmonics K [-].
+    n_periods : int, optional
+        Periods to fit (the last ones of the record); default: all whole periods.
+
+    Returns
+    -------
+    ndarray, shape (K,) or (K, m)
+        Amplitude sqrt(a_k^2 + b_k^2) of each harmonic k = 1..K.
+    """
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    dt = float(t[1] - t[0])
+    per = 1.0 / frequency
+    n_all = int(np.floor((t[-1] - t[0]) / per + 1e-9))
+    n_p = n_all if n_periods is None else int(n_periods)
+    if n_p < 1 or n_p > n_all:
+        raise ValueError(f"record of {t[-1] - t[0]:g} s holds {n_all} periods of {per:g} s, "
+                         f"{n_p} requested")
+    n_s = int(round(n_p * per / dt))
+    tt, yy = t[-n_s:], y[-n_s:]
+    k = np.arange(1, n_harmonics + 1)
+    ph = 2.0 * np.pi * frequency * (tt - tt[0])[:, None] * k[None, :]
+    A = np.concatenate([np.ones((tt.size, 1)), np.cos(ph), np.sin(ph)], axis=1)
+    coef, *_ = np.linalg.lstsq(A, yy, rcond=None)
+    a, b = coef[1:1 + n_harmonics], coef[1 + n_harmonics:]
+    return np.hypot(a, b)

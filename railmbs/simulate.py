@@ -105,21 +105,26 @@ class _Recorder:
             return np.concatenate([w, a], axis=-1)
 
         veh = np.broadcast_to(o_v + np.arange(N), (nt, N))
+        # recorded sleepers on continuous support: the layer nodes i-1, i, i+1 (the projection
+        # is undone at the node as under the wheel, _layer_stencil); discrete: the sleeper itself
+        nb = np.array([-1, 0, 1]) if tr.support == "continuous" else np.array([0])
+        self.rec_nb = np.clip(rec[:, None] + nb[None, :], 0, sx.size - 1)  # (nrec, nnb)
+        rec_al = np.broadcast_to(g_track(tr.alpha_index(self.rec_nb.ravel())).ravel(),
+                                 (nt, self.rec_nb.size * na))
         cols_q = [veh, g_track(idx4).reshape(nt, -1),
                   g_track(seat_cols(sa)).reshape(nt, -1), g_track(seat_cols(sb)).reshape(nt, -1),
                   np.broadcast_to(g_track(seat_cols(rec)).ravel(), (nt, rec.size * (1 + na))),
-                  g_track(tr.alpha_index(self.stencil.ravel())).reshape(nt, -1)]
+                  g_track(tr.alpha_index(self.stencil.ravel())).reshape(nt, -1), rec_al]
         self.IQ = np.ascontiguousarray(np.concatenate(cols_q, axis=1), dtype=np.int64)
         # velocities: the element under each wheel, the seat blocks and the stencil
         self.IV = self.IQ[:, N:]
         _, self.B = tr.curvature(x)  # (nt, p, 4) curvature functions, same element as N
-        cols_a = [g_track(tr.alpha_index(self.stencil.ravel())).reshape(nt, -1),
-                  np.broadcast_to(g_track(tr.alpha_index(rec)).ravel(), (nt, rec.size * na))]
+        cols_a = [g_track(tr.alpha_index(self.stencil.ravel())).reshape(nt, -1), rec_al]
         self.IA = np.ascontiguousarray(np.concatenate(cols_a, axis=1), dtype=np.int64)
         self.Rq = np.full(self.IQ.shape, np.nan)
         self.Rv = np.full(self.IV.shape, np.nan)
         self.Ra = np.full(self.IA.shape, np.nan)
-        self.layout = dict(N=N, p=p, na=na, nrec=rec.size, ns=ns)
+        self.layout = dict(N=N, p=p, na=na, nrec=rec.size, ns=ns, nnb=nb.size)
 
     def record(self, k: int, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> None:
         self.Rq[k] = q[self.IQ[k]]
@@ -280,17 +285,33 @@ def _outputs(plan: PassagePlan, run: dict) -> tuple[dict, dict]:
             o += n
         return out
 
-    seat_blocks = [(p, blk), (p, blk), (nrec, blk), (p, ns, na)]
-    qv, q4, qa, qb, qr, qs = split(Rq, [(N,), (p, 4)] + seat_blocks)
-    v4, va, vb, vr, vs = split(Rv, [(p, 4)] + seat_blocks)
-    as_, ar = split(Ra, [(p, ns, na), (nrec, na)])
+    nnb = L["nnb"]
+    seat_blocks = [(p, blk), (p, blk), (nrec, blk), (p, ns, na), (nrec, nnb, na)]
+    qv, q4, qa, qb, qr, qs, qn = split(Rq, [(N,), (p, 4)] + seat_blocks)
+    v4, va, vb, vr, vs, vn = split(Rv, [(p, 4)] + seat_blocks)
+    as_, an = split(Ra, [(p, ns, na), (nrec, nnb, na)])
+    if tr.support == "continuous":
+        # fixed-sleeper read-outs: the layer's nodal values are a Galerkin projection (right on
+        # average, its chord O(l_e^2 v2'') off the field: peak v2 +1.2 %, Q1 -2.3..-2.8 % at
+        # 0.2 m); undone at the node, f_i = (P_{i-1} + 10 P_i + P_{i+1}) / 12, as under the wheel
+        wu = np.array([1.0, 10.0, 1.0]) / 12.0
+        qr = np.concatenate([qr[..., :1], np.einsum("k,tnka->tna", wu, qn)], axis=-1)
+        vr = np.concatenate([vr[..., :1], np.einsum("k,tnka->tna", wu, vn)], axis=-1)
+        ar = np.einsum("k,tnka->tna", wu, an)
+    else:
+        ar = an[:, :, 0, :]
 
     wd = plan.vehicle.wheel_dofs
     z = qv[:, wd]
     v1 = np.einsum("tpi,tpi->tp", q4, rec.N)
     r = plan.r_table[:nt]
     if bm.contact is not None:
-        Q, _ = bm.contact.law(z - v1 + r)
+        # the contact law with the element's local compliance c(xi) in series; the rail under the
+        # wheel deflects by the interpolated N . q_e plus the local c F (railmbs.contact)
+        e = np.clip(np.floor(rec.x / tr.le), 0, tr.x_nodes.size - 2)
+        c_loc = bm.contact.compliance(rec.x / tr.le - e)
+        Q, _ = bm.contact.series_law(z - v1 + r, c_loc)
+        v1 = v1 + c_loc * Q
     else:
         Q = plan.static_loads + plan.k_lin * (z - v1 + r - plan.p_static)
 
@@ -406,7 +427,7 @@ def simulate(scenario, seed: int | np.random.SeedSequence | None = None,
         "track_length": bm.track.length, "f_max": plan.f_max, "f_contact": plan.f_contact,
         "contact": plan.contact, "seed": _seed_info(plan.seed), "speed": plan.speed,
         "support": bm.track.support, "sleeper_model": scenario.track.sleeper.model,
-        "rail_beam": plan.rail.beam,
+        "rail_beam": plan.rail.beam, "warnings": list(plan.warnings),
     }
     return TimeResult(
         t=plan.t, t_eval=plan.t_eval, wheel=wheel, sleeper=sleeper,

@@ -197,7 +197,14 @@ def build_track(
 
     if tr.support == "discrete":
         shift = sleeper_shift % d
-        first = int(round(shift / le)) % n_sub
+        first = int(round(shift / le))
+        if abs(shift - first * le) > 1e-6 * le:
+            # sleepers sit on nodes: make_plan shifts the track so that they can (issue 11);
+            # a position between nodes is refused rather than snapped
+            raise ValueError(
+                f"track.discrete.wheel_offset: a sleeper at {sleeper_shift:.6g} m is not on a "
+                f"rail node (element length {le:.6g} m)")
+        first %= n_sub
         seat_node = np.arange(first, n_el + 1, n_sub)
         pad_k = np.full(seat_node.size, k_seat)
         pad_c = np.full(seat_node.size, c_seat)

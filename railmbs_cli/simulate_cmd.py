@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from railmbs_cli.common import add_scenario_args, out_dir
 
@@ -43,6 +44,8 @@ def run(args: argparse.Namespace) -> int:
     out = out_dir(args, sc.name, "simulate")
     res.save(out, figures=not args.no_figures)
     i = res.info
+    for note in i.get("warnings", []):
+        print(f"warning: {note}", file=sys.stderr)
     print(f"scenario {sc.name}: {i['support']} support, {i['speed'] * 3.6:.1f} km/h, "
           f"{i['contact']} contact, {i['dof']} DOF, {i['steps']} steps of {i['time_step']:g} s, "
           f"{i['wall_dynamic']:.1f} s wall ({i['simulated_s_per_wall_s']:.2f} simulated s per "

@@ -79,7 +79,9 @@ class SimulationSection(_S):
         "elements_per_wavelength (a divisor of the spacing when discrete) [m]",
     )
     elements_per_wavelength: float = Field(
-        10.0, ge=4, description="rail elements per bending wavelength at f_max [-]"
+        20.0, ge=4,
+        description="rail elements per bending wavelength at f_max (20: element-passing lines "
+        "of the moving contact converged, docs/time_domain.md) [-]"
     )
     rail_beam: Literal["scenario", "euler", "rayleigh", "timoshenko"] = Field(
         "scenario", description="beam theory of the FE rail; scenario: track.rail.beam [-]"
