@@ -100,8 +100,9 @@ class MovingContact:
         from railmbs.rail_fe import local_compliance
 
         self.n_ctab = 1024
-        self.c_tab = (local_compliance(plan.rail, self.le, np.linspace(0.0, 1.0, self.n_ctab + 1))
-                      if local else np.zeros(self.n_ctab + 1))
+        rail = getattr(plan, "rail", None)  # without section properties: no local part
+        self.c_tab = (local_compliance(rail, self.le, np.linspace(0.0, 1.0, self.n_ctab + 1))
+                      if local and rail is not None else np.zeros(self.n_ctab + 1))
         self.n_nodes = self.n_el + 1
         if self.n_nodes < 3 * self.p:
             raise ValueError("contact: the rail has fewer than 3 nodes per wheel")

@@ -30,7 +30,7 @@ import scipy.sparse.linalg as spla
 from railmbs.contact import MovingContact
 from railmbs.track_assembly import TrackModel, build_track
 
-__all__ = ["BuiltModel", "build_model", "static_guess"]
+__all__ = ["BuiltModel", "build_model", "static_guess", "newton_absolute_tolerance"]
 
 
 @dataclass
@@ -207,6 +207,22 @@ def build_model(scenario, plan, floor: bool = False) -> BuiltModel:
     return bm
 
 
+def newton_absolute_tolerance(plan) -> float:
+    """Absolute Newton tolerance of the passage [N]: ``newton_tolerance`` x R_ref.
+
+    Exudyn's relative criterion compares the residual with the step's initial (predictor)
+    residual. On a smooth rail that is the change of the wheels' consistent nodal loads per step,
+    R_ref = sum Q0 min(1, v h / l_e) (~1 kN in one_axle_uic60 at 20 m/s, l_e = 0.1 m; the
+    measured initial residual is ~120 N), with roughness it is ~10x larger (1.5 kN): the same
+    residual after one iteration (0.2-0.35 N, set by the stored Jacobian's contact position) was
+    accepted with roughness but not on the smooth rail, which took 1.7 iterations per step
+    against 1.1. The absolute tolerance on the fixed scale R_ref makes the accepted residual the
+    same in both cases (issue 11).
+    """
+    r_ref = float(np.sum(plan.static_loads)) * min(1.0, plan.speed * plan.h / plan.le)
+    return float(plan.newton_tolerance) * r_ref
+
+
 def solver_settings(plan, end_time: float | None = None, n_steps: int | None = None):
     """Exudyn simulation settings for the passage (generalized-alpha, sparse LU, no files).
 
@@ -229,7 +245,7 @@ def solver_settings(plan, end_time: float | None = None, n_steps: int | None = N
     ti.generalizedAlpha.computeInitialAccelerations = True
     ti.newton.useModifiedNewton = True
     ti.newton.relativeTolerance = float(plan.newton_tolerance)
-    ti.newton.absoluteTolerance = 1e-10
+    ti.newton.absoluteTolerance = newton_absolute_tolerance(plan)
     ti.adaptiveStep = True
     ti.reuseConstantMassMatrix = True
     ss.show.computationTime = False

@@ -24,7 +24,8 @@ def test_hertz_linear_difference_shrinks_with_amplitude(tmp_path):
          for law in ("hertz", "linear")}
     w = q["hertz"].window
     d0 = q["hertz"].wheel["Q"][w, 0] - q["linear"].wheel["Q"][w, 0]
-    assert np.sqrt(np.mean(d0**2)) < 0.05  # measured 0.003 N (node passing alone: 34.8 N rms)
+    assert np.sqrt(np.mean(d0**2)) < 0.05  # measured 0.003 N (node passing alone before issue
+    # 11: 34.8 N rms)
     with make_executor("serial", None, None) as (ex, _):
         lin = run_linearity(sc, tmp_path, executor=ex, progress=False, speeds=[10.0],
                             scales=[0.25, 1.0], passages=1, flat=False)
@@ -33,5 +34,7 @@ def test_hertz_linear_difference_shrinks_with_amplitude(tmp_path):
     # grows with the amplitude, as a second-order difference in Q must
     assert dev[0] < 0.003 and dev[1] < 0.003
     assert dev[0] < dev[1]
-    assert 30.0 < lin["node_passing_sigma"][0] < 40.0  # 34.8 N
+    # the roughness-free passage: 34.8 N rms (the v/l_e line) until issue 11 removed it (element's
+    # local compliance at the contact, 20 elements per wavelength): measured 0.13 N
+    assert lin["node_passing_sigma"][0] < 0.5
     assert abs(lin["linear_over_fd"][0][0] - lin["linear_over_fd"][0][1]) < 1e-6
