@@ -252,7 +252,9 @@ def solver_settings(plan, end_time: float | None = None, n_steps: int | None = N
     ss.show.statistics = False
     st = ss.staticSolver
     st.newton.relativeTolerance = 1e-10
-    st.newton.absoluteTolerance = 1e-6
+    # the residual's round-off floor grows with the element stiffness EI / l_e^3 (2e-6 N at
+    # l_e = 0.025 m, where a fixed 1e-6 N stalled the static solve): 1e-9 of the train's weight
+    st.newton.absoluteTolerance = max(1e-6, 1e-9 * float(np.sum(plan.static_loads)))
     st.numberOfLoadSteps = 1
     st.verboseMode = 0
     return ss

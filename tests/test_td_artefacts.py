@@ -19,7 +19,6 @@ import numpy as np
 import pytest
 
 from railmbs.plan import PlanError, make_plan
-from railmbs.rail_fe import RailProperties, local_compliance
 from railmbs.results import passing_lines
 from railmbs.simulate import simulate
 from td_helpers import one_axle
@@ -40,6 +39,8 @@ def _lines(res, v: float, n: int = 12) -> np.ndarray:
 # ------------------------------------------------------------------ local compliance (closed forms)
 def test_local_compliance_euler_is_clamped_beam_point_load():
     """c(xi) = L^3 xi^3 (1 - xi)^3 / (3 EI) (clamped-clamped beam, Roark table 8.1 case 1d)."""
+    from railmbs.rail_fe import RailProperties, local_compliance
+
     p = RailProperties(EI=6.38e6, m=60.0, rhoI=0.2, kGA=np.inf, beam="rayleigh")
     xi = np.array([0.0, 0.1, 0.3, 0.5, 0.8, 1.0])
     L = 0.2
@@ -49,6 +50,8 @@ def test_local_compliance_euler_is_clamped_beam_point_load():
 
 def test_local_compliance_timoshenko_tends_to_shear_beam_and_to_euler():
     """Shear-rigid limit: the Euler value; bending-rigid limit: two shear spans in parallel."""
+    from railmbs.rail_fe import RailProperties, local_compliance
+
     L, xi = 0.2, np.array([0.2, 0.5, 0.7])
     stiff = RailProperties(EI=6.38e6, m=60.0, rhoI=0.2, kGA=1e19, beam="timoshenko")
     np.testing.assert_allclose(local_compliance(stiff, L, xi),
@@ -74,13 +77,15 @@ def test_smooth_rail_sleeper_lines_match_converged_run(v, eval_len):
     11.53 N (old 5x); 4th line at 60 m/s -1.4 %.
     """
     res = simulate(_smooth(v, eval_len=eval_len), progress=False)
-    assert res.info["element_length"] == pytest.approx(0.1)  # the default mesh rule
     ref = _converged(v, eval_len)
     n = int(300.0 // (v / D))
     a, b = _lines(res, v)[:n], _lines(ref, v)[:n]
-    big = b > 0.01 * b.max()
+    # above 1 % of the largest in either run (an inflated line counts too: without the local
+    # compliance the 6th line at 20 m/s is 7.3 N against 0.63 N converged)
+    big = (b > 0.01 * b.max()) | (a > 0.01 * a.max())
     assert big.sum() >= 3
     np.testing.assert_allclose(a[big], b[big], rtol=0.03)
+    assert res.info["element_length"] == pytest.approx(0.1)  # the default mesh rule
 
 
 @pytest.mark.slow
