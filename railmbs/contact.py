@@ -40,7 +40,13 @@ coordinates (34 for four wheels on the 10-DOF vehicle).
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from railmbs.plan import PassagePlan
+    from railmbs.track_assembly import TrackModel
 
 __all__ = ["MovingContact"]
 
@@ -72,8 +78,8 @@ class MovingContact:
         Coordinates of the contact object, N + 6 p.
     """
 
-    def __init__(self, plan, track, wheel_dofs: np.ndarray, n_vehicle: int,
-                 local: bool = True) -> None:
+    def __init__(self, plan: PassagePlan, track: TrackModel, wheel_dofs: np.ndarray,
+                 n_vehicle: int, local: bool = True) -> None:
         self.x0 = np.asarray(plan.x0, dtype=float)
         self.speed = float(plan.speed)
         self.moving = False  # False: static solve (speed 0, r at t = 0)

@@ -28,6 +28,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from railmbs.contact import MovingContact
+from railmbs.plan import PassagePlan
 from railmbs.track_assembly import TrackModel, build_track
 
 __all__ = ["BuiltModel", "build_model", "static_guess", "newton_absolute_tolerance"]
@@ -207,7 +208,7 @@ def build_model(scenario, plan, floor: bool = False) -> BuiltModel:
     return bm
 
 
-def newton_absolute_tolerance(plan) -> float:
+def newton_absolute_tolerance(plan: PassagePlan) -> float:
     """Absolute Newton tolerance of the passage [N]: ``newton_tolerance`` x R_ref.
 
     Exudyn's relative criterion compares the residual with the step's initial (predictor)

@@ -19,10 +19,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from frequency.defects import dipped_joint_profile, validate_defect, wheel_flat_profile
+
+if TYPE_CHECKING:
+    from frequency.scenario import Scenario
+    from railmbs.rail_fe import RailProperties
 
 __all__ = ["PlanError", "PassagePlan", "make_plan", "round_step"]
 
@@ -311,7 +316,7 @@ def make_plan(scenario, seed: int | np.random.SeedSequence | None = None,
     )
 
 
-def _element_length(scenario, props, f_max: float,
+def _element_length(scenario: Scenario, props: RailProperties, f_max: float,
                     warnings: list[str]) -> tuple[float, float]:
     """Rail element length [m] and the rule's length [m]; refuse or warn on coarse meshes.
 

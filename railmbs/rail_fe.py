@@ -263,12 +263,12 @@ def local_compliance(props: RailProperties, L: float, xi: np.ndarray | float) ->
     ndarray
         Local compliance [m/N], 0 at the nodes.
     """
-    xi = np.clip(np.asarray(xi, dtype=float), 0.0, 1.0)
+    u = np.clip(np.asarray(xi, dtype=float), 0.0, 1.0)
     if not np.isfinite(props.kGA):
-        return L**3 * xi**3 * (1.0 - xi) ** 3 / (3.0 * props.EI)
-    out = np.zeros(xi.shape)
+        return np.asarray(L**3 * u**3 * (1.0 - u) ** 3 / (3.0 * props.EI))
+    out = np.zeros(u.shape)
     flat = out.reshape(-1)
-    for i, x in enumerate(xi.reshape(-1)):
+    for i, x in enumerate(u.reshape(-1)):
         if 0.0 < x < 1.0:
             Ka, _ = element_matrices(props, x * L)
             Kb, _ = element_matrices(props, (1.0 - x) * L)

@@ -246,3 +246,22 @@ def test_newton_absolute_tolerance_keeps_smooth_lines():
     b = _lines(simulate(_smooth(v, "simulation.newton_tolerance=1e-7"), progress=False), v)
     big = b > 0.01 * b.max()
     np.testing.assert_allclose(a[big], b[big], rtol=5e-3)
+
+
+def test_cli_warns_on_altered_mesh_on_stderr_and_in_summary(tmp_path, capsys):
+    """A warned mesh: ``warning:`` line on stderr and ``run.warnings`` in summary.json, exit 0."""
+    import json
+
+    from railmbs_cli.main import main
+
+    code = main(["simulate", "one_axle_uic60", "-o", str(tmp_path), "--no-progress",
+                 "--no-figures", "--set", 'track.support="discrete"',
+                 "--set", "simulation.element_length=0.25",
+                 "--set", "simulation.evaluation_length=0.5",
+                 "--set", "simulation.settle_length=1.0",
+                 "--set", "simulation.end_zone_length=3.0", "--set", "simulation.end_margin=2.0"])
+    err = capsys.readouterr().err
+    assert code == 0
+    assert "warning: simulation.element_length = 0.25 m is not a divisor" in err
+    summ = json.loads((tmp_path / "summary.json").read_text())
+    assert any("using 0.2 m" in w for w in summ["run"]["warnings"])
