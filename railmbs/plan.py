@@ -316,6 +316,11 @@ def make_plan(scenario, seed: int | np.random.SeedSequence | None = None,
     )
 
 
+#: elements per bending wavelength at f_max at which the moving contact's element-passing lines are
+#: converged (issue 11, ``docs/time_domain.md``); the default of ``elements_per_wavelength``
+CONVERGED_ELEMENTS_PER_WAVELENGTH = 20.0
+
+
 def _element_length(scenario: Scenario, props: RailProperties, f_max: float,
                     warnings: list[str]) -> tuple[float, float]:
     """Rail element length [m] and the rule's length [m]; refuse or warn on coarse meshes.
@@ -335,6 +340,11 @@ def _element_length(scenario: Scenario, props: RailProperties, f_max: float,
     d = float(scenario.track.sleeper.spacing)
     if sim.element_length == "auto":
         le = le_rule
+        if sim.elements_per_wavelength < CONVERGED_ELEMENTS_PER_WAVELENGTH:
+            warnings.append(
+                f"simulation.elements_per_wavelength = {sim.elements_per_wavelength:g} "
+                f"(l_e = {le_rule:.3g} m) is below {CONVERGED_ELEMENTS_PER_WAVELENGTH:g}: "
+                f"element-passing lines at v/l_e are not converged")
     else:
         le = float(sim.element_length)
         if le > lam / 4.0 * (1 + 1e-9):

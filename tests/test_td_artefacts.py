@@ -203,6 +203,8 @@ def test_altered_or_coarse_element_length_warns_with_the_value_used():
     assert "using 0.2 m" in text
     assert "coarser than the mesh rule" in text
     assert make_plan(one_axle(support="discrete")).warnings == []
+    old_rule = make_plan(one_axle("simulation.elements_per_wavelength=10", support="discrete"))
+    assert "simulation.elements_per_wavelength = 10 (l_e = 0.202 m)" in old_rule.warnings[0]
     assert make_plan(one_axle("simulation.element_length=0.1", support="discrete")).warnings == []
 
 
