@@ -35,7 +35,7 @@ if TYPE_CHECKING:
     from frequency.scenario import Scenario
     from railmbs.plan import PassagePlan
 
-__all__ = ["BuiltModel", "build_model", "static_guess"]
+__all__ = ["BuiltModel", "build_model", "static_guess", "newton_absolute_tolerance"]
 
 
 @dataclass
@@ -204,7 +204,7 @@ def build_model(scenario: Scenario, plan: PassagePlan, floor: bool = False) -> B
                     nodes={"vehicle": n_veh, "rail": rail_nodes[0], "sleeper": n_sl},
                     n_vehicle=N, q_guess=q0, rail_node_numbers=rail_nodes)
     if not floor:
-        mc = MovingContact(plan, track, vm.wheel_dofs, N)
+        mc = MovingContact(plan, track, vm.wheel_dofs, N, local=plan.local_compliance)
         mc._exu = exu
         bm.contact = mc
         nc = mc.n
@@ -217,6 +217,22 @@ def build_model(scenario: Scenario, plan: PassagePlan, floor: bool = False) -> B
             forceUserFunction=mc.force_function(),  # type: ignore[arg-type]
             jacobianUserFunction=mc.jacobian_function(), visualization=vis))
     return bm
+
+
+def newton_absolute_tolerance(plan: PassagePlan) -> float:
+    """Absolute Newton tolerance of the passage [N]: ``newton_tolerance`` x R_ref.
+
+    Exudyn's relative criterion compares the residual with the step's initial (predictor)
+    residual. On a smooth rail that is the change of the wheels' consistent nodal loads per step,
+    R_ref = sum Q0 min(1, v h / l_e) (~1 kN in one_axle_uic60 at 20 m/s, l_e = 0.1 m; the
+    measured initial residual is ~120 N), with roughness it is ~10x larger (1.5 kN): the same
+    residual after one iteration (0.2-0.35 N, set by the stored Jacobian's contact position) was
+    accepted with roughness but not on the smooth rail, which took 1.7 iterations per step
+    against 1.1. The absolute tolerance on the fixed scale R_ref makes the accepted residual the
+    same in both cases (issue 11).
+    """
+    r_ref = float(np.sum(plan.static_loads)) * min(1.0, plan.speed * plan.h / plan.le)
+    return float(plan.newton_tolerance) * r_ref
 
 
 def solver_settings(plan: PassagePlan, end_time: float | None = None,
@@ -242,14 +258,16 @@ def solver_settings(plan: PassagePlan, end_time: float | None = None,
     ti.generalizedAlpha.computeInitialAccelerations = True
     ti.newton.useModifiedNewton = True
     ti.newton.relativeTolerance = float(plan.newton_tolerance)
-    ti.newton.absoluteTolerance = 1e-10
+    ti.newton.absoluteTolerance = newton_absolute_tolerance(plan)
     ti.adaptiveStep = True
     ti.reuseConstantMassMatrix = True
     ss.show.computationTime = False
     ss.show.statistics = False
     st = ss.staticSolver
     st.newton.relativeTolerance = 1e-10
-    st.newton.absoluteTolerance = 1e-6
+    # the residual's round-off floor grows with the element stiffness EI / l_e^3 (2e-6 N at
+    # l_e = 0.025 m, where a fixed 1e-6 N stalled the static solve): 1e-9 of the train's weight
+    st.newton.absoluteTolerance = max(1e-6, 1e-9 * float(np.sum(plan.static_loads)))
     st.numberOfLoadSteps = 1
     st.verboseMode = 0
     return ss
