@@ -138,6 +138,31 @@ def _rail_change(scenario: Scenario, fc: np.ndarray, x: np.ndarray, L: float, sl
     return cur, change
 
 
+class ModelSizeError(ValueError):
+    """The model would be too large to build; the message gives the estimate and the inputs."""
+
+
+def _check_model_size(scenario: Scenario, n_modes: int, L: float, n_freq: int,
+                      wavelength: float) -> None:
+    """Refuse, before anything is allocated, a rail that needs more than ``MAX_RAIL_MODES`` modes.
+
+    The sine modes must resolve the free bending wavelength at the highest frequency over the
+    rail length 2L; the memory estimate counts one complex (n_freq, N) array of the convergence
+    check (the solution holds several, on more frequencies).
+    """
+    if n_modes <= MAX_RAIL_MODES:
+        return
+    rail = scenario.track.rail
+    gib = 16.0 * n_freq * n_modes / 2**30
+    raise ModelSizeError(
+        f"track.rail: the bending wavelength at frequency.max_hz = {scenario.frequency.max_hz:g} "
+        f"Hz is {wavelength:.3g} m, which needs about {n_modes:.3g} Ritz modes over 2L = "
+        f"{2 * L:.4g} m (limit {MAX_RAIL_MODES}; {gib:.3g} GiB for each array of the "
+        f"{n_freq} check frequencies alone): check track.rail.second_moment = "
+        f"{rail.second_moment:g} m^4 and track.rail.mass_per_length = "
+        f"{rail.mass_per_length:g} kg/m")
+
+
 def _converged_rail_modes(scenario: Scenario, f_range: np.ndarray, x: np.ndarray, L: float,
                           sl_check: Any) -> ModeConvergence:
     """Number of rail modes for ``modes = auto``, and the convergence reached.
@@ -158,6 +183,7 @@ def _converged_rail_modes(scenario: Scenario, f_range: np.ndarray, x: np.ndarray
         return ModeConvergence(N, change, rail.tolerance, False)
     kmax = _rail.bending_wavenumber(rail, 2.0 * np.pi * fc[-1])
     N = max(16, int(math.ceil(kmax * 2.0 * L / np.pi)))
+    _check_model_size(scenario, N, L, fc.size, 2.0 * np.pi / kmax)
     _, prev = track_receptances(scenario, fc, x, L, N, sl_check)
     while True:
         N2 = int(math.ceil(1.25 * N))

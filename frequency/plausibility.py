@@ -127,7 +127,7 @@ def range_warnings(data: Any) -> list[str]:
     Returns
     -------
     list of str
-        ``"<key> = <value> <unit> is outside the typical range <lo>..<hi> <unit> (<source>)"``.
+        ``"<key> = <value> [<unit>] is outside the typical range <lo>..<hi> [<unit>] (<source>)"``.
     """
     if hasattr(data, "model_dump"):
         data = data.model_dump(exclude_none=True, exclude={"sweep"})
@@ -136,7 +136,7 @@ def range_warnings(data: Any) -> list[str]:
         generic = ".".join("*" if part.isdigit() else part for part in path.split("."))
         for rng in TYPICAL_RANGES:
             if fnmatch.fnmatchcase(generic, rng.pattern) and not rng.low <= value <= rng.high:
-                out.append(f"{path} = {value:g} {rng.unit} is outside the typical range "
-                           f"{rng.low:g}..{rng.high:g} {rng.unit} ({rng.source})")
+                out.append(f"{path} = {value:g} [{rng.unit}] is outside the typical range "
+                           f"{rng.low:g}..{rng.high:g} [{rng.unit}] ({rng.source})")
                 break
     return out

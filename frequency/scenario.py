@@ -219,8 +219,8 @@ class Rail(_Section):
     @field_validator("modes")
     @classmethod
     def _modes(cls, v: Any) -> Any:
-        if v != "auto" and v < 1:
-            raise PydanticCustomError("ge", "must be >= 1 or 'auto'")
+        if v != "auto" and not 1 <= v <= 8192:  # frequency.model.MAX_RAIL_MODES
+            raise PydanticCustomError("range", "must be in 1..8192 or 'auto'")
         return v
 
 

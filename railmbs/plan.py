@@ -262,6 +262,7 @@ def make_plan(scenario: Scenario, seed: int | np.random.SeedSequence | None = No
 
     T = run / v
     n_steps = int(math.ceil(T / h - 1e-9))
+    _check_size(L, le, n_steps)
     t_eval = sim.settle_length / v
     t = h * np.arange(n_steps + 2)
     s_w = -a[None, :] + v * t[:, None]  # (nt, p) position of each wheel in s
@@ -325,6 +326,31 @@ def make_plan(scenario: Scenario, seed: int | np.random.SeedSequence | None = No
 #: elements per bending wavelength at f_max at which the moving contact's element-passing lines are
 #: converged (issue 11, ``docs/time_domain.md``); the default of ``elements_per_wavelength``
 CONVERGED_ELEMENTS_PER_WAVELENGTH = 20.0
+
+
+#: largest rail FE model and number of time steps a passage is built with [-]
+MAX_RAIL_ELEMENTS = 20_000
+MAX_TIME_STEPS = 5_000_000
+
+
+def _check_size(track_length: float, le: float, n_steps: int) -> None:
+    """Refuse, before anything is built, a passage past :data:`MAX_RAIL_ELEMENTS` or steps.
+
+    The estimate names the rail elements (2 DOF per node, Hermite beam) and the time steps, and
+    the settings that set them, so that a unit slip (a rail 1e10 times too flexible, a time step
+    1e6 times too small) costs a line instead of the machine's memory.
+    """
+    n_el = int(math.ceil(track_length / le))
+    if n_el > MAX_RAIL_ELEMENTS:
+        raise PlanError(
+            f"the rail model would have {n_el} elements ({2 * (n_el + 1)} rail DOF; limit "
+            f"{MAX_RAIL_ELEMENTS}): element length {le:.3g} m over {track_length:.4g} m of track; "
+            "check track.rail.second_moment, track.rail.mass_per_length, "
+            "simulation.element_length and simulation.elements_per_wavelength")
+    if n_steps > MAX_TIME_STEPS:
+        raise PlanError(
+            f"the passage would take {n_steps} time steps (limit {MAX_TIME_STEPS}): check "
+            "simulation.time_step, simulation.evaluation_length and the speed")
 
 
 def _element_length(scenario: Scenario, props: RailProperties, f_max: float,

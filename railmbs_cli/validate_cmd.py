@@ -8,7 +8,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from railmbs_cli.common import Subparsers
+from railmbs_cli.common import Subparsers, int_at_least, out_dir, positive_float
 
 
 def add_parser(sub: Subparsers) -> None:
@@ -37,19 +37,20 @@ def add_parser(sub: Subparsers) -> None:
     p.add_argument("--support", choices=("both", "continuous", "discrete", "scenario"),
                    default=None, help="cases to run (default: both for the acceptance case, "
                    "the scenario's own support when SCENARIO is given)")
-    p.add_argument("--passages", type=int, default=None,
+    p.add_argument("--passages", type=int_at_least(2), default=None,
                    help="passages of the main ensemble (default: sized for +-1.5 %% on sigma_Q)")
-    p.add_argument("--discrete-passages", type=int, default=None,
+    p.add_argument("--discrete-passages", type=int_at_least(2), default=None,
                    help="passages of the discrete-support case (default: "
                    "validation.discrete_passages)")
     p.add_argument("--executor", choices=("process", "dask", "serial"), default="process",
                    help="process pool (default), Dask LocalCluster, or serial")
-    p.add_argument("--workers", type=int, default=None, help="number of workers (default: CPUs)")
+    p.add_argument("--workers", type=int_at_least(1), default=None,
+                   help="number of workers (default: CPUs)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="address of a running Dask scheduler (tcp://host:8786)")
-    p.add_argument("--speeds", type=float, nargs="+", default=None,
+    p.add_argument("--speeds", type=positive_float("m/s"), nargs="+", default=None,
                    help="linearity study speeds [m/s]")
-    p.add_argument("--scales", type=float, nargs="+", default=None,
+    p.add_argument("--scales", type=positive_float(), nargs="+", default=None,
                    help="linearity study roughness amplitude factors [-]")
     p.add_argument("--no-flat", action="store_true", help="linearity study without wheel flat")
     p.add_argument("--fresh", action="store_true",
@@ -78,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
     name = args.scenario or pipeline.ACCEPTANCE_SCENARIO
     sc = frequency.load_scenario(name, args.overrides)
     suffix = "linearity" if args.study == "linearity" else "validate"
-    out = args.out if args.out is not None else Path("out") / f"{sc.name}-{suffix}"
+    out = out_dir(args, sc.name, suffix)
     if args.fresh and (out / "passages").is_dir():
         shutil.rmtree(out / "passages")
     kw = dict(kind=args.executor, workers=args.workers, scheduler=args.scheduler,

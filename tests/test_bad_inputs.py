@@ -5,7 +5,8 @@ expected outcome:
 
 * ``error``: exit code 2, exactly one line on stderr, naming the key/option/file (``needle``);
 * ``warning``: exit code 0, a ``warning`` line on stderr naming the key (``needle``);
-* ``ok``: exit code 0 and no warning (a legal value at the edge of its range).
+* ``ok``: exit code 0 and no warning (a legal value at the edge of its range);
+* ``run``: exit code 0, warnings allowed (legal, but the physics may be doubtful).
 
 Nothing may be half-written: an ``error`` leaves no output files behind.
 """
@@ -25,7 +26,7 @@ class Case:
     """One campaign entry: the command line, the expected outcome and what stderr must name."""
 
     argv: tuple[str, ...]
-    expect: str  # "error" | "warning" | "ok"
+    expect: str  # "error" | "warning" | "ok" | "run"
     needle: str = ""
 
 
@@ -66,7 +67,8 @@ for _k in _POSITIVE_KEYS[:10] + _NONNEGATIVE_KEYS:
     CASES[f"{_k}=inf"] = _frf(f"{_k}=inf")
 for _k in _NONNEGATIVE_KEYS:
     CASES[f"{_k}=-1"] = _frf(f"{_k}=-1")
-    CASES[f"{_k}=0 ok"] = _frf(f"{_k}=0", expect="ok")
+    # legal; it may warn (zero damping can let the contact separate)
+    CASES[f"{_k}=0 runs"] = _frf(f"{_k}=0", expect="run")
 
 CASES.update({
     # physically impossible combinations and values
@@ -95,6 +97,13 @@ CASES.update({
     "unknown section": _frf("wagon.mass=1", needle="wagon"),
     "speed as list": _frf("speed_kmh=[1, 2]", needle="speed_kmh"),
     "section as number": _frf("track.rail=5", needle="track.rail"),
+    # model size estimated before anything is allocated
+    "rail second moment 1e-20": _frf("track.rail.second_moment=1e-20", needle="track.rail"),
+    "rail modes 1e5": _frf("track.rail.modes=100000", needle="track.rail.modes"),
+    "simulate rail 1e-20": Case(("simulate", "-o", "out", "--no-progress", "--set",
+                                 "track.rail.second_moment=1e-20"), "error", "rail model"),
+    "simulate time step 1e-9": Case(("simulate", "-o", "out", "--no-progress", "--set",
+                                     "simulation.time_step=1e-9"), "error", "time steps"),
     # typical-range warnings: legal, unusual values run with a warning
     "second moment 1e-4 warns": _frf("track.rail.second_moment=1e-4", expect="warning"),
     "pad stiffness unit slip warns": _frf("track.railpad.stiffness_per_length=217",
@@ -200,6 +209,8 @@ def test_bad_input(name: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
         assert rc == 0, err[-500:]
         warnings = [ln for ln in lines if "warning" in ln]
         assert warnings and any(case.needle in w for w in warnings), err
+    elif case.expect == "run":
+        assert rc == 0, err[-500:]
     else:
         assert rc == 0, err[-500:]
         assert not [ln for ln in lines if "warning" in ln], err

@@ -90,8 +90,8 @@ def test_readme_commands_after_plain_install(installed: Path, tmp_path: Path) ->
     r = _run([str(installed / "railmbs"), "validate", "-o", "out/validate", "--passages", "2",
               "--discrete-passages", "2", "--executor", "serial", "--no-progress"],
              cwd=tmp_path, env=env)
-    # two passages cannot make the acceptance pass: a verdict (0 or 1) is the expected end
-    assert r.returncode in (0, 1), r.stderr[-3000:]
+    # two passages cannot resolve the acceptance: a verdict (0 PASS, 1 FAIL, 3 UNRESOLVED)
+    assert r.returncode in (0, 1, 3), r.stderr[-3000:]
     assert "Traceback" not in r.stderr
     report = json.loads((tmp_path / "out/validate/validation.json").read_text(),
                         parse_constant=lambda c: None)

@@ -118,7 +118,7 @@ def test_frf_cli_warns_on_stderr_and_in_summary(tmp_path, capsys):
     s = json.loads((out / "summary.json").read_text())
     # linearity, contact loss, band past max_hz; and amplitude_scale outside its typical range
     assert len(s["warnings"]) == 4
-    assert s["warnings"][0].startswith("roughness.amplitude_scale = 10000 - is outside")
+    assert s["warnings"][0].startswith("roughness.amplitude_scale = 10000 [-] is outside")
     assert err == [f"railmbs frf: warning: {w}" for w in s["warnings"]]
 
 
