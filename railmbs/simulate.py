@@ -20,9 +20,13 @@ one to two iterations per step without paying a factorisation every step.
 """
 from __future__ import annotations
 
+import contextlib
 import math
+import signal
+import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from types import FrameType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -42,6 +46,40 @@ __all__ = ["simulate", "SimulationError", "run_passage"]
 
 class SimulationError(RuntimeError):
     """The solver failed (after Exudyn's adaptive step reduction)."""
+
+
+@contextlib.contextmanager
+def _signals_stop(state: dict[str, Any]) -> Iterator[None]:
+    """During the time integration, SIGINT and SIGTERM end the run cleanly.
+
+    Exudyn turns an exception raised inside a user function (``KeyboardInterrupt`` included) into
+    a solver error with its own multi-line traceback, so the handlers only record the signal; the
+    pre-step function then returns False (Exudyn stops after the step) and the signal's previous
+    handler is called here, outside Exudyn (``KeyboardInterrupt`` for SIGINT). Main thread only
+    (Python's rule for signal handlers); elsewhere the run is left as it is.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    sigs = (signal.SIGINT, signal.SIGTERM)
+    previous = {s: signal.getsignal(s) for s in sigs}
+
+    def record(signum: int, frame: FrameType | None) -> None:
+        state["signal"] = signum
+
+    for s in sigs:
+        signal.signal(s, record)
+    try:
+        yield
+    finally:
+        for s in sigs:
+            signal.signal(s, previous[s])
+    received = state.get("signal")
+    if received:
+        handler = previous[signal.Signals(received)]
+        if callable(handler):
+            handler(received, None)
+        raise KeyboardInterrupt
 
 
 def _cubic_weights(t: np.ndarray) -> np.ndarray:
@@ -227,6 +265,8 @@ def run_passage(scenario: Scenario, plan: PassagePlan, floor: bool = False,
     def pre_step(mbs: Any, t: float) -> bool:
         # called before the step to t (= t_{n+1}); the current coordinates are those at the end
         # of the previous step, i.e. at the t of the previous call (0 at the first call)
+        if state.get("signal"):
+            return False  # Ctrl-C or SIGTERM: Exudyn ends the integration after this step
         u = t * inv_h
         k = int(u + 0.5)
         if rec is not None:
@@ -249,8 +289,10 @@ def run_passage(scenario: Scenario, plan: PassagePlan, floor: bool = False,
     mbs.SetPreStepUserFunction(pre_step)
     t0 = time.perf_counter()
     try:
-        # exudyn's __init__.pyi declares SolveSystem(mainSystem, simulationSettings) without self
-        ok = solver.SolveSystem(mbs, ss)  # type: ignore[call-arg, misc]
+        with _signals_stop(state):
+            # exudyn's __init__.pyi declares SolveSystem(mainSystem, simulationSettings)
+            # without self
+            ok = solver.SolveSystem(mbs, ss)  # type: ignore[call-arg, misc]
     except Exception as exc:
         raise SimulationError(f"time integration failed: {exc}") from None
     finally:

@@ -2,9 +2,16 @@
 from __future__ import annotations
 
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import exudyn  # noqa: F401  (a missing Exudyn must fail these tests, not skip them)
 import numpy as np
+import pytest
 import xarray as xr
 
 from railmbs_cli.main import main
@@ -55,3 +62,20 @@ def test_simulate_bad_input_exits_2(tmp_path, capsys):
     rc = main(["simulate", "one_axle_uic60", "-o", str(tmp_path), "--no-progress",
                "--set", "simulation.track_length=5"])
     assert rc == 2
+
+
+@pytest.mark.parametrize("sig, code, text", [(signal.SIGINT, 130, "interrupted"),
+                                             (signal.SIGTERM, 143, "terminated (SIGTERM)")])
+def test_interrupted_simulate_prints_one_line(tmp_path, sig, code, text):
+    """Ctrl-C or SIGTERM during the time integration: one line, exit 130/143, no files."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "railmbs_cli.main", "simulate", "-o", "sim", "--no-progress",
+         "--no-figures", "--set", "simulation.evaluation_length=400"],
+        cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])})
+    time.sleep(8.0)  # inside the time integration (the static solve takes ~1 s)
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == code, err[-2000:]
+    assert err.strip() == f"railmbs simulate: {text}"
+    assert not any((tmp_path / "sim").iterdir())
