@@ -174,10 +174,37 @@ CASES.update({
     "ground cs negative": Case(("ground", "-o", "out", "--set", "ground.shear_wave_speed=-180"),
                                "error", "ground.shear_wave_speed"),
 })
+_GF = ("ground-frf", "near.npy", "far.npy", "--distances", "8", "24", "--fs", "500", "-o", "out",
+       "--no-figures")
+CASES.update({
+    "ground-frf same file twice": Case(("ground-frf", "near.npy", "near.npy", "--distances", "8",
+                                        "24", "--fs", "500", "-o", "out"), "error", "identical"),
+    "ground-frf missing record": Case(("ground-frf", "nope.csv", "far.npy", "--distances", "8",
+                                       "24", "-o", "out"), "error", "nope.csv"),
+    "ground-frf 3-column npy": Case(("ground-frf", "three.npy", "far.npy", "--distances", "8",
+                                     "24", "-o", "out"), "error", "choose the signal"),
+    "ground-frf scale nan": Case(_GF + ("--scale", "nan"), "error", "--scale"),
+    "ground-frf wav with --fs": Case(("ground-frf", "a.wav", "a.wav", "--distances", "8", "24",
+                                      "--fs", "400", "-o", "out"), "error", "WAV header"),
+    "ground-frf coherence 0": Case(_GF + ("--coherence-min", "0"), "error", "coherence"),
+    "ground-frf fmin >= fmax": Case(_GF + ("--fmin", "50", "--fmax", "20"), "error", "fmin"),
+    "ground-frf fmax > Nyquist": Case(_GF + ("--fmax", "400"), "error", "fmax"),
+    "ground-frf n < 0": Case(_GF + ("--n", "-0.5"), "error", "n"),
+    "ground-frf density < 0": Case(_GF + ("--density", "-1"), "error", "density"),
+    "ground-frf poisson 0.5": Case(_GF + ("--poisson", "0.5"), "error", "oisson"),
+})
 
 
 def _prepare(folder: Path) -> None:
-    """Files the cases refer to: a plain file, a binary, an empty and a broken TOML file."""
+    """Files the cases refer to: a plain file, broken TOML files, records."""
+    import numpy as np
+    from scipy.io import wavfile
+
+    x = np.random.default_rng(1).standard_normal((4000, 3))
+    np.save(folder / "near.npy", x[:, 0])
+    np.save(folder / "far.npy", 0.3 * x[:, 1])
+    np.save(folder / "three.npy", x)
+    wavfile.write(folder / "a.wav", 500, (1000 * x[:, 0]).astype(np.int16))
     (folder / "afile").write_text("not a folder\n")
     (folder / "binary.toml").write_bytes(bytes(range(256)) * 4)
     (folder / "empty.toml").write_text("")
@@ -219,3 +246,16 @@ def test_bad_input(name: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
 def test_campaign_size() -> None:
     assert len(CASES) >= 150
     assert sys.version_info >= (3, 11)
+
+
+def test_headerless_text_record_is_read_by_column_index(tmp_path: Path) -> None:
+    """A plain column of numbers (.txt) is data, not a header row; its columns are numbered."""
+    import numpy as np
+
+    from frequency.ground.records import read_record
+
+    x = np.random.default_rng(2).standard_normal((300, 2))
+    np.savetxt(tmp_path / "rec.txt", x, delimiter=",")
+    rec = read_record(tmp_path / "rec.txt", fs=100.0, column=1)
+    assert rec.data.size == 300 and np.allclose(rec.data, x[:, 1])
+    assert read_record(tmp_path / "rec.txt", fs=100.0).data[0] == pytest.approx(x[0, 0])

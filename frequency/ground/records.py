@@ -1,11 +1,13 @@
 """Reading measured vibration records (CSV, WAV, NumPy .npy) with clear one-line errors.
 
-* **CSV**: a header row; a ``time`` column [s] gives the sampling rate (it must be uniformly
-  spaced and increasing), otherwise ``fs`` must be given. The signal column is ``column`` or the
-  first column that is not ``time``.
+* **CSV** (``.csv``, ``.txt``): a header row; a ``time`` column [s] gives the sampling rate (it
+  must be uniformly spaced and increasing), otherwise ``fs`` must be given. The signal column is
+  ``column`` or the first column that is not ``time``. A file whose first row is numbers has no
+  header: its columns are numbered from 0 and ``fs`` must be given.
 * **WAV**: rate from the file; integer samples are scaled to [-1, 1) then multiplied by
   ``scale`` (the calibration, e.g. (m/s^2) per full scale); the channel is ``column`` (index).
-* **.npy**: a 1-D array (``fs`` required) or a 2-D array whose first column is time [s].
+* **.npy**: a 1-D array (``fs`` required), a 2-D array [time, signal], or [time, signals...] with
+  the signal chosen by ``column`` (index, 1 = the first signal).
 
 Every problem raises :class:`RecordError` (a ``ValueError``) naming the file.
 """
@@ -61,12 +63,14 @@ def _rate_from_time(t: np.ndarray, where: str) -> float:
     return float(1.0 / mean)
 
 
-def _merge_rate(fs_file: float | None, fs: float | None, where: str) -> float:
+def _merge_rate(fs_file: float | None, fs: float | None, where: str,
+                source: str = "time column") -> float:
     given = fs_file if fs_file is not None else fs
     if given is None:
         raise RecordError(f"{where}: no time column; give the sampling rate (fs [Hz])")
     if fs_file is not None and fs is not None and abs(fs_file - fs) > 1e-3 * fs:
-        raise RecordError(f"{where}: time column gives {fs_file:.6g} Hz but fs = {fs:.6g} Hz")
+        raise RecordError(f"{where}: the {source} gives {fs_file:.6g} Hz but fs = {fs:.6g} Hz "
+                          "(leave fs out)")
     rate = float(given)
     if not (np.isfinite(rate) and rate > 0):
         raise RecordError(f"{where}: sampling rate must be > 0 [Hz], got {rate}")
@@ -80,8 +84,15 @@ def _read_csv(p: Path, fs: float | None, column: str | int | None
     if len(rows) < 2:
         raise RecordError(f"{p}: CSV needs a header row and data rows")
     header = [h.strip() for h in rows[0]]
+    body = rows[1:]
     try:
-        table = np.array([[float(v) for v in row] for row in rows[1:]], dtype=float)
+        [float(h) for h in header]
+    except ValueError:
+        pass
+    else:  # the first row is data: no header, columns by index
+        header, body = [str(i) for i in range(len(header))], rows
+    try:
+        table = np.array([[float(v) for v in row] for row in body], dtype=float)
     except ValueError as exc:
         raise RecordError(f"{p}: non-numeric value in the data rows ({exc})") from None
     if table.ndim != 2 or table.shape[1] != len(header):
@@ -94,6 +105,8 @@ def _read_csv(p: Path, fs: float | None, column: str | int | None
             raise RecordError(f"{p}: no signal column besides 'time'")
         idx = cands[0]
     elif isinstance(column, int):
+        if not 0 <= column < len(header):
+            raise RecordError(f"{p}: no column {column} (columns 0..{len(header) - 1})")
         idx = column
     elif column in header:
         idx = header.index(column)
@@ -121,7 +134,7 @@ def _read_wav(p: Path, fs: float | None, column: str | int | None, scale: float
         if ch >= data.shape[1]:
             raise RecordError(f"{p}: channel {ch} requested, file has {data.shape[1]}")
         data = data[:, ch]
-    return data * scale, _merge_rate(float(rate), fs, str(p)), p.name
+    return data * scale, _merge_rate(float(rate), fs, str(p), "WAV header"), p.name
 
 
 def _read_npy(p: Path, fs: float | None, column: str | int | None
@@ -134,7 +147,12 @@ def _read_npy(p: Path, fs: float | None, column: str | int | None
     if arr.ndim == 1:
         return arr, _merge_rate(None, fs, str(p)), p.name
     if arr.ndim == 2 and arr.shape[1] >= 2:
+        if column is None and arr.shape[1] > 2:
+            raise RecordError(f"{p}: {arr.shape[1]} columns [time, {arr.shape[1] - 1} signals]: "
+                              f"choose the signal with column (1..{arr.shape[1] - 1})")
         idx = 1 if column is None else int(column)
+        if not 1 <= idx < arr.shape[1]:
+            raise RecordError(f"{p}: no signal column {idx} (1..{arr.shape[1] - 1}; 0 is time)")
         return arr[:, idx], _merge_rate(_rate_from_time(arr[:, 0], str(p)), fs, str(p)), p.name
     raise RecordError(f"{p}: expected a 1-D array or 2-D [time, signal...], got {arr.shape}")
 
@@ -166,6 +184,9 @@ def read_record(path: str | Path, fs: float | None = None, column: str | int | N
     p = Path(path)
     if not p.is_file():
         raise RecordError(f"record file not found: {p}")
+    if not (np.isfinite(scale) and scale != 0):
+        raise RecordError(f"scale = {scale}: the calibration factor [unit per file unit] must be "
+                          "finite and non-zero (--scale)")
     suffix = p.suffix.lower()
     if suffix in (".csv", ".txt"):
         data, rate, name = _read_csv(p, fs, column)
