@@ -55,13 +55,14 @@ def _signals_stop(state: dict[str, Any]) -> Iterator[None]:
     Exudyn turns an exception raised inside a user function (``KeyboardInterrupt`` included) into
     a solver error with its own multi-line traceback, so the handlers only record the signal; the
     pre-step function then returns False (Exudyn stops after the step) and the signal's previous
-    handler is called here, outside Exudyn (``KeyboardInterrupt`` for SIGINT). Main thread only
-    (Python's rule for signal handlers); elsewhere the run is left as it is.
+    handler is called here, outside Exudyn (``KeyboardInterrupt`` for SIGINT). Only signals that
+    already have a Python handler are taken over (a pool worker, whose SIGINT is ignored and whose
+    SIGTERM kills it at once, is left as it is); main thread only (Python's rule).
     """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    sigs = (signal.SIGINT, signal.SIGTERM)
+    sigs = [s for s in (signal.SIGINT, signal.SIGTERM) if callable(signal.getsignal(s))]
     previous = {s: signal.getsignal(s) for s in sigs}
 
     def record(signum: int, frame: FrameType | None) -> None:
@@ -78,7 +79,7 @@ def _signals_stop(state: dict[str, Any]) -> Iterator[None]:
     if received:
         handler = previous[signal.Signals(received)]
         if callable(handler):
-            handler(received, None)
+            handler(received, None)  # KeyboardInterrupt, or the CLI's Terminated
         raise KeyboardInterrupt
 
 

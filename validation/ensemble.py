@@ -16,6 +16,7 @@ import contextlib
 import hashlib
 import json
 import os
+import signal
 import sys
 import time
 import zipfile
@@ -239,6 +240,9 @@ def _terminate_workers(ex: ProcessPoolExecutor) -> None:
 
 def _worker_init() -> None:
     os.environ.update(BLAS_ENV)
+    # Ctrl-C reaches the whole process group: only the parent acts on it (it terminates the
+    # workers), so that no worker prints a KeyboardInterrupt traceback
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 class _SerialExecutor(Executor):
