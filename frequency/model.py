@@ -138,26 +138,30 @@ def _rail_change(scenario: Scenario, fc: np.ndarray, x: np.ndarray, L: float, sl
     return cur, change
 
 
+#: largest number of rail modes a model is built with at all: past it the input is refused [-]
+RAIL_MODES_SIZE_LIMIT = 8192
+
+
 class ModelSizeError(ValueError):
     """The model would be too large to build; the message gives the estimate and the inputs."""
 
 
 def _check_model_size(scenario: Scenario, n_modes: int, L: float, n_freq: int,
                       wavelength: float) -> None:
-    """Refuse, before anything is allocated, a rail that needs more than ``MAX_RAIL_MODES`` modes.
+    """Refuse, before any allocation, a rail needing more than ``RAIL_MODES_SIZE_LIMIT`` modes.
 
     The sine modes must resolve the free bending wavelength at the highest frequency over the
     rail length 2L; the memory estimate counts one complex (n_freq, N) array of the convergence
     check (the solution holds several, on more frequencies).
     """
-    if n_modes <= MAX_RAIL_MODES:
+    if n_modes <= RAIL_MODES_SIZE_LIMIT:
         return
     rail = scenario.track.rail
     gib = 16.0 * n_freq * n_modes / 2**30
     raise ModelSizeError(
         f"track.rail: the bending wavelength at frequency.max_hz = {scenario.frequency.max_hz:g} "
         f"Hz is {wavelength:.3g} m, which needs about {n_modes:.3g} Ritz modes over 2L = "
-        f"{2 * L:.4g} m (limit {MAX_RAIL_MODES}; {gib:.3g} GiB for each array of the "
+        f"{2 * L:.4g} m (limit {RAIL_MODES_SIZE_LIMIT}; {gib:.3g} GiB for each array of the "
         f"{n_freq} check frequencies alone): check track.rail.second_moment = "
         f"{rail.second_moment:g} m^4 and track.rail.mass_per_length = "
         f"{rail.mass_per_length:g} kg/m")
