@@ -36,8 +36,8 @@ def _number_type(kind: type, low: float, inclusive: bool, unit: str) -> Callable
                 f"{text!r} is not {'an integer' if kind is int else 'a number'}") from None
         if not math.isfinite(value) or (value < low if inclusive else value <= low):
             rel = ">=" if inclusive else ">"
-            raise argparse.ArgumentTypeError(f"{text} {unit}must be {rel} {low:g}".replace(
-                "  ", " "))
+            shown = f"{text} {unit}" if unit else text
+            raise argparse.ArgumentTypeError(f"{shown} must be {rel} {low:g}")
         return value
 
     check.__name__ = f"{kind.__name__} {'>=' if inclusive else '>'} {low:g}"
@@ -51,7 +51,7 @@ def int_at_least(low: int) -> Callable[[str], int]:
 
 def positive_float(unit: str = "") -> Callable[[str], float]:
     """Argparse type: a finite number > 0 (``unit`` such as ``"m/s"`` is named in the error)."""
-    return _number_type(float, 0.0, False, f"{unit} " if unit else "")
+    return _number_type(float, 0.0, False, unit)
 
 
 class OutputDirError(ValueError):

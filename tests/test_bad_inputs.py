@@ -12,7 +12,6 @@ Nothing may be half-written: an ``error`` leaves no output files behind.
 """
 from __future__ import annotations
 
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -244,8 +243,11 @@ def test_bad_input(name: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
 
 
 def test_campaign_size() -> None:
+    """The issue asks for at least 150 cases, each class of input represented."""
     assert len(CASES) >= 150
-    assert sys.version_info >= (3, 11)
+    kinds = {c.argv[0] for c in CASES.values()}
+    assert kinds == {"frf", "sweep", "validate", "simulate", "ground", "ground-frf"}
+    assert {c.expect for c in CASES.values()} == {"error", "warning", "ok", "run"}
 
 
 def test_headerless_text_record_is_read_by_column_index(tmp_path: Path) -> None:
