@@ -23,7 +23,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["TypicalRange", "TYPICAL_RANGES", "range_warnings"]
+__all__ = ["TypicalRange", "TYPICAL_RANGES", "typical_range", "range_warnings"]
 
 
 @dataclass(frozen=True)
@@ -116,6 +116,12 @@ def _leaves(obj: Any, path: str = "") -> list[tuple[str, float]]:
     return []
 
 
+def typical_range(path: str) -> TypicalRange | None:
+    """The entry of :data:`TYPICAL_RANGES` for a key path (list indices or ``*``), if any."""
+    generic = ".".join("*" if part.isdigit() else part for part in path.split("."))
+    return next((r for r in TYPICAL_RANGES if fnmatch.fnmatchcase(generic, r.pattern)), None)
+
+
 def range_warnings(data: Any) -> list[str]:
     """One line per scenario value outside its typical range (:data:`TYPICAL_RANGES`).
 
@@ -133,10 +139,8 @@ def range_warnings(data: Any) -> list[str]:
         data = data.model_dump(exclude_none=True, exclude={"sweep"})
     out = []
     for path, value in _leaves(data):
-        generic = ".".join("*" if part.isdigit() else part for part in path.split("."))
-        for rng in TYPICAL_RANGES:
-            if fnmatch.fnmatchcase(generic, rng.pattern) and not rng.low <= value <= rng.high:
-                out.append(f"{path} = {value:g} [{rng.unit}] is outside the typical range "
-                           f"{rng.low:g}..{rng.high:g} [{rng.unit}] ({rng.source})")
-                break
+        rng = typical_range(path)
+        if rng is not None and not rng.low <= value <= rng.high:
+            out.append(f"{path} = {value:g} [{rng.unit}] is outside the typical range "
+                       f"{rng.low:g}..{rng.high:g} [{rng.unit}] ({rng.source})")
     return out

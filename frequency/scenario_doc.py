@@ -5,7 +5,6 @@ checks that the committed file is up to date, so the documentation cannot drift 
 """
 from __future__ import annotations
 
-import fnmatch
 import typing
 from typing import Any
 
@@ -14,7 +13,7 @@ from pydantic import BaseModel
 from pydantic.fields import FieldInfo
 
 from frequency import scenario as scn
-from frequency.plausibility import TYPICAL_RANGES
+from frequency.plausibility import typical_range
 
 
 def _models_in(ann: Any) -> list[type[BaseModel]]:
@@ -51,10 +50,8 @@ def _hard_bounds(f: FieldInfo) -> str:
 
 def _typical(path: str) -> str:
     """The typical range (warning outside) of a key path, from :mod:`frequency.plausibility`."""
-    for rng in TYPICAL_RANGES:
-        if fnmatch.fnmatchcase(path, rng.pattern):
-            return f"{rng.low:g}..{rng.high:g} ({rng.source})"
-    return ""
+    rng = typical_range(path)
+    return f"{rng.low:g}..{rng.high:g} ({rng.source})" if rng is not None else ""
 
 
 def reference_markdown() -> str:

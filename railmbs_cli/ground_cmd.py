@@ -64,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         pred = predict(res, sc.ground, sc.track.sleeper.length)
-    notes = sorted({str(w.message) for w in caught})
+    warning_lines = list(pred.info["warnings"]) + sorted({str(w.message) for w in caught})
     f, d = pred.f_hz, pred.distances
 
     cols = {"f_hz": f}
@@ -106,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
         "distances_m": d,
         "soil": sc.ground.model_dump(),
         "assumptions": pred.info,
-        "warnings": list(pred.info["warnings"]) + notes,
+        "warnings": warning_lines,
         "rms": {
             "displacement_m": r["displacement"],
             "velocity_m_s": r["velocity"],
@@ -157,8 +157,6 @@ def run(args: argparse.Namespace) -> int:
 
     for note in pred.info["band_notes"]:
         print(f"note: {note}")
-    for w in pred.info["warnings"]:
-        print(f"warning: {w}", file=sys.stderr)
     info = pred.info
     print(f"source: {info['source_model']}, rails {info['rails']} (PSD factor "
           f"{info['rail_psd_factor']:g}), footprint pressure {info['footprint_pressure']}")
@@ -171,6 +169,6 @@ def run(args: argparse.Namespace) -> int:
         print(f"{dist:9.3g} {r['velocity'][j] * 1e3:11.4g} {lv[j]:7.1f} "
               f"{r['acceleration'][j]:11.4g} {r['kb_eff'][j] * 1e3:12.4g}")
     print(f"written {len(written)} files to {out}/")
-    for note in notes:
-        print(f"warning: {note}", file=sys.stderr)
+    for w in warning_lines:
+        print(f"warning: {w}", file=sys.stderr)
     return 0

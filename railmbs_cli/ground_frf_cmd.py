@@ -13,7 +13,7 @@ import sys
 import warnings
 from pathlib import Path
 
-from railmbs_cli.common import Subparsers
+from railmbs_cli.common import Subparsers, ensure_out_dir
 
 DEFAULT_DENSITY = 1850.0  # kg/m^3, medium-dense sandy loam (docs/ground.md, section 5)
 
@@ -138,6 +138,7 @@ def run(args: argparse.Namespace) -> int:
     check_density(rho)
     if nu is not None:
         check_poisson_ratio(nu)
+    out = ensure_out_dir(args.out)
     col = _column(args.column)
     x = read_record(args.near, fs=args.fs, column=col, scale=args.scale)
     y = read_record(args.far, fs=args.fs, column=col, scale=args.scale)
@@ -155,8 +156,6 @@ def run(args: argparse.Namespace) -> int:
     soil: dict[str, object] = dict(moduli)
     soil["assumptions_source"] = source
 
-    out = args.out
-    out.mkdir(parents=True, exist_ok=True)
     u2 = f"({args.unit})^2/Hz"
     written = [files.write_csv(out / "frf.csv", {
         "f_hz": cs.f_hz,
