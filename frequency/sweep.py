@@ -121,8 +121,7 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
     if mode == "grid":
         dims = [k.replace(".", "__") for k in keys]
         shape = [len(params[k]) for k in keys]
-        coords = {d: (d, list(params[k]), {"key": k})
-                                  for d, k in zip(dims, keys)}
+        coords = {d: (d, list(params[k]), {"key": k}) for d, k in zip(dims, keys)}
     else:
         dims, shape = ["case"], [len(cases)]
         coords = {"case": np.arange(len(cases))}

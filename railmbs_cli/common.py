@@ -40,7 +40,6 @@ def _number_type(kind: type, low: float, inclusive: bool, unit: str) -> Callable
             raise argparse.ArgumentTypeError(f"{shown} must be {rel} {low:g}")
         return value
 
-    check.__name__ = f"{kind.__name__} {'>=' if inclusive else '>'} {low:g}"
     return check
 
 

@@ -9,8 +9,7 @@ import argparse
 import importlib
 import signal
 import sys
-from types import FrameType
-from types import ModuleType
+from types import FrameType, ModuleType
 
 #: sub-command name -> module implementing it (imported only when needed)
 COMMANDS: dict[str, str] = {
@@ -77,8 +76,9 @@ def _os_error(exc: OSError) -> str:
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; returns the process exit code.
 
-    0 success, 1 a verdict FAIL (``validate``), 2 bad input (one line on stderr naming the key,
-    option or file, the value and the unit), 130 interrupted (Ctrl-C).
+    0 success, 1 a verdict FAIL and 3 UNRESOLVED (``validate``), 2 bad input (one line on stderr
+    naming the key, option or file, the value and the unit), 130 interrupted (Ctrl-C), 143
+    terminated (SIGTERM).
     """
     parser = build_parser()
     args = parser.parse_args(argv)
