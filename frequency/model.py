@@ -34,8 +34,8 @@ from frequency import roughness as _rough
 from frequency import sleeper as _sleeper
 from frequency import validity as _validity
 from frequency import vehicle as _vehicle
+from frequency.quantities import info as quantity_info
 from frequency.results import (
-    QUANTITY_INFO,
     FrequencyResult,
     ModeConvergence,
     Quantity,
@@ -363,8 +363,8 @@ def solve(scenario: Scenario) -> FrequencyResult:
         frf = T @ H
         u = np.einsum("fij,fj->fi", frf, rho)
         psd = S_xi[:, None] * np.abs(u) ** 2
-        unit, desc = QUANTITY_INFO[name]
-        quantities[name] = Quantity(name, unit, desc, frf, psd, np.sqrt(var[k]), u)
+        qi = quantity_info(name)
+        quantities[name] = Quantity(name, qi.unit, qi.description, frf, psd, np.sqrt(var[k]), u)
     rel = integral.relative_error.reshape(len(names), a.size)
     quadrature = SigmaQuadrature(
         band_hz=(band.lo_hz, band.hi_hz),

@@ -4,65 +4,22 @@
 wheel its FRF from the roughness, one-sided PSD [unit^2/Hz] and standard deviation; plus the
 receptances of vehicle, rail and sleeper. :meth:`FrequencyResult.write` writes ``summary.json``,
 ``psd.csv``, ``receptance.csv`` and ``results.nc`` (xarray/netCDF, complex FRFs, units as
-attributes).
+attributes). Names, units and the wheel naming are those of :mod:`frequency.quantities` (the
+``wheel`` coordinate 1..p, CSV columns ``Q_w1 [N^2/Hz]``); every file carries the
+``schema_version`` of :mod:`frequency.outputs`, ``summary.json`` the provenance.
 """
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-__all__ = ["Quantity", "FrequencyResult", "QUANTITY_INFO", "ModeConvergence", "SigmaQuadrature",
-           "SCHEMA_VERSION", "code_version"]
+from frequency import outputs
+from frequency.quantities import psd_unit, wheel_column, wheel_coordinate
 
-#: version of the layout of ``summary.json`` [-]; 2: sigmas from the converged quadrature, with
-#: ``sigma_quadrature``, ``warnings``, ``schema_version`` and ``code_version``
-SCHEMA_VERSION = 2
-
-
-def code_version() -> str:
-    """Version of railmbs that wrote a file: the package version, plus the git commit if known.
-
-    ``0.1.0+g36db869`` (``.dirty`` with uncommitted changes) from a git checkout, else the
-    installed package version.
-    """
-    import subprocess
-    from importlib import metadata
-
-    try:
-        ver = metadata.version("railmbs")
-    except metadata.PackageNotFoundError:
-        ver = "unknown"
-    here = Path(__file__).resolve().parent
-    try:
-        rev = subprocess.run(["git", "-C", str(here), "rev-parse", "--short", "HEAD"],
-                             capture_output=True, text=True, timeout=5, check=True).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"],
-            capture_output=True, text=True, timeout=5, check=True).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return ver
-    return f"{ver}+g{rev}" + (".dirty" if dirty else "") if rev else ver
-
-
-#: name -> (SI unit, description); "under wheel i" throughout
-QUANTITY_INFO: dict[str, tuple[str, str]] = {
-    "Q": ("N", "dynamic wheel-rail contact force (compression positive)"),
-    "Q1": ("N", "railpad force per rail seat under the wheel"),
-    "Q2": ("N", "force into the ground (ballast springs and dampers) under the half sleeper"),
-    "v1": ("m", "rail deflection under the wheel (downward positive)"),
-    "v2": ("m", "sleeper deflection at the rail seat under the wheel"),
-    "z": ("m", "wheel-centre displacement (downward positive)"),
-    "M1": ("N m", "rail bending moment under the wheel (sagging positive)"),
-    "M2_seat": ("N m", "sleeper bending moment at the rail seat"),
-    "M2_centre": ("N m", "sleeper bending moment at the sleeper centre"),
-    "a1": ("m/s^2", "rail acceleration under the wheel"),
-    "a2": ("m/s^2", "sleeper acceleration at the rail seat under the wheel"),
-    "az": ("m/s^2", "wheel-centre acceleration"),
-}
+__all__ = ["Quantity", "FrequencyResult", "ModeConvergence", "SigmaQuadrature"]
 
 
 @dataclass(frozen=True)
@@ -242,16 +199,17 @@ class FrequencyResult:
 
     # ------------------------------------------------------------------------------ files
     def summary(self) -> dict[str, Any]:
-        """JSON-ready summary: scenario, speed, loads, k_lin, modes, sigmas with units."""
-        sig = {
-            n: {"unit": q.unit, "description": q.description,
-                "per_wheel": {f"w{i + 1}": float(v) for i, v in enumerate(q.sigma)}}
-            for n, q in self.quantities.items()
-        }
+        """JSON-ready summary: provenance, speed, loads, k_lin, modes, sigmas with units.
+
+        ``sigma`` maps each quantity to its ``unit``, ``description`` and ``per_wheel`` (a list
+        in wheel order 1..p, as in the time-domain ``summary.json``).
+        """
+        sig = {n: {"unit": q.unit, "description": q.description,
+                   "per_wheel": [float(v) for v in q.sigma]}
+               for n, q in self.quantities.items()}
         sc = self.scenario
         return {
-            "schema_version": SCHEMA_VERSION,
-            "code_version": code_version(),
+            **outputs.provenance(sc),
             "scenario": sc.name,
             "support": sc.track.support,
             "sleeper_model": sc.track.sleeper.model,
@@ -262,6 +220,7 @@ class FrequencyResult:
                             "range_Hz": [float(self.f_hz[0]), float(self.f_hz[-1])],
                             "count": int(self.f_hz.size)},
             "frequency_count": int(self.f_hz.size),
+            "wheel": wheel_coordinate(self.n_wheels),
             "wheel_positions_m": self.wheel_positions.tolist(),
             "static_wheel_loads_N": self.static_loads.tolist(),
             "k_lin_N_per_m": self.k_lin.tolist(),
@@ -284,17 +243,20 @@ class FrequencyResult:
         import xarray as xr
 
         p = self.n_wheels
-        wheels = [f"w{i + 1}" for i in range(p)]
-        coords = {"f": ("f", self.f_hz, {"units": "Hz"}), "wheel": wheels,
-                  "input_wheel": wheels}
+        wheels = wheel_coordinate(p)
+        coords = {"f": ("f", self.f_hz, {"units": "Hz"}),
+                  "wheel": ("wheel", wheels, {"long_name": "wheel number, 1 leading"}),
+                  "input_wheel": ("input_wheel", wheels,
+                                  {"long_name": "wheel whose roughness is the input"})}
         data: dict[str, tuple[tuple[str, ...], np.ndarray, dict[str, str]]] = {}
         for n, q in self.quantities.items():
             data[f"frf_{n}"] = (("f", "wheel", "input_wheel"), q.frf,
                                 {"units": f"{q.unit}/m", "long_name": f"FRF roughness -> {n}",
                                  "description": q.description})
             data[f"psd_{n}"] = (("f", "wheel"), q.psd,
-                                {"units": f"({q.unit})^2/Hz", "long_name": f"one-sided PSD of {n}"})
-            data[f"sigma_{n}"] = (("wheel",), q.sigma, {"units": q.unit})
+                                {"units": psd_unit(q.unit), "long_name": f"one-sided PSD of {n}"})
+            data[f"sigma_{n}"] = (("wheel",), q.sigma,
+                                  {"units": q.unit, "long_name": f"standard deviation of {n}"})
         data["receptance_wheel"] = (("f", "wheel", "input_wheel"), self.receptance_wheel,
                                     {"units": "m/N"})
         data["receptance_rail"] = (("f", "wheel", "input_wheel"), self.receptance_rail,
@@ -308,7 +270,8 @@ class FrequencyResult:
         attrs = {"scenario": self.scenario.name, "speed_m_per_s": self.speed,
                  "conventions": "exp(+i w t); displacements down, forces compression; "
                                 "one-sided PSD per Hz",
-                 "schema_version": SCHEMA_VERSION,
+                 "schema_version": outputs.SCHEMA_VERSION,
+                 "code_version": outputs.code_version(),
                  "warnings": "\n".join(self.warnings)}
         if self.quadrature is not None:
             attrs["sigma_band_Hz"] = list(self.quadrature.band_hz)
@@ -316,6 +279,26 @@ class FrequencyResult:
             attrs["sigma_note"] = ("sigma_* from the converged quadrature over sigma_band_Hz, "
                                    "not the integral of psd_* over this f axis")
         return xr.Dataset(data, coords=coords, attrs=attrs)
+
+    def psd_columns(self) -> dict[str, np.ndarray]:
+        """Columns of ``psd.csv``: ``f [Hz]`` and the PSD of every quantity under every wheel."""
+        cols = {"f [Hz]": self.f_hz}
+        for n, q in self.quantities.items():
+            for i in range(self.n_wheels):
+                cols[wheel_column(n, i + 1, psd_unit(q.unit))] = q.psd[:, i]
+        return cols
+
+    def receptance_columns(self) -> dict[str, np.ndarray]:
+        """Columns of ``receptance.csv``: point receptances of rail, sleeper and wheels [m/N]."""
+        cols = {"f [Hz]": self.f_hz}
+        parts = ([(f"rail_w{i + 1}", self.receptance_rail[:, i, i])
+                  for i in range(self.n_wheels)] + [("sleeper", self.sleeper.W2)]
+                 + [(f"wheel_w{i + 1}", self.receptance_wheel[:, i, i])
+                    for i in range(self.n_wheels)])
+        for label, r in parts:
+            cols[f"{label}_re [m/N]"] = r.real
+            cols[f"{label}_im [m/N]"] = r.imag
+        return cols
 
     def write(self, outdir: str | Path, figures: bool = True) -> list[Path]:
         """Write ``summary.json``, ``psd.csv``, ``receptance.csv``, ``results.nc`` and PNGs.
@@ -330,33 +313,17 @@ class FrequencyResult:
         out.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryDirectory(dir=out, prefix=".tmp-") as tmp:
             t = Path(tmp)
-            (t / "summary.json").write_text(json.dumps(self.summary(), indent=2))
-            cols, header = [self.f_hz], ["f_Hz"]
-            for n, q in self.quantities.items():
-                for i in range(self.n_wheels):
-                    cols.append(q.psd[:, i])
-                    header.append(f"{n}_w{i + 1}")
-            np.savetxt(t / "psd.csv", np.column_stack(cols), delimiter=",",
-                       header=",".join(header), comments="", fmt="%.8e")
-            rec = [self.f_hz]
-            rh = ["f_Hz"]
-            for i in range(self.n_wheels):
-                r = self.receptance_rail[:, i, i]
-                rec += [r.real, r.imag]
-                rh += [f"rail_w{i + 1}_re_m_per_N", f"rail_w{i + 1}_im_m_per_N"]
-            rec += [self.sleeper.W2.real, self.sleeper.W2.imag]
-            rh += ["sleeper_re_m_per_N", "sleeper_im_m_per_N"]
-            for i in range(self.n_wheels):
-                r = self.receptance_wheel[:, i, i]
-                rec += [r.real, r.imag]
-                rh += [f"wheel_w{i + 1}_re_m_per_N", f"wheel_w{i + 1}_im_m_per_N"]
-            np.savetxt(t / "receptance.csv", np.column_stack(rec), delimiter=",",
-                       header=",".join(rh), comments="", fmt="%.8e")
+            outputs.write_csv(t / "psd.csv", self.psd_columns(), fmt="%.8e")
+            outputs.write_csv(t / "receptance.csv", self.receptance_columns(), fmt="%.8e")
             self.to_xarray().to_netcdf(t / "results.nc", engine="netcdf4", auto_complex=True)
             if figures:
                 from frequency import plotting
 
                 plotting.save_standard_figures(self, t)
+            summary = self.summary()
+            summary["files"] = outputs.describe_files(
+                sorted(t.iterdir()) + [t / "summary.json"])
+            outputs.write_json(t / "summary.json", summary)
             written = []
             for src in sorted(t.iterdir()):
                 dst = out / src.name

@@ -24,6 +24,7 @@ from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
+    PrivateAttr,
     ValidationError,
     field_validator,
     model_validator,
@@ -42,6 +43,7 @@ __all__ = [
     "load_scenario",
     "scenario_from_dict",
     "apply_overrides",
+    "key_unit",
     "parse_value",
     "default_scenario_path",
     "resolve_scenario_path",
@@ -656,6 +658,19 @@ class Scenario(_Section):
             raise PydanticCustomError("one_form", "give exactly one of [vehicle] or [train]")
         return self
 
+    #: where the scenario came from (set by :func:`load_scenario`; not a scenario key)
+    _origin: dict[str, Any] = PrivateAttr(default_factory=dict)
+
+    @property
+    def origin(self) -> dict[str, Any]:
+        """``source`` (file) and ``overrides`` (``--set``) it was loaded with, for provenance."""
+        return dict(self._origin)
+
+    def with_origin(self, source: str | None, overrides: list[str] | None) -> "Scenario":
+        """Record the file and the overrides this scenario was loaded with (:attr:`origin`)."""
+        self._origin = {"source": source, "overrides": list(overrides or [])}
+        return self
+
     @property
     def speed_ms(self) -> float:
         """Train speed c [m/s]."""
@@ -702,6 +717,16 @@ def _field_unit(model: type[BaseModel], loc: tuple) -> str:
         cur = _first_model(ann)
     m = re.search(r"\[([^\]]+)\]\s*$", desc) or re.search(r"\[([^\]]+)\]", desc)
     return m.group(1) if m else ""
+
+
+def key_unit(path: str) -> str:
+    """Unit of the scenario key ``path`` (``track.railpad.stiffness`` -> ``N/m``), or ''.
+
+    Taken from the field's description, as the error messages do; list items are addressed by
+    index (``train.units.0.count``).
+    """
+    loc = tuple(int(k) if k.isdigit() else k for k in path.split("."))
+    return _field_unit(Scenario, loc)
 
 
 def _first_model(ann: Any) -> Any:
@@ -825,7 +850,7 @@ def load_scenario(path: str | Path | None = None, overrides: list[str] | None = 
     """
     p = resolve_scenario_path(path)
     data = apply_overrides(read_toml(p), overrides)
-    return scenario_from_dict(data, source=str(p))
+    return scenario_from_dict(data, source=str(p)).with_origin(str(p), overrides)
 
 
 def resolve_scenario_path(path: str | Path | None) -> Path:

@@ -10,14 +10,18 @@ from __future__ import annotations
 
 import itertools
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from frequency.scenario import ScenarioError, apply_overrides, scenario_from_dict
+from frequency import outputs
+from frequency.quantities import wheel_coordinate
+from frequency.scenario import ScenarioError, apply_overrides, key_unit, scenario_from_dict
 
-__all__ = ["sweep_cases", "run_sweep", "parse_param", "sweep_summary"]
+__all__ = ["sweep_cases", "run_sweep", "parse_param", "sweep_summary", "sweep_table",
+           "write_sweep"]
 
 
 def parse_param(text: str) -> tuple[str, list[Any]]:
@@ -78,7 +82,8 @@ def sweep_cases(data: dict[str, Any], parameters: dict[str, list[Any]],
 
 
 def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = None,
-              mode: str | None = None, progress: bool = False) -> Any:
+              mode: str | None = None, progress: bool = False, *,
+              source: str | None = None, overrides: Sequence[str] | None = None) -> Any:
     """Solve every variant and return an xarray Dataset of sigmas and design forces.
 
     Parameters
@@ -92,6 +97,8 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
         Combination rule; default from the scenario's ``[sweep]`` section.
     progress : bool
         Show a tqdm progress bar.
+    source, overrides : optional
+        Scenario file and ``--set`` overrides already applied to ``data`` (provenance only).
 
     Returns
     -------
@@ -121,14 +128,15 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
     if mode == "grid":
         dims = [k.replace(".", "__") for k in keys]
         shape = [len(params[k]) for k in keys]
-        coords = {d: (d, list(params[k]), {"key": k}) for d, k in zip(dims, keys)}
+        coords = {d: (d, list(params[k]), {"key": k, "units": key_unit(k) or "1"})
+                  for d, k in zip(dims, keys)}
     else:
         dims, shape = ["case"], [len(cases)]
         coords = {"case": np.arange(len(cases))}
         for k in keys:
-            coords[k.replace(".", "__")] = ("case", list(params[k]), {"key": k})
-    wheels = [f"w{i + 1}" for i in range(p)]
-    coords["wheel"] = wheels
+            coords[k.replace(".", "__")] = ("case", list(params[k]),
+                                            {"key": k, "units": key_unit(k) or "1"})
+    coords["wheel"] = ("wheel", wheel_coordinate(p), {"long_name": "wheel number, 1 leading"})
 
     def stack(fn: Callable[[Any], Any]) -> np.ndarray:
         return np.array([fn(r) for r in results]).reshape(*shape, p)
@@ -146,9 +154,14 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
     data_vars["warning_count"] = (dims, np.array([len(r.warnings) for r in results]).reshape(
         shape), {"units": "1", "description": "number of validity warnings of the case"})
     summary = sweep_summary(base.name, mode, [a for a, _ in cases], results)
+    summary.update({k: v for k, v in outputs.provenance(base, overrides, source).items()
+                    if k not in summary})
+    summary["parameters"] = {k: list(v) for k, v in params.items()}
     return xr.Dataset(data_vars, coords=coords,
                       attrs={"scenario": base.name, "mode": mode, "keys": ",".join(keys),
-                             "summary_json": json.dumps(summary)})
+                             "schema_version": outputs.SCHEMA_VERSION,
+                             "code_version": summary["code_version"],
+                             "summary_json": outputs.dumps(summary, indent=None)})
 
 
 def sweep_summary(scenario_name: str, mode: str, assignments: list[dict[str, Any]],
@@ -172,8 +185,6 @@ def sweep_summary(scenario_name: str, mode: str, assignments: list[dict[str, Any
         ``schema_version``, ``code_version``, ``scenario``, ``mode`` and ``cases`` (each with
         ``assignment``, ``warnings``, ``sigma_quadrature``, ``sigma_Q_N`` per wheel).
     """
-    from frequency.results import SCHEMA_VERSION, code_version
-
     cases = []
     for i, (assign, r) in enumerate(zip(assignments, results)):
         cases.append({
@@ -183,5 +194,57 @@ def sweep_summary(scenario_name: str, mode: str, assignments: list[dict[str, Any
             "sigma_quadrature": r.quadrature.summary() if r.quadrature else None,
             "sigma_Q_N": [float(v) for v in r.sigma("Q")],
         })
-    return {"schema_version": SCHEMA_VERSION, "code_version": code_version(),
+    return {"schema_version": outputs.SCHEMA_VERSION, "code_version": outputs.code_version(),
             "scenario": scenario_name, "mode": mode, "cases": cases}
+
+
+def sweep_table(ds: Any) -> Any:
+    """``sweep.csv`` as a pandas DataFrame: one row per case and wheel, units in the header.
+
+    The index columns are the swept key paths (``track.railpad.stiffness [N/m]``; in zip mode
+    ``case [-]``, the key paths then being columns) and ``wheel [-]``; the value columns
+    ``sigma_Q [N]``, ``design_force [N]``, ...
+    """
+    df = ds.to_dataframe()  # zip mode: the swept keys are columns beside ``case``
+
+    def label(name: str) -> str:
+        if name in ds.coords:
+            a = ds[name].attrs
+            u = "-" if name in ("wheel", "case") else a.get("units", "-")
+            return f"{a.get('key', name)} [{'-' if u in ('1', '') else u}]"
+        u = ds[name].attrs.get("units", "-")
+        return f"{name} [{'-' if u in ('1', '') else u}]"
+
+    df.index = df.index.set_names([label(str(n)) for n in df.index.names])
+    return df.rename(columns={c: label(c) for c in df.columns})
+
+
+def write_sweep(ds: Any, out: str | Path, figures: bool = True) -> list[Path]:
+    """Write ``summary.json``, ``sweep.nc``, ``sweep.csv`` and ``sweep_sigma.png`` of a sweep.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Result of :func:`run_sweep`.
+    out : path
+        Output folder (created).
+    figures : bool
+        Write the PNG.
+
+    Returns
+    -------
+    list of Path
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    written = [out / "sweep.nc", out / "sweep.csv"]
+    ds.to_netcdf(written[0], engine="netcdf4")
+    sweep_table(ds).to_csv(written[1])
+    if figures:
+        from frequency import plotting
+
+        written.append(plotting.save_sweep_figure(ds, out / "sweep_sigma.png"))
+    summary = json.loads(ds.attrs["summary_json"])
+    summary["files"] = outputs.describe_files(written + [out / "summary.json"])
+    written.append(outputs.write_json(out / "summary.json", summary))
+    return written

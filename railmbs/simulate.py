@@ -491,11 +491,12 @@ def simulate(scenario: Scenario, seed: int | np.random.SeedSequence | None = Non
         "rail_beam": plan.rail.beam, "warnings": list(plan.warnings),
     }
     return TimeResult(
-        t=plan.t, t_eval=plan.t_eval, wheel=wheel, sleeper=sleeper,
+        t=plan.t, t_eval=plan.t_eval, wheel=wheel, speed=plan.speed, sleeper=sleeper,
         wheel_positions=plan.a, wheel_x=run["recorder"].x, sleeper_x=run["recorder"].rec_x,
         static_loads=plan.static_loads, k_lin=plan.k_lin, info=info,
         profile_s=plan.rail_profile_s, profile_z=plan.rail_profile_z,
-        x_lead0=float(plan.x0[0]), scenario_name=scenario.name,
+        x_lead0=float(plan.x0[0]), scenario_name=scenario.name, scenario=scenario,
+        seed=plan.seed if isinstance(plan.seed, int) else None,
     )
 
 

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from frequency import outputs
 from railmbs_cli.common import add_scenario_args, out_dir
 
 
@@ -67,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     warning_lines = list(pred.info["warnings"]) + sorted({str(w.message) for w in caught})
     f, d = pred.f_hz, pred.distances
 
-    cols = {"f_hz": f}
+    cols = {"f [Hz]": f}
     for j, dist in enumerate(d):
         t = _tag(dist)
         g = pred.green_point[:, j]
@@ -77,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
         cols[f"H_eq31_abs_{t} [-]"] = np.abs(pred.h_eq31[:, j])
     written = [files.write_csv(out / "ground_frf.csv", cols)]
 
-    cols = {"f_hz": f}
+    cols = {"f [Hz]": f}
     for j, dist in enumerate(d):
         t = _tag(dist)
         cols[f"S_w_{t} [m^2/Hz]"] = pred.psd_w[:, j]
@@ -88,8 +89,8 @@ def run(args: argparse.Namespace) -> int:
 
     bands = pred.third_octaves()
     bv, ba = bands["velocity"], bands["acceleration"]
-    cols = {"nominal_hz": bv["nominal"], "centre_hz": bv["centre"], "lower_hz": bv["lower"],
-            "upper_hz": bv["upper"]}
+    cols = {"f_nominal [Hz]": bv["nominal"], "f_centre [Hz]": bv["centre"],
+            "f_lower [Hz]": bv["lower"], "f_upper [Hz]": bv["upper"]}
     for j, dist in enumerate(d):
         cols[f"Lv_{_tag(dist)} [dB re 1e-9 m/s]"] = bv["level"][:, j]
     for j, dist in enumerate(d):
@@ -100,6 +101,7 @@ def run(args: argparse.Namespace) -> int:
     lv = level_db(r["velocity"], V_REF)
     la = level_db(r["acceleration"], A_REF)
     summary = {
+        **outputs.provenance(sc),
         "scenario": sc.name,
         "speed_m_s": res.speed,
         "band_hz": [float(f[0]), float(f[-1])],
@@ -125,7 +127,7 @@ def run(args: argparse.Namespace) -> int:
     if pred.floor_psd_v is not None and sc.ground.building is not None:
         from frequency.ground.levels import kb_eff, rms
 
-        cols = {"f_hz": f}
+        cols = {"f [Hz]": f}
         for j, dist in enumerate(d):
             for n in range(pred.floor_psd_v.shape[2]):
                 cols[f"S_v_floor{n + 1}_{_tag(dist)} [(m/s)^2/Hz]"] = pred.floor_psd_v[:, j, n]
@@ -136,6 +138,7 @@ def run(args: argparse.Namespace) -> int:
             "floor_kb_eff_mm_s": kb_eff(f, pred.floor_psd_v) * 1e3,
             "note": "rows: distances, columns: floors 1..N; foundation follows the free field",
         }
+    summary["files"] = outputs.describe_files(written + [out / "summary.json"])
     written.append(files.write_json(out / "summary.json", summary))
 
     if not args.no_figures:

@@ -13,6 +13,8 @@ import sys
 import warnings
 from pathlib import Path
 
+from frequency import outputs
+from frequency.quantities import psd_unit
 from railmbs_cli.common import Subparsers, ensure_out_dir
 
 DEFAULT_DENSITY = 1850.0  # kg/m^3, medium-dense sandy loam (docs/ground.md, section 5)
@@ -156,9 +158,9 @@ def run(args: argparse.Namespace) -> int:
     soil: dict[str, object] = dict(moduli)
     soil["assumptions_source"] = source
 
-    u2 = f"({args.unit})^2/Hz"
+    u2 = psd_unit(args.unit)
     written = [files.write_csv(out / "frf.csv", {
-        "f_hz": cs.f_hz,
+        "f [Hz]": cs.f_hz,
         f"S_xx [{u2}]": cs.sxx,
         f"S_yy [{u2}]": cs.syy,
         "H2_paper_Syy_over_Sxx [-]": est.h2_paper,
@@ -168,8 +170,9 @@ def run(args: argparse.Namespace) -> int:
         "rel_std [-]": est.rel_std,
     })]
     written.append(files.write_csv(out / "phase_velocity.csv", {
-        "f_hz": ray.phase_velocity_f_hz, "phase_velocity [m/s]": ray.phase_velocity}))
+        "f [Hz]": ray.phase_velocity_f_hz, "phase_velocity [m/s]": ray.phase_velocity}))
     summary = {
+        **outputs.provenance(None, args.overrides, args.scenario),
         "records": {"near": x.name, "far": y.name, "fs_hz": x.fs, "samples": x.data.size,
                     "duration_s": x.duration, "unit": args.unit},
         "distances_m": list(dist),
@@ -185,6 +188,7 @@ def run(args: argparse.Namespace) -> int:
         "damping_convention": "damping ratio zeta: mu* = mu (1 + 2 i zeta); loss factor 2 zeta",
         "warnings": notes,
     }
+    summary["files"] = outputs.describe_files(written + [out / "summary.json"])
     written.append(files.write_json(out / "summary.json", summary))
     if not args.no_figures:
         from frequency.ground import plotting as gp

@@ -80,9 +80,13 @@ def main(argv: list[str] | None = None) -> int:
     naming the key, option or file, the value and the unit), 130 interrupted (Ctrl-C), 143
     terminated (SIGTERM).
     """
+    from frequency.outputs import set_command_line
+
     parser = build_parser()
     args = parser.parse_args(argv)
     previous = signal.signal(signal.SIGTERM, on_sigterm)
+    # the provenance of every file written: the command as typed
+    set_command_line(["railmbs", *(sys.argv[1:] if argv is None else argv)])
     try:
         return int(args.func(args) or 0)
     except BrokenPipeError:  # output piped into `head` and closed: not an error of the run
@@ -103,6 +107,7 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     finally:
         signal.signal(signal.SIGTERM, previous)
+        set_command_line(None)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -46,16 +46,16 @@ def run(args: argparse.Namespace) -> int:
     i = res.info
     for note in i.get("warnings", []):
         print(f"warning: {note}", file=sys.stderr)
-    print(f"scenario {sc.name}: {i['support']} support, {i['speed'] * 3.6:.1f} km/h, "
+    print(f"scenario {sc.name}: {i['support']} support, {res.speed * 3.6:.1f} km/h, "
           f"{i['contact']} contact, {i['dof']} DOF, {i['steps']} steps of {i['time_step']:g} s, "
           f"{i['wall_dynamic']:.1f} s wall ({i['simulated_s_per_wall_s']:.2f} simulated s per "
           f"wall s)")
     p = res.wheel_positions.size
     print(f"{'quantity':<10} {'unit':<6} " + " ".join(f"{'w' + str(j + 1):>11}" for j in range(p)))
-    from railmbs.results import UNITS
+    from frequency.quantities import unit
 
     for k in res.wheel:
-        print(f"{'sigma ' + k:<10} {UNITS[k]:<6} "
+        print(f"{'sigma ' + k:<10} {unit(k):<6} "
               + " ".join(f"{v:11.4g}" for v in res.sigma(k)))
     cs = res.contact_statistics()
     print("contact loss fraction: " + ", ".join(f"{v:.3g}" for v in cs["loss_fraction"])

@@ -27,23 +27,20 @@ def add_parser(sub: Subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the sweep and write its files."""
     from frequency.scenario import apply_overrides, read_toml, resolve_scenario_path
-    from frequency.sweep import parse_param, run_sweep
+    from frequency.sweep import parse_param, run_sweep, write_sweep
 
-    data = apply_overrides(read_toml(resolve_scenario_path(args.scenario)), args.overrides)
+    path = resolve_scenario_path(args.scenario)
+    data = apply_overrides(read_toml(path), args.overrides)
     params = dict(parse_param(t) for t in args.param) or None
     out = out_dir(args, str(data.get("name", "scenario")), "sweep")
-    ds = run_sweep(data, params, args.mode, progress=True)
+    ds = run_sweep(data, params, args.mode, progress=True, source=str(path),
+                   overrides=args.overrides)
     summary = json.loads(ds.attrs["summary_json"])
     for case in summary["cases"]:
         label = ", ".join(f"{k}={v!r}" for k, v in case["assignment"].items())
         for w in case["warnings"]:
             print(f"railmbs sweep: warning: case {case['case']} ({label}): {w}", file=sys.stderr)
-    (out / "summary.json").write_text(json.dumps(summary, indent=2))
-    ds.to_netcdf(out / "sweep.nc", engine="netcdf4")
-    ds.to_dataframe().to_csv(out / "sweep.csv")
-    from frequency import plotting
-
-    plotting.save_sweep_figure(ds, out / "sweep_sigma.png")
+    write_sweep(ds, out)
     keys = ds.attrs["keys"]
     print(f"sweep of {keys} ({ds.attrs['mode']}): {ds['sigma_Q'].size // ds.sizes['wheel']} "
           f"cases; sigma_Q [kN] of wheel 1:")

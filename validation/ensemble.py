@@ -28,6 +28,7 @@ from typing import Callable, ParamSpec, TypeVar
 
 import numpy as np
 
+from frequency import outputs
 from validation.records import PassageRecord, load_record, save_record
 
 _P = ParamSpec("_P")
@@ -97,8 +98,9 @@ class EnsembleStore:
                     "--fresh")
         else:
             tmp = man.with_suffix(".tmp")
-            tmp.write_text(json.dumps({"fingerprint": self.key, "description": description},
-                                      indent=2, default=str))
+            tmp.write_text(outputs.dumps({"schema_version": outputs.SCHEMA_VERSION,
+                                          "fingerprint": self.key,
+                                          "description": description}))
             os.replace(tmp, man)
 
     def path(self, index: int) -> Path:

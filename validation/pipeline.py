@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import json
 import platform
 import sys
 import time
@@ -39,7 +38,7 @@ from validation import statistics as st
 from validation.ensemble import EnsembleStore, make_executor, run_ensemble
 from validation.passages import PassageFunction, td_passage
 from validation.prediction import build_prediction, generator_variance_factor
-from railmbs.results import _jsonable
+from frequency import outputs
 from validation.records import WHEEL_QUANTITIES, PassageRecord
 
 if TYPE_CHECKING:
@@ -481,6 +480,7 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
                                     if support != "scenario" else scenario, out, executor=ex,
                                     passage_fn=passage_fn, progress=progress)
     summary: dict[str, Any] = {
+        **outputs.provenance(scenario, overrides, scenario_path),
         "scenario": _scenario_info(scenario, scenario_path),
         "software": software_versions(),
         "cases": results,
@@ -502,7 +502,7 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
         print(f"warning: {w}", file=sys.stderr)
     report.write(summary, raw, out, figures=figures, linearity_figs=lin_figs)
     summary["wall_s"] = time.perf_counter() - t0
-    (out / "validation.json").write_text(json.dumps(summary, indent=2, default=_jsonable))
+    outputs.write_json(out / "validation.json", summary)
     return summary
 
 
@@ -617,6 +617,7 @@ def validate_linearity(scenario: Scenario | None = None,
                                       passages=passages, flat=flat)
     lin["executor"] = label
     summary: dict[str, Any] = {
+        **outputs.provenance(scenario, overrides, scenario_path),
         "scenario": _scenario_info(scenario, scenario_path),
         "software": software_versions(), "cases": {}, "acceptance": {"evaluated": False},
         "linearity": lin,
@@ -625,5 +626,5 @@ def validate_linearity(scenario: Scenario | None = None,
     figs = _linearity_figures(lin, out) if figures else []
     summary["wall_s"] = time.perf_counter() - t0
     report.write(summary, {}, out, figures=False, linearity_figs=figs)
-    (out / "validation.json").write_text(json.dumps(summary, indent=2, default=_jsonable))
+    outputs.write_json(out / "validation.json", summary)
     return summary
