@@ -19,10 +19,11 @@ def test_frf_writes_every_output(tmp_path, capsys):
     assert summary["sigma"]["Q"]["unit"] == "N"
     assert set(summary["modes_used"]) == {"rail", "sleeper"}
     header = (out / "psd.csv").read_text().splitlines()[0].split(",")
-    assert header[:3] == ["f_Hz", "Q_w1", "Q_w2"] and "M2_centre_w4" in header
+    assert header[:3] == ["f [Hz]", "Q_w1 [N^2/Hz]", "Q_w2 [N^2/Hz]"]
+    assert "M2_centre_w4 [(N m)^2/Hz]" in header
     data = np.loadtxt(out / "psd.csv", delimiter=",", skiprows=1)
     f, psd_q1 = data[:, 0], data[:, 1]
-    s = summary["sigma"]["Q"]["per_wheel"]["w1"]
+    s = summary["sigma"]["Q"]["per_wheel"][0]
     # sigma is the converged quadrature (docs/frequency_model.md), not the trapezoid over the
     # 256-line output grid: that one is only an approximation of it
     assert np.sqrt(np.trapezoid(psd_q1, f)) == pytest.approx(s, rel=0.05)

@@ -32,7 +32,7 @@ def test_ground_command_default_scenario(tmp_path, capsys):
     lv = s["rms"]["velocity_level_dB_re_1e-9_m_s"]
     assert lv[0] == pytest.approx(20 * np.log10(v[0] / 1e-9))
     head, data = _read_csv(out / "psd.csv")
-    assert head[0] == "f_hz" and data[:, 0].max() <= 120.0
+    assert head[0] == "f [Hz]" and data[:, 0].max() <= 120.0
     # velocity PSD column equals (2 pi f)^2 times the displacement PSD column
     iw, iv = head.index("S_w_6m [m^2/Hz]"), head.index("S_v_6m [(m/s)^2/Hz]")
     assert np.allclose(data[:, iv], (2 * np.pi * data[:, 0]) ** 2 * data[:, iw], rtol=1e-6)

@@ -13,6 +13,7 @@ import scipy.integrate
 
 import frequency
 from frequency import roughness as frough
+from frequency.outputs import SCHEMA_VERSION
 
 SCENARIOS = ["skoda_e699_r65_sb8", "two_axle_uic60", "one_axle_uic60", "train_e699_wagons"]
 MAX_HZ = [200.0, 500.0, 2000.0, 5000.0]
@@ -131,7 +132,7 @@ def test_summary_states_band_points_error_and_versions(tmp_path):
     res = frequency.solve(frequency.load_scenario("one_axle_uic60", ["frequency.count=64"]))
     res.write(tmp_path, figures=False)
     s = json.loads((tmp_path / "summary.json").read_text())
-    assert s["schema_version"] == 2
+    assert s["schema_version"] == SCHEMA_VERSION
     assert s["code_version"].startswith("0.")
     q = s["sigma_quadrature"]
     assert q["band_Hz"] == pytest.approx([20.0 / 30.0, 200.0])

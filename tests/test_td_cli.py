@@ -30,7 +30,7 @@ def test_simulate_writes_outputs(tmp_path, capsys):
         assert (out / f).is_file(), f
     s = json.loads((out / "summary.json").read_text())
     assert s["run"]["seed"] == 7 and s["run"]["contact"] == "hertz"
-    assert len(s["sigma_Q"]) == 1 and s["sigma_Q"][0] > 0
+    assert len(s["sigma"]["Q"]["per_wheel"]) == 1 and s["sigma"]["Q"]["per_wheel"][0] > 0
     assert "loss_fraction" in s["contact"]
     ds = xr.open_dataset(out / "passage.nc")
     assert set(["Q", "v1", "Q1", "v2", "Q2", "z", "sleeper_Q1", "sleeper_a2"]) <= set(ds)
@@ -45,8 +45,8 @@ def test_simulate_same_seed_same_result(tmp_path):
     for d in (a, b):
         assert main(["simulate", "one_axle_uic60", "-o", str(d), "--seed", "3", "--no-progress",
                      "--no-figures", "--contact", "linear", *FAST]) == 0
-    sa = json.loads((a / "summary.json").read_text())["sigma_Q"]
-    sb = json.loads((b / "summary.json").read_text())["sigma_Q"]
+    sa = json.loads((a / "summary.json").read_text())["sigma"]["Q"]["per_wheel"]
+    sb = json.loads((b / "summary.json").read_text())["sigma"]["Q"]["per_wheel"]
     assert sa == sb
 
 

@@ -12,6 +12,7 @@ import scipy.stats
 import frequency
 from frequency import model as fmodel
 from frequency import sleeper as fsleeper
+from frequency.outputs import SCHEMA_VERSION
 from railmbs_cli.main import main
 
 ONE = "one_axle_uic60"
@@ -130,7 +131,7 @@ def test_sweep_cli_warns_for_every_case(tmp_path, capsys):
     assert rc == 0
     err = capsys.readouterr().err
     s = json.loads((out / "summary.json").read_text())
-    assert s["schema_version"] == 2 and "code_version" in s
+    assert s["schema_version"] == SCHEMA_VERSION and "code_version" in s
     assert [c["assignment"]["roughness.amplitude_scale"] for c in s["cases"]] == [1, 60]
     assert s["cases"][0]["warnings"] == []
     assert any("P(Q < 0)" in w for w in s["cases"][1]["warnings"])
