@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import frequency
+from frequency.outputs import SCHEMA_VERSION, loads_strict
 from railmbs_cli.main import main
 from validation import pipeline
 
@@ -21,7 +22,10 @@ def test_pipeline_with_standin_writes_report(tmp_path):
     for f in ("validation.json", "report.md", "report.html", "psd_continuous.png",
               "time_continuous.png", "sigma_continuous.png", "psd_discrete.png"):
         assert (tmp_path / f).is_file(), f
-    js = json.loads((tmp_path / "validation.json").read_text())
+    # strict JSON (no bare Infinity) with the provenance of every summary
+    js = loads_strict((tmp_path / "validation.json").read_text())
+    assert js["schema_version"] == SCHEMA_VERSION and js["code_version"]
+    assert js["resolved_scenario"]["name"] == "one_axle_uic60" and js["overrides"] == []
     q = js["cases"]["continuous"]["quantities"]["Q"]
     for key in ("sigma_fd", "sigma_td", "ci_low", "ci_high", "ratio", "rms_difference",
                 "tolerance", "pass"):
