@@ -17,6 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from frequency.quantities import psd_unit  # noqa: E402
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -55,7 +56,7 @@ def psd_figure(res: FrequencyResult, name: str, title: str | None = None) -> Fig
     top = float(np.max(q.psd)) if np.max(q.psd) > 0 else 1.0
     ax.set_ylim(top * 1e-6, top * 3.0)  # six decades below the peak: the range that matters
     ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel(f"PSD of {name} [({q.unit})^2/Hz]")
+    ax.set_ylabel(f"PSD of {name} [{psd_unit(q.unit)}]")
     ax.set_title(title or f"{q.description} ({res.scenario.name})")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize="small")
