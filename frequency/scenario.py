@@ -666,6 +666,12 @@ class Scenario(_Section):
         """``source`` (file) and ``overrides`` (``--set``) it was loaded with, for provenance."""
         return dict(self._origin)
 
+    def __eq__(self, other: object) -> bool:
+        """Scenarios with equal keys are equal (their :attr:`origin` is not compared)."""
+        if not isinstance(other, Scenario):
+            return NotImplemented
+        return self.__dict__ == other.__dict__
+
     def with_origin(self, source: str | None, overrides: list[str] | None) -> "Scenario":
         """Record the file and the overrides this scenario was loaded with (:attr:`origin`)."""
         self._origin = {"source": source, "overrides": list(overrides or [])}

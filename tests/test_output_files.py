@@ -226,3 +226,16 @@ def test_time_result_speed_is_required_and_typed(tmp_path):
     assert int(np.count_nonzero(rec.window)) == 500 and rec.duration == pytest.approx(0.5)
     meta = json.loads(str(np.load(tmp_path / "p.npz")["meta"]))
     assert meta["schema_version"] == SCHEMA_VERSION
+
+
+def test_scenario_origin_is_recorded_and_not_compared():
+    """load_scenario records file and overrides for the provenance; equality ignores them."""
+    from frequency.scenario import read_toml, resolve_scenario_path, scenario_from_dict
+
+    a = load_scenario("one_axle_uic60", ["speed=11"])
+    assert a.origin["overrides"] == ["speed=11"]
+    assert a.origin["source"].endswith("one_axle_uic60.toml")
+    assert a.model_copy().origin == a.origin
+    path = resolve_scenario_path("one_axle_uic60")
+    b = scenario_from_dict({**read_toml(path), "speed": 11})
+    assert b.origin == {} and a == b
