@@ -28,12 +28,14 @@ from typing import Any
 import numpy as np
 
 from frequency import contact as _contact
+from frequency import coupling as _coupling
 from frequency import quadrature as _quad
 from frequency import rail as _rail
 from frequency import roughness as _rough
 from frequency import sleeper as _sleeper
 from frequency import validity as _validity
 from frequency import vehicle as _vehicle
+from frequency.foundation import support_stiffness
 from frequency.results import (
     QUANTITY_INFO,
     FrequencyResult,
@@ -101,25 +103,6 @@ def track_receptances(scenario: Scenario, f_hz: np.ndarray, x: np.ndarray, L: fl
         return sl, _rail.rail_continuous(tr.rail, L, N, x, omega, k_s, d * k_s)
     xs = _rail.sleeper_positions(L, d, x[0], tr.discrete.wheel_offset)
     return sl, _rail.rail_discrete(tr.rail, L, N, x, omega, k_s, xs)
-
-
-def support_stiffness(scenario: Scenario, omega: np.ndarray,
-                      sl: _sleeper.SleeperFRF) -> np.ndarray:
-    """Railpad in series with the sleeper: the support of the rail [N/m^2 or N/m], (nf,).
-
-    Continuous support: k_f = k1* / (1 + k1* d W2) per metre of rail, k1* = k1 + i w b1 per
-    metre; discrete support: K_s = k* / (1 + k* W2) per rail seat, k* = k + i w b per seat
-    (``docs/frequency_model.md``, Rail). ``sl`` is the :class:`frequency.sleeper.SleeperFRF` at
-    the angular frequencies ``omega`` [rad/s].
-    """
-    tr = scenario.track
-    d = tr.sleeper.spacing
-    kp, cp = tr.railpad.per_seat(d)
-    kstar_seat = kp + 1j * omega * cp
-    if tr.support == "continuous":
-        kstar = kstar_seat / d  # per metre of rail
-        return kstar / (1.0 + kstar * d * sl.W2)
-    return kstar_seat / (1.0 + kstar_seat * sl.W2)
 
 
 #: largest number of rail modes ``modes = auto`` tries [-]
@@ -255,7 +238,7 @@ def _transfers(model: _Model, f: np.ndarray) -> tuple[dict[str, np.ndarray], np.
     sl, rl = track_receptances(scenario, f, model.x, model.L, model.rail.modes, sl_full)
     alpha_w = _vehicle.wheel_receptance(model.vm, omega)
     alpha_r = rl.receptance
-    H = np.linalg.inv(alpha_w + alpha_r + np.diag(1.0 / model.k_lin)[None])  # (nf, p, p)
+    H = _coupling.contact_force_frf(alpha_w, alpha_r, model.k_lin)  # (nf, p, p)
 
     w2 = -(omega**2)[:, None, None]
     seat = rl.seat_force
@@ -281,13 +264,8 @@ def _phasors(model: _Model, f: np.ndarray) -> dict[str, np.ndarray]:
     """Response of every quantity to the common roughness, (T H) rho, shape (nf, p) [unit/m]."""
     c = model.scenario.speed_ms
     transfer, H, _, _, _ = _transfers(model, f)
-    rho = np.exp(-1j * 2.0 * np.pi * f[:, None] * model.a[None, :] / c)
-    hr = np.einsum("fij,fj->fi", H, rho)
-    return {name: np.einsum("fij,fj->fi", T, hr) for name, T in transfer.items()}
-
-
-#: chunk of quadrature frequencies evaluated at once (bounds memory for long trains) [-]
-_QUAD_CHUNK = 4096
+    hr = _coupling.apply_frf(H, _coupling.roughness_phasors(f, model.a, c))
+    return {name: _coupling.apply_frf(T, hr) for name, T in transfer.items()}
 
 
 def sigma_quadrature(model: _Model, names: list[str],
@@ -310,25 +288,13 @@ def sigma_quadrature(model: _Model, names: list[str],
         [unit^2].
     """
     sc = model.scenario
-    c = sc.speed_ms
-    band = _quad.roughness_band(sc.roughness, c, *frequency_range(sc))
-    p = model.a.size
 
-    def evaluate(f: np.ndarray) -> np.ndarray:
-        out = np.empty((f.size, len(names) * p))
-        for i0 in range(0, f.size, _QUAD_CHUNK):
-            fs = f[i0:i0 + _QUAD_CHUNK]
-            u = _phasors(model, fs)
-            S = _rough.temporal_psd(sc.roughness, fs, c)
-            out[i0:i0 + fs.size] = np.concatenate(
-                [S[:, None] * np.abs(u[n]) ** 2 for n in names], axis=1)
-        return out
+    def phasors(f: np.ndarray) -> np.ndarray:
+        u = _phasors(model, f)
+        return np.concatenate([u[n] for n in names], axis=1)
 
-    extent = float(model.a[-1] - model.a[0])
-    width = c / (4.0 * extent) if extent > 0 else None
-    integral = _quad.integrate_band(evaluate, band.lo_hz, band.hi_hz, len(names) * p,
-                                    max_width_hz=width, rtol=rtol)
-    return band, integral
+    return _coupling.variance_quadrature(sc.roughness, sc.speed_ms, frequency_range(sc), model.a,
+                                         phasors, len(names) * model.a.size, rtol=rtol)
 
 
 def solve(scenario: Scenario) -> FrequencyResult:
@@ -347,22 +313,21 @@ def solve(scenario: Scenario) -> FrequencyResult:
     """
     t0 = time.perf_counter()
     f = frequency_axis(scenario)
-    omega = 2.0 * np.pi * f
     c = scenario.speed_ms
     model = _build_model(scenario)
     a = model.a
     transfer, H, sl, rl, alpha_w = _transfers(model, f)
     alpha_r = rl.receptance
     S_xi = _rough.temporal_psd(scenario.roughness, f, c)
-    rho = np.exp(-1j * omega[:, None] * a[None, :] / c)  # (nf, p)
+    rho = _coupling.roughness_phasors(f, a, c)  # (nf, p)
     names = list(transfer)
     band, integral = sigma_quadrature(model, names)
     var = integral.value.reshape(len(names), a.size)
     quantities = {}
     for k, (name, T) in enumerate(transfer.items()):
         frf = T @ H
-        u = np.einsum("fij,fj->fi", frf, rho)
-        psd = S_xi[:, None] * np.abs(u) ** 2
+        u = _coupling.apply_frf(frf, rho)
+        psd = _coupling.output_psd(S_xi, u)
         unit, desc = QUANTITY_INFO[name]
         quantities[name] = Quantity(name, unit, desc, frf, psd, np.sqrt(var[k]), u)
     rel = integral.relative_error.reshape(len(names), a.size)

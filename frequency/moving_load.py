@@ -8,6 +8,8 @@ separate the load-motion effect from numerical differences.
 
 Derivation and conventions
 --------------------------
+(:class:`ContinuousFoundation`, :class:`ModalSleeper` and their factories live in
+:mod:`frequency.foundation` and :mod:`frequency.sleeper`; they are re-exported here.)
 Fixed frame x (along the direction of travel), time t, exp(+i w t). The rail obeys
 
     E I w'''' - rho I w_tt'' + m w_tt + [k_f * w] = P delta(x - v t) exp(i W t),
@@ -67,10 +69,11 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from frequency import bay as _bay
-from frequency import sleeper as _sleeper
+from frequency.foundation import ContinuousFoundation, continuous_foundation
+from frequency.sleeper import ModalSleeper, modal_sleeper
 
 if TYPE_CHECKING:
-    from frequency.scenario import Rail, Scenario, Track
+    from frequency.scenario import Rail, Scenario
 
 #: ``weights(om, k)``: per output name the fixed-frame transfer T on the (nc, nk) grid, or None
 #: for the rail deflection itself
@@ -88,125 +91,6 @@ __all__ = [
     "coupled_frf",
     "load_motion_effect",
 ]
-
-
-# ------------------------------------------------------------------------------- sleeper layer
-@dataclass(frozen=True)
-class ModalSleeper:
-    """Exact state-space modal form of the half-sleeper receptances.
-
-    ``W2(w) = sum_r seat_res[r] / (i w - lam[r])`` [m/N] and
-    ``ground(w) = sum_r (g_res[r] + i w gd_res[r]) / (i w - lam[r])`` [-] (Q2 per Q1).
-    """
-
-    lam: np.ndarray
-    seat_res: np.ndarray
-    g_res: np.ndarray
-    gd_res: np.ndarray
-
-    def W2(self, omega: np.ndarray) -> np.ndarray:
-        """Rail-seat receptance W2 at angular frequencies ``omega`` [rad/s] (any sign) [m/N]."""
-        s = 1j * np.asarray(omega)[..., None]
-        return np.sum(self.seat_res / (s - self.lam), axis=-1)
-
-    def ground(self, omega: np.ndarray) -> np.ndarray:
-        """Force into the ground per rail-seat force Q2/Q1 at ``omega`` [rad/s] [-]."""
-        s = 1j * np.asarray(omega)[..., None]
-        return np.sum((self.g_res + s * self.gd_res) / (s - self.lam), axis=-1)
-
-
-def modal_sleeper(track: Track, modes: int | None = None) -> ModalSleeper:
-    """State-space modal form of the Ritz (or rigid) sleeper of a ``[track]`` section.
-
-    The Ritz matrices K, C, M of :func:`frequency.sleeper.ritz_matrices` are put in first-order
-    form x' = A x + b f with x = [alpha, alpha'], A = [[0, I], [-M^-1 K, -M^-1 C]]; with the
-    eigen-decomposition A = V diag(lam) V^-1 the receptances are sums of first-order terms,
-    exact at any real frequency.
-
-    Parameters
-    ----------
-    track : Track
-        Scenario track section.
-    modes : int, optional
-        Number of sine terms of the Ritz sleeper (default: the section's, else 3).
-    """
-    r = _sleeper.ritz_matrices(track, modes)
-    n = r.n
-    Minv = np.linalg.inv(r.M)
-    A = np.zeros((2 * n, 2 * n))
-    A[:n, n:] = np.eye(n)
-    A[n:, :n] = -Minv @ r.K
-    A[n:, n:] = -Minv @ r.C
-    lam, V = np.linalg.eig(A)
-    Vi = np.linalg.inv(V)
-    b = Vi[:, n:] @ (Minv @ r.seat)  # modal participation of a unit seat force
-    Vq = V[:n]  # displacement part of the modes
-    return ModalSleeper(lam=lam, seat_res=(r.seat @ Vq) * b, g_res=(r.ground_force @ Vq) * b,
-                        gd_res=(r.ground_force_damping @ Vq) * b)
-
-
-@dataclass(frozen=True)
-class ContinuousFoundation:
-    """Frequency-dependent continuous support of the rail, evaluable at any real frequency.
-
-    Attributes
-    ----------
-    k1, b1 : float
-        Railpad stiffness [N/m^2] and damping [N s/m^2] per metre of rail.
-    spacing : float
-        Sleeper spacing d [m].
-    sleeper : ModalSleeper
-        Half-sleeper receptances.
-    """
-
-    k1: float
-    b1: float
-    spacing: float
-    sleeper: ModalSleeper
-
-    def kf(self, omega: np.ndarray) -> np.ndarray:
-        """Foundation stiffness per metre of rail k_f(w) = k1*/(1 + k1* d W2) [N/m^2].
-
-        ``omega`` [rad/s] real of any sign, or complex (analytic continuation).
-        """
-        omega = np.asarray(omega)
-        k1s = self.k1 + 1j * omega * self.b1
-        return k1s / (1.0 + k1s * self.spacing * self.sleeper.W2(omega))
-
-    def transfer(self, name: str, omega: np.ndarray) -> np.ndarray:
-        """Fixed-frame transfer of a support quantity per unit rail deflection.
-
-        ``Q1``: railpad force per rail seat d k_f [N/m]; ``v2``: sleeper deflection at the rail
-        seat d k_f W2 [-]; ``Q2``: force into the ground per half sleeper d k_f Q2/Q1 [N/m].
-        """
-        omega = np.asarray(omega)
-        seat = self.spacing * self.kf(omega)
-        if name == "Q1":
-            return seat
-        if name == "v2":
-            return seat * self.sleeper.W2(omega)
-        if name == "Q2":
-            return seat * self.sleeper.ground(omega)
-        raise KeyError(name)
-
-
-def continuous_foundation(track: Track, sleeper_modes: int | None = None) -> ContinuousFoundation:
-    """The continuous support of a ``[track]`` section as a :class:`ContinuousFoundation`.
-
-    Parameters
-    ----------
-    track : Track
-        Scenario track section (any ``support``; the continuous smearing is used).
-    sleeper_modes : int, optional
-        Sine terms of the Ritz sleeper; default: the section's value, or 12 for ``auto``
-        (converged to < 1e-3 for the bundled sleepers).
-    """
-    d = track.sleeper.spacing
-    kp, cp = track.railpad.per_seat(d)
-    if sleeper_modes is None and track.sleeper.model == "ritz_beam":
-        sleeper_modes = track.sleeper.modes if isinstance(track.sleeper.modes, int) else 12
-    return ContinuousFoundation(k1=kp / d, b1=cp / d, spacing=d,
-                                sleeper=modal_sleeper(track, sleeper_modes))
 
 
 # ------------------------------------------------------------------------------- quadrature
@@ -430,35 +314,30 @@ def moving_track_frf(scenario: Scenario, f_hz: ArrayLike, speed: float | None = 
     xi = x[:, None] - x[None, :]  # response i relative to load j, positive ahead
     fd = foundation if foundation is not None else continuous_foundation(scenario.track)
     EI = scenario.track.rail.youngs_modulus * scenario.track.rail.second_moment
-    d = fd.spacing
 
     cache: dict[str, np.ndarray] = {}
 
-    # the sleeper receptance is evaluated once per quadrature chunk
+    # the sleeper receptance and k_f are evaluated once per quadrature chunk
     def kf(om: np.ndarray) -> np.ndarray:
         W2 = fd.sleeper.W2(om)
-        k1s = fd.k1 + 1j * om * fd.b1
-        cache["om"], cache["W2"] = om, W2
-        return k1s / (1.0 + k1s * d * W2)
+        k = fd.kf(om, W2)
+        cache["om"], cache["W2"], cache["kf"] = om, W2, k
+        return k
 
     def weights(om: np.ndarray, k: np.ndarray) -> dict[str, np.ndarray | None]:
         w: dict[str, np.ndarray | None] = {}
-        W2 = cache["W2"] if cache.get("om") is om else fd.sleeper.W2(om)
-        k1s = fd.k1 + 1j * om * fd.b1
-        seat = d * k1s / (1.0 + k1s * d * W2)
+        if cache.get("om") is not om:
+            kf(om)
+        W2, kfo = cache["W2"], cache["kf"]
         for name in outputs:
             if name == "v1":
                 w[name] = None
             elif name == "M1":
                 w[name] = EI * k**2
-            elif name == "Q1":
-                w[name] = seat
-            elif name == "v2":
-                w[name] = seat * W2
-            elif name == "Q2":
-                w[name] = seat * fd.sleeper.ground(om)
+            elif name in ("Q1", "v2", "Q2"):
+                w[name] = fd.transfer(name, om, W2=W2, kf=kfo)
             elif name == "a2":  # sleeper acceleration (fixed frame) at the wheel's position
-                w[name] = -(om**2) * seat * W2
+                w[name] = -(om**2) * fd.transfer("v2", om, W2=W2, kf=kfo)
             else:
                 raise KeyError(f"no moving-load FRF for {name!r}")
         return w

@@ -2,7 +2,7 @@
 
 The rail (Euler or Rayleigh, :mod:`frequency.bay`) rests on identical supports at x_s = s d, each
 the rail-seat impedance K_s(w) = k*/(1 + k* W2(w)) of the scenario (railpad in series with the
-sleeper, every sleeper model, ballast: :meth:`frequency.moving_load.ContinuousFoundation.transfer`
+sleeper, every sleeper model, ballast: :meth:`frequency.foundation.ContinuousFoundation.transfer`
 ``"Q1"``, the same impedance as :func:`frequency.model.track_receptances` uses). A load
 P exp(i W t) moves at speed v, at x_L(t) = x0 + v t. In the frame moving with the load the
 response is periodic with period d/v; at a point xi ahead of the load
@@ -76,7 +76,7 @@ from typing import Any, Callable
 import numpy as np
 
 from frequency import bay as _bay
-from frequency import moving_load as _ml
+from frequency import foundation as _foundation
 
 __all__ = [
     "PeriodicTrack", "periodic_track", "quadrature", "MovingHarmonics", "harmonics",
@@ -102,7 +102,7 @@ class PeriodicTrack:
 
     beam: _bay.BeamSection
     spacing: float
-    foundation: _ml.ContinuousFoundation
+    foundation: _foundation.ContinuousFoundation
 
     def seat_impedance(self, omega: np.ndarray) -> np.ndarray:
         """Rail-seat impedance K_s(w) = k*/(1 + k* W2) [N/m], real or complex ``omega``."""
@@ -118,10 +118,10 @@ def periodic_track(track: Any, sleeper_modes: int | None = None) -> PeriodicTrac
         Scenario track (rail, railpad, sleeper of either model, ballast, spacing).
     sleeper_modes : int, optional
         Sine terms of a Ritz sleeper (default: as
-        :func:`frequency.moving_load.continuous_foundation`).
+        :func:`frequency.foundation.continuous_foundation`).
     """
     return PeriodicTrack(beam=_bay.beam_section(track.rail), spacing=float(track.sleeper.spacing),
-                         foundation=_ml.continuous_foundation(track, sleeper_modes))
+                         foundation=_foundation.continuous_foundation(track, sleeper_modes))
 
 
 def quadrature(pt: PeriodicTrack, omega_max: float, speed: float, nharm: int,

@@ -38,6 +38,7 @@ if TYPE_CHECKING:
 __all__ = [
     "SleeperRitz", "ritz_matrices", "SleeperFRF", "sleeper_frf", "converged_sleeper_frf",
     "static_moments", "relative_change", "converged_sleeper_modes", "MAX_MODES",
+    "ModalSleeper", "modal_sleeper",
 ]
 
 
@@ -75,6 +76,10 @@ class SleeperRitz:
     def n(self) -> int:
         """Number of generalised coordinates."""
         return self.K.shape[0]
+
+    def static_receptance(self) -> float:
+        """Static rail-seat receptance W2(0) = seat @ K^-1 @ seat [m/N]."""
+        return float(self.seat @ np.linalg.solve(self.K, self.seat))
 
 
 def _ballast_per_sleeper_length(track: Track) -> tuple[float, float]:
@@ -360,3 +365,57 @@ def relative_change(a: np.ndarray, b: np.ndarray) -> float:
     The largest change relative to each output's peak magnitude over the check frequencies.
     """
     return float(np.max(np.abs(a - b)) / max(np.max(np.abs(a)), 1e-300))
+
+
+@dataclass(frozen=True)
+class ModalSleeper:
+    """Exact state-space modal form of the half-sleeper receptances.
+
+    ``W2(w) = sum_r seat_res[r] / (i w - lam[r])`` [m/N] and
+    ``ground(w) = sum_r (g_res[r] + i w gd_res[r]) / (i w - lam[r])`` [-] (Q2 per Q1).
+    """
+
+    lam: np.ndarray
+    seat_res: np.ndarray
+    g_res: np.ndarray
+    gd_res: np.ndarray
+
+    def W2(self, omega: np.ndarray) -> np.ndarray:
+        """Rail-seat receptance W2 at angular frequencies ``omega`` [rad/s] (any sign) [m/N]."""
+        s = 1j * np.asarray(omega)[..., None]
+        return np.sum(self.seat_res / (s - self.lam), axis=-1)
+
+    def ground(self, omega: np.ndarray) -> np.ndarray:
+        """Force into the ground per rail-seat force Q2/Q1 at ``omega`` [rad/s] [-]."""
+        s = 1j * np.asarray(omega)[..., None]
+        return np.sum((self.g_res + s * self.gd_res) / (s - self.lam), axis=-1)
+
+
+def modal_sleeper(track: Track, modes: int | None = None) -> ModalSleeper:
+    """State-space modal form of the Ritz (or rigid) sleeper of a ``[track]`` section.
+
+    The Ritz matrices K, C, M of :func:`ritz_matrices` are put in first-order
+    form x' = A x + b f with x = [alpha, alpha'], A = [[0, I], [-M^-1 K, -M^-1 C]]; with the
+    eigen-decomposition A = V diag(lam) V^-1 the receptances are sums of first-order terms,
+    exact at any real frequency.
+
+    Parameters
+    ----------
+    track : Track
+        Scenario track section.
+    modes : int, optional
+        Number of sine terms of the Ritz sleeper (default: the section's, else 3).
+    """
+    r = ritz_matrices(track, modes)
+    n = r.n
+    Minv = np.linalg.inv(r.M)
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -Minv @ r.K
+    A[n:, n:] = -Minv @ r.C
+    lam, V = np.linalg.eig(A)
+    Vi = np.linalg.inv(V)
+    b = Vi[:, n:] @ (Minv @ r.seat)  # modal participation of a unit seat force
+    Vq = V[:n]  # displacement part of the modes
+    return ModalSleeper(lam=lam, seat_res=(r.seat @ Vq) * b, g_res=(r.ground_force @ Vq) * b,
+                        gd_res=(r.ground_force_damping @ Vq) * b)

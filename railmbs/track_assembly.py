@@ -38,6 +38,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import scipy.sparse as sp
 
+from frequency import foundation as _foundation
 from railmbs.rail_fe import (RailProperties, assemble_rail, hermite, hermite_curvature,
                              shear_parameter)
 
@@ -143,18 +144,9 @@ class TrackModel:
 def static_foundation_stiffness(scenario: Scenario) -> float:
     """Static stiffness of the continuous foundation per metre of rail, k_eff(0) [N/m^2].
 
-    k_eff = k1 / (1 + k1 d W2(0)) with k1 the railpad stiffness per metre and W2(0) the static
-    sleeper receptance per rail-seat force.
+    The support law of :func:`frequency.foundation.static_stiffness` for the scenario's track.
     """
-    from frequency.sleeper import ritz_matrices
-
-    tr = scenario.track
-    d = tr.sleeper.spacing
-    k_seat, _ = tr.railpad.per_seat(d)
-    k1 = k_seat / d
-    rz = ritz_matrices(tr)
-    W2 = float(rz.seat @ np.linalg.solve(rz.K, rz.seat))
-    return k1 / (1.0 + k1 * d * W2)
+    return _foundation.static_stiffness(scenario.track)
 
 
 def build_track(

@@ -10,7 +10,7 @@ ground under the half sleeper ``k`` (``docs/ground.md``, section 2):
   ``k_f(w) v1(x)`` integrated over each sleeper bay ``[x_k - d/2, x_k + d/2]`` is the railpad
   force of sleeper ``k`` (``v1`` the rail's deflection line from
   :func:`frequency.rail.rail_continuous_field`, ``k_f`` from
-  :func:`frequency.model.support_stiffness`), times the sleeper's ``Q2/Q1``
+  :func:`frequency.foundation.support_stiffness`), times the sleeper's ``Q2/Q1``
   (:class:`frequency.sleeper.SleeperFRF`). The continuous track has no sleepers, so the grid of
   bays is placed at several positions of the wheels in the bay (``bay_positions``) and the
   passage is averaged over them;
@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from frequency import foundation as _foundation
 from frequency import model as _model
 from frequency import rail as _rail
 from frequency.sleeper import SleeperFRF
@@ -171,7 +172,7 @@ def sleeper_forces(res: Any, band: np.ndarray, bay_positions: int = 2,
         offset = float(tr.discrete.wheel_offset)
         j = np.rint((rl.support_positions - (x[0] - offset)) / d).astype(int)
         return [SleeperForces(offset, j, ground * rl.support_forces)]
-    k_f = _model.support_stiffness(sc, omega, sl)
+    k_f = _foundation.support_stiffness(sc, omega, sl)
     tg, wg = np.polynomial.legendre.leggauss(gauss_per_bay)
     out = []
     for off in bay_offsets(bay_positions, d):
