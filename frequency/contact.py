@@ -14,12 +14,14 @@ References
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
 import scipy.optimize
 import scipy.special
+import scipy.stats
 
 if TYPE_CHECKING:
     from frequency.scenario import Contact
@@ -29,6 +31,12 @@ __all__ = [
     "hertz_constant",
     "linear_stiffness",
     "linear_stiffnesses",
+    "hertz_force",
+    "hertz_approach",
+    "linearisation_loads",
+    "Linearisation",
+    "linearise",
+    "gaussian_loss_fraction",
 ]
 
 
@@ -113,11 +121,72 @@ def linear_stiffness(kH: float, static_load: ArrayLike) -> np.ndarray:
     return 1.5 * kH ** (2.0 / 3.0) * np.cbrt(np.asarray(static_load, dtype=float))
 
 
-def linear_stiffnesses(contact: Contact, static_loads: np.ndarray) -> np.ndarray:
-    """k_lin [N/m] for each wheel: the given linear stiffness, or Hertz at each static load."""
+def hertz_force(kH: ArrayLike, approach: ArrayLike) -> np.ndarray:
+    """Hertz contact force F = kH max(y, 0)^1.5 [N] at approach y [m] (0 out of contact)."""
+    return np.asarray(kH) * np.maximum(np.asarray(approach, dtype=float), 0.0) ** 1.5
+
+
+def hertz_approach(kH: ArrayLike, force: ArrayLike) -> np.ndarray:
+    """Approach y = (F / kH)^(2/3) [m] under the contact force F [N] (inverse Hertz law)."""
+    return (np.asarray(force, dtype=float) / np.asarray(kH)) ** (2.0 / 3.0)
+
+
+def linearisation_loads(contact: Contact, static_loads: ArrayLike) -> np.ndarray:
+    """Wheel loads [N] the contact is linearised about.
+
+    ``contact.static_load`` for every wheel if given, else the static wheel loads [N] (the
+    weight share, :func:`frequency.vehicle.static_wheel_loads`).
+    """
     loads = np.asarray(static_loads, dtype=float)
     if contact.static_load is not None:
-        loads = np.full_like(loads, contact.static_load)
+        return np.full_like(loads, contact.static_load)
+    return loads
+
+
+@dataclass(frozen=True)
+class Linearisation:
+    """The contact linearised about the static loads.
+
+    Attributes
+    ----------
+    loads : ndarray, shape (p,)
+        Loads of the linearisation (:func:`linearisation_loads`) [N].
+    k_lin : ndarray, shape (p,)
+        Linear contact stiffness per wheel [N/m].
+    hertz_constants : ndarray, shape (p,)
+        Hertz constant per wheel whose linearisation at ``loads`` is ``k_lin`` [N/m^1.5].
+    hertz_constant : float
+        The Hertz constant at the mean load (the frequency model's reported value) [N/m^1.5].
+    """
+
+    loads: np.ndarray
+    k_lin: np.ndarray
+    hertz_constants: np.ndarray
+    hertz_constant: float
+
+
+def linearise(contact: Contact, static_loads: ArrayLike) -> Linearisation:
+    """Linearise a scenario's ``[contact]`` about the static wheel loads [N].
+
+    The loads follow :func:`linearisation_loads` (``contact.static_load`` overrides them);
+    k_lin is :func:`linear_stiffnesses`, the Hertz constants :func:`hertz_constant` at each load.
+    """
+    loads = linearisation_loads(contact, static_loads)
+    k_lin = linear_stiffnesses(contact, loads)
+    kH_mean = hertz_constant(contact, float(loads.mean()))
+    if contact.linear_stiffness is None:  # kH does not depend on the load
+        kH = np.full_like(loads, kH_mean)
+    else:
+        kH = np.array([hertz_constant(contact, float(f)) for f in loads])
+    return Linearisation(loads, k_lin, kH, kH_mean)
+
+
+def linear_stiffnesses(contact: Contact, static_loads: ArrayLike) -> np.ndarray:
+    """k_lin [N/m] for each wheel: the given linear stiffness, or Hertz at each static load.
+
+    The loads are those of :func:`linearisation_loads` (``contact.static_load`` if given).
+    """
+    loads = linearisation_loads(contact, static_loads)
     if contact.linear_stiffness is not None:
         return np.full_like(loads, contact.linear_stiffness)
     kH = hertz_constant(contact, float(loads.mean()))

@@ -209,9 +209,8 @@ def _build_model(scenario: Scenario) -> _Model:
     """Vehicle matrices, static loads, k_lin, rail half length and converged mode counts."""
     vm = _vehicle.train_matrices(scenario)
     a = vm.wheel_positions
-    loads = _vehicle.contact_static_loads(scenario, vm)
-    k_lin = _contact.linear_stiffnesses(scenario.contact, loads)
-    kH = _contact.hertz_constant(scenario.contact, float(loads.mean()))
+    lin = _contact.linearise(scenario.contact, _vehicle.static_wheel_loads(vm))
+    loads, k_lin, kH = lin.loads, lin.k_lin, lin.hertz_constant
     extent = float(a[-1])
     L = half_length(scenario, extent)
     x = 0.5 * extent - a  # wheel positions on the beam, centred

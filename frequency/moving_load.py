@@ -69,6 +69,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from frequency import bay as _bay
+from frequency import coupling as _coupling
 from frequency.foundation import ContinuousFoundation, continuous_foundation
 from frequency.sleeper import ModalSleeper, modal_sleeper
 
@@ -380,15 +381,14 @@ def coupled_frf(scenario: Scenario, f_hz: ArrayLike, speed: float | None = None,
 
     omega = 2.0 * np.pi * np.asarray(f_hz, dtype=float)
     vm = _vehicle.train_matrices(scenario)
-    loads = _vehicle.contact_static_loads(scenario, vm)
-    k_lin = _contact.linear_stiffnesses(scenario.contact, loads)
+    k_lin = _contact.linearise(scenario.contact, _vehicle.static_wheel_loads(vm)).k_lin
     names = [n for n in outputs if n not in ("Q", "z")]
     if "v1" not in names:
         names.append("v1")
     tr = track if track is not None else moving_track_frf(scenario, f_hz, speed, outputs=names,
                                                           panel=panel)
     alpha_w = _vehicle.wheel_receptance(vm, omega)
-    H = np.linalg.inv(alpha_w + tr.outputs["v1"] + np.diag(1.0 / k_lin)[None])
+    H = _coupling.contact_force_frf(alpha_w, tr.outputs["v1"], k_lin)
     out = {}
     for n in outputs:
         if n == "Q":
@@ -444,7 +444,7 @@ def load_motion_effect(scenario: Scenario, f_hz: ArrayLike | None = None,
         S = _rough.temporal_psd(scenario.roughness, f_hz, v)
         if weight is not None:
             S = S * weight(f_hz)
-        rho = np.exp(-1j * 2 * np.pi * f_hz[:, None] * a[None, :] / v)
+        rho = _coupling.roughness_phasors(f_hz, a, v)
         tr0 = moving_track_frf(scenario, f_hz, 0.0, outputs=base_names + ["v1"], panel=panel,
                                foundation=fd) if standing is None else standing
         standing = tr0
@@ -454,10 +454,11 @@ def load_motion_effect(scenario: Scenario, f_hz: ArrayLike | None = None,
         Hv = coupled_frf(scenario, f_hz, v, outputs=outputs, track=trv)
         per = {}
         for n in outputs:
-            u0 = np.einsum("fij,fj->fi", H0[n], rho)[:, 0]
-            uv = np.einsum("fij,fj->fi", Hv[n], rho)[:, 0]
-            s0 = np.sqrt(np.trapezoid(S * np.abs(u0) ** 2, f_hz))
-            sv = np.sqrt(np.trapezoid(S * np.abs(uv) ** 2, f_hz))
+            u0 = _coupling.apply_frf(H0[n], rho)[:, :1]
+            uv = _coupling.apply_frf(Hv[n], rho)[:, :1]
+            s0 = np.sqrt(np.trapezoid(_coupling.output_psd(S, u0)[:, 0], f_hz))
+            sv = np.sqrt(np.trapezoid(_coupling.output_psd(S, uv)[:, 0], f_hz))
+            u0, uv = u0[:, 0], uv[:, 0]
             ch = np.abs(uv / np.where(u0 == 0, np.nan, u0) - 1.0)
             i = int(np.nanargmax(ch))
             per[n] = {"sigma_ratio": float(sv / s0), "max_frf_change": float(ch[i]),

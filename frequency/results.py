@@ -15,6 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from frequency.coupling import cross_psd
+
 __all__ = ["Quantity", "FrequencyResult", "QUANTITY_INFO", "ModeConvergence", "SigmaQuadrature",
            "SCHEMA_VERSION", "code_version"]
 
@@ -219,8 +221,7 @@ class FrequencyResult:
 
     def psd_matrix(self, name: str) -> np.ndarray:
         """Cross-PSD matrix between wheels (eq. 2.10), shape (nf, p, p) [unit^2/Hz]."""
-        u = self.quantity(name).phasor
-        return self.roughness_psd[:, None, None] * u[:, :, None] * np.conj(u[:, None, :])
+        return cross_psd(self.roughness_psd, self.quantity(name).phasor)
 
     def sigma(self, name: str) -> np.ndarray:
         """Standard deviation of ``name`` under each wheel [unit]."""

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from frequency import contact as _contact
 from frequency.scenario import (
     G_ACCEL,
     FourAxleBogieVehicle,
@@ -223,12 +224,11 @@ def static_wheel_loads(scenario_or_matrices: Scenario | VehicleMatrices) -> np.n
 def contact_static_loads(scenario: Scenario, vm: VehicleMatrices | None = None) -> np.ndarray:
     """Static wheel loads [N] the contact is linearised about.
 
-    ``contact.static_load`` if given, else the weight share of :func:`static_wheel_loads`.
+    ``contact.static_load`` if given, else the weight share of :func:`static_wheel_loads`
+    (:func:`frequency.contact.linearisation_loads`).
     """
     vm = train_matrices(scenario) if vm is None else vm
-    if scenario.contact.static_load is not None:
-        return np.full(vm.wheel_dofs.size, float(scenario.contact.static_load))
-    return static_wheel_loads(vm)
+    return _contact.linearisation_loads(scenario.contact, static_wheel_loads(vm))
 
 
 def wheel_receptance(vm: VehicleMatrices, omega: np.ndarray) -> np.ndarray:

@@ -197,15 +197,9 @@ def make_plan(scenario: Scenario, seed: int | np.random.SeedSequence | None = No
     a = np.asarray(vm.wheel_positions, dtype=float)
     p = a.size
     loads = np.asarray(static_wheel_loads(vm), dtype=float)
-    if scenario.contact.static_load is not None:
-        ref = np.full(p, float(scenario.contact.static_load))
-    else:
-        ref = loads
-    k_lin = np.asarray(fcontact.linear_stiffnesses(scenario.contact, loads), dtype=float)
-    kH = np.array([fcontact.hertz_constant(scenario.contact, float(f)) for f in ref])
-    if scenario.contact.linear_stiffness is not None:
-        kH = (k_lin / 1.5) ** 1.5 / np.sqrt(ref)
-    p_static = (loads / kH) ** (2.0 / 3.0)
+    lin = fcontact.linearise(scenario.contact, loads)
+    k_lin, kH = lin.k_lin, lin.hertz_constants
+    p_static = fcontact.hertz_approach(kH, loads)
 
     props = rail_properties(scenario)
     f_max = float(scenario.frequency.max_hz if sim.max_frequency == "auto" else sim.max_frequency)
