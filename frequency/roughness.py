@@ -34,6 +34,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "spatial_psd", "temporal_psd", "Profile", "generate_profile", "profile_variance", "bin_power",
+    "ProfileLines", "profile_lines", "profile_step",
 ]
 
 #: FRA classes: A_v [cm^2 rad/m] of the vertical profile, ref. [2]; Omega_c = 0.8245 rad/m for all
@@ -110,6 +111,57 @@ def bin_power(roughness: Roughness, F: np.ndarray, dF: float) -> np.ndarray:
     return 0.5 * (b - a) * (spatial_psd(roughness, pts) @ wg)
 
 
+#: samples per shortest wavelength of the profiles of time-domain passages [-], and their largest
+#: step [m] (:func:`profile_step`)
+SAMPLES_PER_WAVELENGTH_MIN = 16.0
+MAX_PROFILE_STEP = 0.01
+
+
+def profile_step(roughness: Roughness) -> float:
+    """Sampling step of generated profiles, min(wavelength_min / 16, 0.01 m) [m]."""
+    return min(roughness.wavelength_min / SAMPLES_PER_WAVELENGTH_MIN, MAX_PROFILE_STEP)
+
+
+@dataclass(frozen=True)
+class ProfileLines:
+    """Spectral lines of :func:`generate_profile`: F_k = k dF, k = 0..n/2, dF = 1/(n dx).
+
+    Attributes
+    ----------
+    n : int
+        FFT length, a power of two with n dx >= the period (:func:`profile_lines`) [-].
+    dx : float
+        Sampling step [m].
+    """
+
+    n: int
+    dx: float
+
+    @property
+    def dF(self) -> float:
+        """Line spacing 1/(n dx) [cycle/m]."""
+        return 1.0 / (self.n * self.dx)
+
+    @property
+    def F(self) -> np.ndarray:
+        """Line frequencies k dF, k = 0..n/2 [cycle/m]."""
+        return np.arange(self.n // 2 + 1) * self.dF
+
+    def powers(self, roughness: Roughness) -> np.ndarray:
+        """Power P_k of every line, S integrated over its bin within the band [m^2]."""
+        return bin_power(roughness, self.F, self.dF)
+
+
+def profile_lines(roughness: Roughness, length: float, dx: float) -> ProfileLines:
+    """Lines of a generated profile over ``length`` [m] with step ``dx`` [m].
+
+    The period is T = max(length, 4 wavelength_max), so that the longest wavelengths of the
+    band are resolved; n = 2^ceil(log2(T/dx + 1)).
+    """
+    period = max(length, 4.0 * roughness.wavelength_max)
+    return ProfileLines(int(2 ** np.ceil(np.log2(period / dx + 1))), float(dx))
+
+
 @dataclass(frozen=True)
 class Profile:
     """A sampled roughness profile r(x), positive upward.
@@ -120,10 +172,13 @@ class Profile:
         Track coordinate [m], uniform step.
     z : ndarray
         Roughness height [m].
+    lines : ProfileLines, optional
+        The spectral lines it was generated from (:func:`generate_profile`).
     """
 
     x: np.ndarray
     z: np.ndarray
+    lines: ProfileLines | None = None
 
     @property
     def dx(self) -> float:
@@ -141,10 +196,10 @@ def generate_profile(roughness: Roughness, length: float, dx: float, rng: np.ran
 
     The profile is the real part of an FFT with amplitudes sqrt(2 P_k), P_k the integral of S over
     the bin [F_k - dF/2, F_k + dF/2] (so that steep spectra and the band edges keep the exact
-    variance, unlike the point value S(F_k) dF), and independent
-    uniform phases on a period T >= max(length, 4 wavelength_max), so that the longest
-    wavelengths of the band are resolved; it is Gaussian for many components, its variance is the
-    integral of S over the band, and the same ``rng`` state gives the same profile.
+    variance, unlike the point value S(F_k) dF), and independent uniform phases, on the lines
+    of :func:`profile_lines` (period T >= max(length, 4 wavelength_max)); it is Gaussian for
+    many components, its variance is the integral of S over the band, and the same ``rng``
+    state gives the same profile.
 
     Parameters
     ----------
@@ -153,7 +208,8 @@ def generate_profile(roughness: Roughness, length: float, dx: float, rng: np.ran
     length : float
         Length of track to cover [m].
     dx : float
-        Sampling step [m]; must resolve the shortest wavelength (dx <= wavelength_min / 4).
+        Sampling step [m]; must resolve the shortest wavelength (dx <= wavelength_min / 4);
+        time-domain passages use :func:`profile_step`.
     rng : numpy.random.Generator
         Seeded generator (e.g. ``np.random.default_rng(SeedSequence(seed))``).
     start : float, optional
@@ -166,15 +222,13 @@ def generate_profile(roughness: Roughness, length: float, dx: float, rng: np.ran
             f"profile step dx = {dx!r} m must be in (0, wavelength_min/4 = "
             f"{roughness.wavelength_min / 4.0:g}] [m]"
         )
-    period = max(length, 4.0 * roughness.wavelength_max)
-    n = int(2 ** np.ceil(np.log2(period / dx + 1)))
-    dF = 1.0 / (n * dx)
-    F = np.arange(n // 2 + 1) * dF
-    amp = np.sqrt(2.0 * bin_power(roughness, F, dF))
+    lines = profile_lines(roughness, length, dx)
+    n = lines.n
+    amp = np.sqrt(2.0 * lines.powers(roughness))
     amp[0] = 0.0
-    phase = rng.uniform(0.0, 2.0 * np.pi, F.size)
+    phase = rng.uniform(0.0, 2.0 * np.pi, amp.size)
     spec = amp * np.exp(1j * phase) * (n / 2.0)
     z = np.fft.irfft(spec, n)
     m = int(np.ceil(length / dx)) + 1
     x = start + dx * np.arange(m)
-    return Profile(x=x, z=z[:m].copy())
+    return Profile(x=x, z=z[:m].copy(), lines=lines)

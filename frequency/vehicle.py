@@ -40,6 +40,7 @@ __all__ = [
     "static_wheel_loads",
     "contact_static_loads",
     "wheel_receptance",
+    "wheel_radii",
 ]
 
 
@@ -252,3 +253,13 @@ def wheel_receptance(vm: VehicleMatrices, omega: np.ndarray) -> np.ndarray:
     E[vm.wheel_dofs, np.arange(vm.wheel_dofs.size)] = 1.0
     X = np.linalg.solve(D, np.broadcast_to(E, D.shape[:1] + E.shape))
     return X[:, vm.wheel_dofs, :]
+
+
+def wheel_radii(scenario: Scenario) -> np.ndarray:
+    """Rolling radius of every wheel of the train [m], in running order (leading first).
+
+    Each vehicle's ``wheel_radius`` for each of its wheels (one, two or four, as built by
+    :func:`vehicle_matrices`).
+    """
+    return np.concatenate([np.full(vehicle_matrices(veh).wheel_dofs.size, veh.wheel_radius)
+                           for veh, _ in scenario.vehicles()])

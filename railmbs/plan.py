@@ -24,7 +24,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from frequency import contact as fcontact
 from frequency.defects import dipped_joint_profile, validate_defect, wheel_flat_profile
+from frequency.roughness import ProfileLines, generate_profile, profile_lines, profile_step
+from frequency.vehicle import static_wheel_loads, train_matrices, wheel_radii
 
 if TYPE_CHECKING:
     from frequency.scenario import Scenario
@@ -32,7 +35,8 @@ if TYPE_CHECKING:
     from frequency.vehicle import VehicleMatrices
     from railmbs.rail_fe import RailProperties
 
-__all__ = ["PlanError", "PassagePlan", "make_plan", "round_step"]
+__all__ = ["PlanError", "PassagePlan", "make_plan", "round_step", "profile_span",
+           "passage_profile_lines"]
 
 
 class PlanError(ValueError):
@@ -179,9 +183,6 @@ def make_plan(scenario: Scenario, seed: int | np.random.SeedSequence | None = No
         Step too coarse for the contact or f_max, track shorter than the vehicle plus the run,
         impossible defects.
     """
-    from frequency import contact as fcontact
-    from frequency.roughness import generate_profile
-    from frequency.vehicle import static_wheel_loads, train_matrices
     from railmbs.rail_fe import bending_wavelength, rail_properties
 
     sim = scenario.simulation
@@ -195,7 +196,6 @@ def make_plan(scenario: Scenario, seed: int | np.random.SeedSequence | None = No
     v = scenario.speed_ms
     vm = train_matrices(scenario)
     a = np.asarray(vm.wheel_positions, dtype=float)
-    p = a.size
     loads = np.asarray(static_wheel_loads(vm), dtype=float)
     lin = fcontact.linearise(scenario.contact, loads)
     k_lin, kH = lin.k_lin, lin.hertz_constants
@@ -262,10 +262,8 @@ def make_plan(scenario: Scenario, seed: int | np.random.SeedSequence | None = No
     s_w = -a[None, :] + v * t[:, None]  # (nt, p) position of each wheel in s
 
     # rail profile in s
-    wl_min = scenario.roughness.wavelength_min
-    dx = min(wl_min / 16.0, 0.01)
-    s_start = -L_veh - 1.0
-    s_len = L_veh + run + 2.0 + v * 2 * h
+    dx = profile_step(scenario.roughness)
+    s_start, s_len = profile_span(scenario, h)
     if sim.roughness_source == "psd":
         ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
         rng = np.random.default_rng(ss)
@@ -286,7 +284,7 @@ def make_plan(scenario: Scenario, seed: int | np.random.SeedSequence | None = No
         tr = np.clip(v * t / fade, 0.0, 1.0)
         r = r * (0.5 * (1.0 - np.cos(np.pi * tr)))[:, None]
 
-    radii = _wheel_radii(scenario, p)
+    radii = wheel_radii(scenario)
     for dfc in _defects(scenario, defects):
         try:
             validate_defect(dfc, radii, run_length=run)
@@ -315,6 +313,28 @@ def make_plan(scenario: Scenario, seed: int | np.random.SeedSequence | None = No
         newton_tolerance=sim.newton_tolerance, spectral_radius=sim.spectral_radius, seed=seed,
         vehicle=vm, rail=props, warnings=warnings,
     )
+
+
+def profile_span(scenario: Scenario, h: float) -> tuple[float, float]:
+    """Start and length [m] of a passage's rail profile in s (distance ahead of the lead wheel).
+
+    From 1 m behind the last wheel's start to 1 m past the leading wheel's end of the run
+    (settle + evaluation) plus two time steps ``h`` [s] at the train speed.
+    """
+    sim = scenario.simulation
+    L_veh = float(train_matrices(scenario).wheel_positions[-1])
+    run = sim.settle_length + sim.evaluation_length
+    return -L_veh - 1.0, L_veh + run + 2.0 + scenario.speed_ms * 2 * h
+
+
+def passage_profile_lines(scenario: Scenario, h: float) -> ProfileLines:
+    """Spectral lines of the random rail profile of a passage with time step ``h`` [s].
+
+    The lines :func:`frequency.roughness.generate_profile` draws for :func:`make_plan`
+    (:func:`profile_span`, :func:`frequency.roughness.profile_step`).
+    """
+    return profile_lines(scenario.roughness, profile_span(scenario, h)[1],
+                         profile_step(scenario.roughness))
 
 
 #: elements per bending wavelength at f_max at which the moving contact's element-passing lines are
@@ -393,14 +413,3 @@ def _element_length(scenario: Scenario, props: RailProperties, f_max: float,
                 f"{d:g} m: using {le_d:.6g} m ({n_sub} elements per bay)")
         le = le_d
     return le, le_rule
-
-
-def _wheel_radii(scenario: Scenario, p: int) -> np.ndarray:
-    radii = []
-    for veh, _ in scenario.vehicles():
-        n = {"one_axle": 1, "two_axle": 2, "four_axle_bogie": 4}[veh.type]
-        radii += [veh.wheel_radius] * n
-    out = np.asarray(radii[:p], dtype=float)
-    if out.size != p:
-        out = np.full(p, out[0] if out.size else 0.46)
-    return out

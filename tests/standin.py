@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from frequency.roughness import generate_profile
+from frequency.roughness import generate_profile, profile_step
 from validation.prediction import build_prediction
 from validation.records import WHEEL_QUANTITIES, PassageRecord
 
@@ -53,7 +53,7 @@ def standin_passage(scenario, index, seed, contact="linear", defects=None, dt=1.
     rng = np.random.default_rng(np.random.SeedSequence(seed))
     s0 = -a[-1] - 1.0
     prof = generate_profile(scenario.roughness, v * t[-1] + a[-1] + 2.0,
-                            min(scenario.roughness.wavelength_min / 16, 0.01), rng, start=s0)
+                            profile_step(scenario.roughness), rng, start=s0)
     taper = np.where(t < fade, 0.5 * (1 - np.cos(np.pi * t / fade)), 1.0)
     r = np.stack([prof.at(-ai + v * t) for ai in a], axis=1) * taper[:, None]
     if scenario.simulation.roughness_source == "none":

@@ -39,6 +39,7 @@ from validation import statistics as st
 from validation.ensemble import EnsembleStore, make_executor, run_ensemble
 from validation.passages import PassageFunction, td_passage
 from validation.prediction import build_prediction, generator_variance_factor
+from railmbs.plan import passage_profile_lines
 from railmbs.results import _jsonable
 from validation.records import WHEEL_QUANTITIES, PassageRecord
 
@@ -253,11 +254,9 @@ def run_case(name: str, scenario: Scenario, outdir: Path, *, contact: str = "lin
         out["sleeper_passing"] = cmp.sleeper_passing(recs, pred, ref, names, d, segment=seg)
     n_win = int(np.count_nonzero(recs[0].window))
     weight = functools.partial(st.mean_removal_weight, n=n_win, dt=recs[0].dt)
-    length = pred.speed * recs[0].t[-1] + float(pred.wheel_positions[-1]) + 2.0
-    period = max(length, 4.0 * scenario.roughness.wavelength_max)
-    dx = min(scenario.roughness.wavelength_min / 16.0, 0.01)
+    profile = passage_profile_lines(scenario, recs[0].dt)  # the lines the passages drew
     out["generator_factor"] = {
-        n: float(np.sqrt(generator_variance_factor(pred, ref, n, period, dx, weight)[0]))
+        n: float(np.sqrt(generator_variance_factor(pred, ref, n, profile, weight)[0]))
         for n in names}
     out["compare_wall_s"] = time.perf_counter() - t1
     return out

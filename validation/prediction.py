@@ -31,6 +31,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from frequency import coupling as _coupling
 from frequency import roughness as _rough
 from validation.records import WHEEL_QUANTITIES
 
@@ -54,26 +55,24 @@ def _interp_complex(f: np.ndarray, fc: np.ndarray, H: np.ndarray) -> np.ndarray:
     return out
 
 
-def generator_variance_factor(pred: FDPrediction, kind: str, name: str, period: float,
-                              dx: float, weight: Callable[[np.ndarray], np.ndarray] | None = None
+def generator_variance_factor(pred: FDPrediction, kind: str, name: str,
+                              lines: _rough.ProfileLines,
+                              weight: Callable[[np.ndarray], np.ndarray] | None = None
                               ) -> np.ndarray:
     """Variance of the generated profile's response relative to eq. 2.10 (per wheel) [-].
 
-    :func:`frequency.roughness.generate_profile` draws lines at F_k = k / (n dx) (n dx >= period)
-    whose powers P_k integrate S over each bin clipped to the band, so the profile variance is
-    exact; the response variance still differs from the integral where |u|^2 varies across a
-    bin. The factor is sum_k P_k |u(v F_k)|^2 w / int S |u|^2 w df.
+    :func:`frequency.roughness.generate_profile` draws the ``lines`` F_k = k dF (for a passage:
+    :func:`railmbs.plan.passage_profile_lines`) whose powers P_k integrate S over each bin
+    clipped to the band, so the profile variance is exact; the response variance still differs
+    from the integral where |u|^2 varies across a bin. The factor is
+    sum_k P_k |u(v F_k)|^2 w / int S |u|^2 w df.
     """
-    from frequency import roughness as _rough
-
-    n = int(2 ** np.ceil(np.log2(period / dx + 1)))
-    dF = 1.0 / (n * dx)
-    F = np.arange(1, n // 2 + 1) * dF
+    F = lines.F[1:]
     ft = F * pred.speed
     F = F[ft <= pred.f_hz[-1]]
     ft = ft[: F.size]
     scenario: Any = pred.scenario
-    S_lines = _rough.bin_power(scenario.roughness, F, dF)  # [m^2] per line, as generated
+    S_lines = _rough.bin_power(scenario.roughness, F, lines.dF)  # [m^2] per line, as generated
     u = pred.phasor(kind, name)
     u2 = np.stack([np.interp(ft, pred.f_hz, np.abs(u[:, i]) ** 2) for i in range(u.shape[1])],
                   axis=1)
@@ -153,13 +152,12 @@ class FDPrediction:
 
     def phasor(self, kind: str, name: str) -> np.ndarray:
         """Response to the common roughness, sum_j H_ij rho_j, shape (K, p) [unit/m]."""
-        rho = np.exp(-2j * np.pi * self.f_hz[:, None] * self.wheel_positions[None, :]
-                     / self.speed)
-        return np.einsum("fij,fj->fi", self.frf[kind][name], rho)
+        rho = _coupling.roughness_phasors(self.f_hz, self.wheel_positions, self.speed)
+        return _coupling.apply_frf(self.frf[kind][name], rho)
 
     def psd(self, kind: str, name: str) -> np.ndarray:
         """One-sided PSD under each wheel (eq. 2.10), shape (K, p) [unit^2/Hz]."""
-        return self.roughness_psd[:, None] * np.abs(self.phasor(kind, name)) ** 2
+        return _coupling.output_psd(self.roughness_psd, self.phasor(kind, name))
 
     def sigma(self, kind: str, name: str,
               weight: Callable[[np.ndarray], np.ndarray] | None = None) -> np.ndarray:
@@ -182,28 +180,18 @@ class FDPrediction:
     def _band_variance(self, kind: str, name: str,
                        weight: Callable[[np.ndarray], np.ndarray] | None = None) -> np.ndarray:
         """Variance per wheel by the frequency model's quadrature over the band [unit^2]."""
-        from frequency import quadrature as _quad
-
         scenario: Any = self.scenario
-        rough = scenario.roughness
-        band = _quad.roughness_band(rough, self.speed, float(self.f_hz[0]), float(self.f_hz[-1]))
         H = self.frf[kind][name]
         a = np.asarray(self.wheel_positions, dtype=float)
-        p = a.size
 
-        def evaluate(f: np.ndarray) -> np.ndarray:
+        def phasors(f: np.ndarray) -> np.ndarray:
             Hf = _interp_complex(f, self.f_hz, H)
-            rho = np.exp(-2j * np.pi * f[:, None] * a[None, :] / self.speed)
-            u = np.einsum("fij,fj->fi", Hf, rho)
-            S = _rough.temporal_psd(rough, f, self.speed)[:, None] * np.abs(u) ** 2
-            if weight is not None:
-                S = S * np.asarray(weight(f), dtype=float)[:, None]
-            return S
+            return _coupling.apply_frf(Hf, _coupling.roughness_phasors(f, a, self.speed))
 
-        extent = float(a[-1] - a[0])
-        width = self.speed / (4.0 * extent) if extent > 0 else None
-        return _quad.integrate_band(evaluate, band.lo_hz, band.hi_hz, p,
-                                    max_width_hz=width).value
+        _, integral = _coupling.variance_quadrature(
+            scenario.roughness, self.speed, (float(self.f_hz[0]), float(self.f_hz[-1])), a,
+            phasors, a.size, weight=weight)
+        return integral.value
 
     def predict(self, r: np.ndarray, kind: str, names: Sequence[str] | None = None
                 ) -> dict[str, np.ndarray]:
@@ -232,7 +220,7 @@ class FDPrediction:
         for name in (names or self.frf[kind]):
             H = self.frf[kind][name]
             Y = np.zeros_like(R)
-            Y[1:K + 1] = np.einsum("fij,fj->fi", H, R[1:K + 1])
+            Y[1:K + 1] = _coupling.apply_frf(H, R[1:K + 1])
             Y[0] = H[0] @ R[0]  # lowest grid frequency stands for f = 0
             out[name] = np.fft.irfft(Y, self.n_fft, axis=0)[:nt]
         return out
