@@ -71,8 +71,8 @@ def in_series(k_pad: ArrayLike, W2: ArrayLike, spacing: float = 1.0) -> np.ndarr
     ndarray
         k_f [N/m^2] (continuous) or K_s [N/m] (per seat), complex.
     """
-    k_pad = np.asarray(k_pad)
-    return k_pad / (1.0 + k_pad * spacing * np.asarray(W2))
+    k_pad, W2 = np.asarray(k_pad), np.asarray(W2)
+    return k_pad / (1.0 + k_pad * spacing * W2)
 
 
 def support_stiffness(scenario: Scenario, omega: np.ndarray,
