@@ -43,7 +43,8 @@ import numpy as np
 
 __all__ = [
     "BeamSection", "beam_section", "state_matrix", "transfer_matrix", "dynamic_stiffness",
-    "bloch_stiffness", "periodic_flexibility", "beam_stiffness",
+    "bloch_stiffness", "periodic_flexibility", "beam_stiffness", "free_wavenumber",
+    "foundation_wavenumber",
 ]
 
 
@@ -71,6 +72,20 @@ def beam_section(rail: Any) -> BeamSection:
     rhoI = rail.density * rail.second_moment if rail.beam == "rayleigh" else 0.0
     return BeamSection(EI=rail.youngs_modulus * rail.second_moment, rhoI=float(rhoI),
                        m=float(rail.mass_per_length))
+
+
+def free_wavenumber(EI: float, m: float, omega: Any) -> Any:
+    """Free bending wavenumber of the Euler beam (m w^2 / E I)^(1/4) [rad/m].
+
+    ``EI`` [N m^2], ``m`` [kg/m], ``omega`` [rad/s] (float or array); the bending wavelength is
+    2 pi over it.
+    """
+    return (m * omega**2 / EI) ** 0.25
+
+
+def foundation_wavenumber(EI: float, k: float) -> float:
+    """Wavenumber (k / E I)^(1/4) of a beam on a foundation of stiffness k [N/m^2] [rad/m]."""
+    return float((k / EI) ** 0.25)
 
 
 def beam_stiffness(beam: BeamSection, k: np.ndarray, omega: np.ndarray) -> np.ndarray:

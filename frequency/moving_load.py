@@ -103,8 +103,8 @@ def _rail_props(rail: Rail) -> tuple[float, float, float]:
 def _k_nodes(EI: float, m: float, k_static: float, omega_max: float, panel: float | None,
              order: int = 8) -> tuple[np.ndarray, np.ndarray, float]:
     """Quadrature nodes and weights on k >= 0 and the cut-off wavenumber."""
-    k_free = (m * omega_max**2 / EI) ** 0.25
-    k_found = (k_static / EI) ** 0.25
+    k_free = _bay.free_wavenumber(EI, m, omega_max)
+    k_found = _bay.foundation_wavenumber(EI, k_static)
     kc = max(k_free, k_found, 1.0)
     K1 = 6.0 * kc
     h = panel if panel is not None else min(0.1, 0.04 * kc)

@@ -151,12 +151,12 @@ def _scales(pt: PeriodicTrack, omega_max: float, speed: float, nharm: int
     """Characteristic wavenumber k_c and fine-panel range K1 of :func:`quadrature` [rad/m]."""
     b = pt.beam
     ks = float(np.real(pt.seat_impedance(np.array([0.0])))[0]) / pt.spacing
-    k_found = (max(ks, 1.0) / b.EI) ** 0.25
+    k_found = _bay.foundation_wavenumber(b.EI, max(ks, 1.0))
     shift = 2.0 * np.pi * nharm / pt.spacing
-    kc = max(k_found, 1.0, (b.m * max(omega_max, 1.0) ** 2 / b.EI) ** 0.25)
+    kc = max(k_found, 1.0, _bay.free_wavenumber(b.EI, b.m, max(omega_max, 1.0)))
     for _ in range(2):  # the frequencies reached grow with the range: w = W + kappa v
         K1 = 6.0 * kc + shift
-        kc = max(kc, (b.m * (omega_max + abs(speed) * K1) ** 2 / b.EI) ** 0.25)
+        kc = max(kc, _bay.free_wavenumber(b.EI, b.m, omega_max + abs(speed) * K1))
     return kc, 6.0 * kc + shift
 
 

@@ -33,6 +33,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from frequency import bay as _bay
+
 if TYPE_CHECKING:
     from frequency.scenario import Rail
 
@@ -76,8 +78,8 @@ class RailFRF:
 
 def bending_wavenumber(rail: Rail, omega: float) -> float:
     """Free bending wavenumber (mu1 w^2 / E1 I1)^(1/4) of the rail [rad/m]."""
-    return float((rail.mass_per_length * omega**2 / (rail.youngs_modulus * rail.second_moment))
-                 ** 0.25)
+    return float(_bay.free_wavenumber(rail.youngs_modulus * rail.second_moment,
+                                      rail.mass_per_length, omega))
 
 
 def _rotary(rail: Rail) -> float:

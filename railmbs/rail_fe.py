@@ -26,6 +26,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 import scipy.sparse as sp
 
+from frequency.bay import free_wavenumber
+
 if TYPE_CHECKING:
     from frequency.scenario import Scenario
 
@@ -90,8 +92,7 @@ def rail_properties(scenario: Scenario) -> RailProperties:
 
 def bending_wavelength(EI: float, m: float, f_hz: float) -> float:
     """Free bending wavelength 2 pi (EI / (m w^2))^(1/4) of an Euler beam at ``f_hz`` [m]."""
-    w = 2.0 * np.pi * f_hz
-    return float(2.0 * np.pi * (EI / (m * w * w)) ** 0.25)
+    return float(2.0 * np.pi / free_wavenumber(EI, m, 2.0 * np.pi * f_hz))
 
 
 def element_length(props: RailProperties, f_max_hz: float, per_wavelength: float) -> float:

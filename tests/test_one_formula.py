@@ -46,6 +46,9 @@ FORMULAS = {
                           "frequency/roughness.py"),
     "profile period rule": (r"4(\.0)? \* [\w.]*wavelength_max", "frequency/roughness.py"),
     "profile FFT length": (r"np\.log2\(period / dx", "frequency/roughness.py"),
+    "free bending wavenumber (m w^2 / EI)^(1/4)": (r"\*\* 2 / [\w.]*EI\) \*\* 0\.25",
+                                                  "frequency/bay.py"),
+    "foundation wavenumber (k / EI)^(1/4)": (r"\(\w+ / [\w.]*EI\) \*\* 0\.25", "frequency/bay.py"),
     "static sleeper receptance seat K^-1 seat": (r"seat @ np\.linalg\.solve\([\w.]*K, [\w.]*seat\)",
                                                  "frequency/sleeper.py"),
 }
@@ -257,6 +260,17 @@ def test_plan_and_validation_use_the_same_profile_lines() -> None:
                                 start=s0)
     assert prof.lines == lines
     assert np.array_equal(prof.z, plan.rail_profile_z)
+
+
+def test_bending_wavenumbers() -> None:
+    from frequency import bay
+    from railmbs.rail_fe import bending_wavelength
+
+    EI, m, w = 6.4e6, 60.0, 2.0 * np.pi * 300.0
+    k = bay.free_wavenumber(EI, m, w)
+    assert EI * k**4 == pytest.approx(m * w**2, rel=1e-14)  # the Euler beam's dispersion
+    assert bending_wavelength(EI, m, 300.0) == pytest.approx(2.0 * np.pi / k, rel=1e-15)
+    assert bay.foundation_wavenumber(EI, 1e8) ** 4 * EI == pytest.approx(1e8, rel=1e-14)
 
 
 def test_wheel_radii_follow_the_vehicles() -> None:
