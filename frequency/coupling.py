@@ -14,12 +14,15 @@ z = -alpha_w Q, v1 = alpha_r Q, hence (eq. 2.6 in physical receptances)
     Q = H r,    H = (alpha_w + alpha_r + diag(1 / k_lin))^-1       [N/m],
 
 and any output q with a transfer T per contact force (eq. 2.9) has the FRF T H per roughness.
+The paper's minus signs in (2.6) hold for its own sign of W_z (wheel receptance to the contact
+force).
 
 Statistics (exp(+i w t)). Wheel j runs a_j behind the leading wheel and sees r_j(w) =
 exp(-i w a_j / c) r_1(w), the roughness phasors rho_j. The cross-PSD matrix of the roughness is
-S_xi rho rho^H (rank one, eq. 2.11-2.12), so the one-sided PSD of output q under wheel i is
-(eq. 2.10) S_q,i = S_xi |u_i|^2 with u = (T H) rho, and sigma^2 = int S_q df over the roughness
-band (:func:`variance_quadrature`).
+S_xi rho rho^H (rank one, eq. 2.11-2.12; the paper prints the opposite sign of the phase, which
+belongs to the exp(-i w t) / conjugate-first convention), so the one-sided PSD of output q under
+wheel i is (eq. 2.10) S_q,i = S_xi |u_i|^2 with u = (T H) rho, and sigma^2 = int S_q df over the
+roughness band (:func:`variance_quadrature`).
 
 References
 ----------

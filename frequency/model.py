@@ -1,21 +1,12 @@
 """Coupled vehicle-track model in the frequency domain (eq. 2.6, 2.9-2.12).
 
-Sign conventions (``docs/conventions.md``): displacements down, forces in compression, roughness
-r up. With the wheel receptance alpha_w (displacement per downward force), the rail receptance
-alpha_r and the contact spring k_lin, the contact force vector obeys
-Q / k_lin = z - v1 + r, z = -alpha_w Q, v1 = alpha_r Q, hence (eq. 2.6 in physical receptances)
-
-    Q = (alpha_w + alpha_r + diag(1 / k_lin))^-1 r.
-
-The paper's minus signs in (2.6) hold for its own sign of W_z (wheel receptance to the contact
-force). Every other output follows by chaining (eq. 2.9): Q -> v1, M1, Q1 -> v2, Q2, M2, and
-z = -alpha_w Q; accelerations are -w^2 times displacements.
-
-Roughness: wheel j runs a_j behind the leading wheel and sees r_j(t) = r_1(t - a_j/c), so
-r_j(w) = exp(-i w a_j / c) r_1(w). The roughness cross-PSD matrix (2.11-2.12) is therefore
-S_xi R with R_jk = exp(-i w (a_j - a_k)/c) (the paper prints the opposite sign, which belongs to
-the exp(-i w t) / conjugate-first convention); R = rho rho^H is of rank one, and the PSD matrix of
-any output (2.10) is S_q = S_xi (W rho)(W rho)^H, one-sided per Hz; sigma^2 = int S_q df.
+The finite hinged rail on its support (:mod:`frequency.rail`, :mod:`frequency.foundation`), the
+vehicles (:mod:`frequency.vehicle`) and the linearised contact (:mod:`frequency.contact`) are
+coupled by eq. 2.6, Q = (alpha_w + alpha_r + diag(1 / k_lin))^-1 r, and every other output
+follows by chaining (eq. 2.9): Q -> v1, M1, Q1 -> v2, Q2, M2, and z = -alpha_w Q; accelerations
+are -w^2 times displacements. The coupling, the roughness phasors exp(-i w a_j / c), the PSDs
+S_q = S_xi |(T H) rho|^2 (eq. 2.10-2.12) and the sigma quadrature are those of
+:mod:`frequency.coupling`, where the sign conventions are derived (``docs/conventions.md``).
 """
 from __future__ import annotations
 
