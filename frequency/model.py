@@ -1,21 +1,12 @@
 """Coupled vehicle-track model in the frequency domain (eq. 2.6, 2.9-2.12).
 
-Sign conventions (``docs/conventions.md``): displacements down, forces in compression, roughness
-r up. With the wheel receptance alpha_w (displacement per downward force), the rail receptance
-alpha_r and the contact spring k_lin, the contact force vector obeys
-Q / k_lin = z - v1 + r, z = -alpha_w Q, v1 = alpha_r Q, hence (eq. 2.6 in physical receptances)
-
-    Q = (alpha_w + alpha_r + diag(1 / k_lin))^-1 r.
-
-The paper's minus signs in (2.6) hold for its own sign of W_z (wheel receptance to the contact
-force). Every other output follows by chaining (eq. 2.9): Q -> v1, M1, Q1 -> v2, Q2, M2, and
-z = -alpha_w Q; accelerations are -w^2 times displacements.
-
-Roughness: wheel j runs a_j behind the leading wheel and sees r_j(t) = r_1(t - a_j/c), so
-r_j(w) = exp(-i w a_j / c) r_1(w). The roughness cross-PSD matrix (2.11-2.12) is therefore
-S_xi R with R_jk = exp(-i w (a_j - a_k)/c) (the paper prints the opposite sign, which belongs to
-the exp(-i w t) / conjugate-first convention); R = rho rho^H is of rank one, and the PSD matrix of
-any output (2.10) is S_q = S_xi (W rho)(W rho)^H, one-sided per Hz; sigma^2 = int S_q df.
+The finite hinged rail on its support (:mod:`frequency.rail`, :mod:`frequency.foundation`), the
+vehicles (:mod:`frequency.vehicle`) and the linearised contact (:mod:`frequency.contact`) are
+coupled by eq. 2.6, Q = (alpha_w + alpha_r + diag(1 / k_lin))^-1 r, and every other output
+follows by chaining (eq. 2.9): Q -> v1, M1, Q1 -> v2, Q2, M2, and z = -alpha_w Q; accelerations
+are -w^2 times displacements. The coupling, the roughness phasors exp(-i w a_j / c), the PSDs
+S_q = S_xi |(T H) rho|^2 (eq. 2.10-2.12) and the sigma quadrature are those of
+:mod:`frequency.coupling`, where the sign conventions are derived (``docs/conventions.md``).
 """
 from __future__ import annotations
 
@@ -28,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from frequency import contact as _contact
+from frequency import coupling as _coupling
 from frequency import quadrature as _quad
 from frequency import rail as _rail
 from frequency import roughness as _rough
@@ -35,6 +27,7 @@ from frequency import sleeper as _sleeper
 from frequency import validity as _validity
 from frequency import vehicle as _vehicle
 from frequency.quantities import info as quantity_info
+from frequency.foundation import support_stiffness
 from frequency.results import (
     FrequencyResult,
     ModeConvergence,
@@ -101,25 +94,6 @@ def track_receptances(scenario: Scenario, f_hz: np.ndarray, x: np.ndarray, L: fl
         return sl, _rail.rail_continuous(tr.rail, L, N, x, omega, k_s, d * k_s)
     xs = _rail.sleeper_positions(L, d, x[0], tr.discrete.wheel_offset)
     return sl, _rail.rail_discrete(tr.rail, L, N, x, omega, k_s, xs)
-
-
-def support_stiffness(scenario: Scenario, omega: np.ndarray,
-                      sl: _sleeper.SleeperFRF) -> np.ndarray:
-    """Railpad in series with the sleeper: the support of the rail [N/m^2 or N/m], (nf,).
-
-    Continuous support: k_f = k1* / (1 + k1* d W2) per metre of rail, k1* = k1 + i w b1 per
-    metre; discrete support: K_s = k* / (1 + k* W2) per rail seat, k* = k + i w b per seat
-    (``docs/frequency_model.md``, Rail). ``sl`` is the :class:`frequency.sleeper.SleeperFRF` at
-    the angular frequencies ``omega`` [rad/s].
-    """
-    tr = scenario.track
-    d = tr.sleeper.spacing
-    kp, cp = tr.railpad.per_seat(d)
-    kstar_seat = kp + 1j * omega * cp
-    if tr.support == "continuous":
-        kstar = kstar_seat / d  # per metre of rail
-        return kstar / (1.0 + kstar * d * sl.W2)
-    return kstar_seat / (1.0 + kstar_seat * sl.W2)
 
 
 #: largest number of rail modes ``modes = auto`` tries [-]
@@ -226,9 +200,8 @@ def _build_model(scenario: Scenario) -> _Model:
     """Vehicle matrices, static loads, k_lin, rail half length and converged mode counts."""
     vm = _vehicle.train_matrices(scenario)
     a = vm.wheel_positions
-    loads = _vehicle.contact_static_loads(scenario, vm)
-    k_lin = _contact.linear_stiffnesses(scenario.contact, loads)
-    kH = _contact.hertz_constant(scenario.contact, float(loads.mean()))
+    lin = _contact.linearise(scenario.contact, _vehicle.static_wheel_loads(vm))
+    loads, k_lin, kH = lin.loads, lin.k_lin, lin.hertz_constant
     extent = float(a[-1])
     L = half_length(scenario, extent)
     x = 0.5 * extent - a  # wheel positions on the beam, centred
@@ -255,7 +228,7 @@ def _transfers(model: _Model, f: np.ndarray) -> tuple[dict[str, np.ndarray], np.
     sl, rl = track_receptances(scenario, f, model.x, model.L, model.rail.modes, sl_full)
     alpha_w = _vehicle.wheel_receptance(model.vm, omega)
     alpha_r = rl.receptance
-    H = np.linalg.inv(alpha_w + alpha_r + np.diag(1.0 / model.k_lin)[None])  # (nf, p, p)
+    H = _coupling.contact_force_frf(alpha_w, alpha_r, model.k_lin)  # (nf, p, p)
 
     w2 = -(omega**2)[:, None, None]
     seat = rl.seat_force
@@ -281,13 +254,8 @@ def _phasors(model: _Model, f: np.ndarray) -> dict[str, np.ndarray]:
     """Response of every quantity to the common roughness, (T H) rho, shape (nf, p) [unit/m]."""
     c = model.scenario.speed_ms
     transfer, H, _, _, _ = _transfers(model, f)
-    rho = np.exp(-1j * 2.0 * np.pi * f[:, None] * model.a[None, :] / c)
-    hr = np.einsum("fij,fj->fi", H, rho)
-    return {name: np.einsum("fij,fj->fi", T, hr) for name, T in transfer.items()}
-
-
-#: chunk of quadrature frequencies evaluated at once (bounds memory for long trains) [-]
-_QUAD_CHUNK = 4096
+    hr = _coupling.apply_frf(H, _coupling.roughness_phasors(f, model.a, c))
+    return {name: _coupling.apply_frf(T, hr) for name, T in transfer.items()}
 
 
 def sigma_quadrature(model: _Model, names: list[str],
@@ -310,25 +278,13 @@ def sigma_quadrature(model: _Model, names: list[str],
         [unit^2].
     """
     sc = model.scenario
-    c = sc.speed_ms
-    band = _quad.roughness_band(sc.roughness, c, *frequency_range(sc))
-    p = model.a.size
 
-    def evaluate(f: np.ndarray) -> np.ndarray:
-        out = np.empty((f.size, len(names) * p))
-        for i0 in range(0, f.size, _QUAD_CHUNK):
-            fs = f[i0:i0 + _QUAD_CHUNK]
-            u = _phasors(model, fs)
-            S = _rough.temporal_psd(sc.roughness, fs, c)
-            out[i0:i0 + fs.size] = np.concatenate(
-                [S[:, None] * np.abs(u[n]) ** 2 for n in names], axis=1)
-        return out
+    def phasors(f: np.ndarray) -> np.ndarray:
+        u = _phasors(model, f)
+        return np.concatenate([u[n] for n in names], axis=1)
 
-    extent = float(model.a[-1] - model.a[0])
-    width = c / (4.0 * extent) if extent > 0 else None
-    integral = _quad.integrate_band(evaluate, band.lo_hz, band.hi_hz, len(names) * p,
-                                    max_width_hz=width, rtol=rtol)
-    return band, integral
+    return _coupling.variance_quadrature(sc.roughness, sc.speed_ms, frequency_range(sc), model.a,
+                                         phasors, len(names) * model.a.size, rtol=rtol)
 
 
 def solve(scenario: Scenario) -> FrequencyResult:
@@ -347,22 +303,21 @@ def solve(scenario: Scenario) -> FrequencyResult:
     """
     t0 = time.perf_counter()
     f = frequency_axis(scenario)
-    omega = 2.0 * np.pi * f
     c = scenario.speed_ms
     model = _build_model(scenario)
     a = model.a
     transfer, H, sl, rl, alpha_w = _transfers(model, f)
     alpha_r = rl.receptance
     S_xi = _rough.temporal_psd(scenario.roughness, f, c)
-    rho = np.exp(-1j * omega[:, None] * a[None, :] / c)  # (nf, p)
+    rho = _coupling.roughness_phasors(f, a, c)  # (nf, p)
     names = list(transfer)
     band, integral = sigma_quadrature(model, names)
     var = integral.value.reshape(len(names), a.size)
     quantities = {}
     for k, (name, T) in enumerate(transfer.items()):
         frf = T @ H
-        u = np.einsum("fij,fj->fi", frf, rho)
-        psd = S_xi[:, None] * np.abs(u) ** 2
+        u = _coupling.apply_frf(frf, rho)
+        psd = _coupling.output_psd(S_xi, u)
         qi = quantity_info(name)
         quantities[name] = Quantity(name, qi.unit, qi.description, frf, psd, np.sqrt(var[k]), u)
     rel = integral.relative_error.reshape(len(names), a.size)

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from frequency import contact as _contact
 from frequency.scenario import (
     G_ACCEL,
     FourAxleBogieVehicle,
@@ -39,6 +40,7 @@ __all__ = [
     "static_wheel_loads",
     "contact_static_loads",
     "wheel_receptance",
+    "wheel_radii",
 ]
 
 
@@ -223,12 +225,11 @@ def static_wheel_loads(scenario_or_matrices: Scenario | VehicleMatrices) -> np.n
 def contact_static_loads(scenario: Scenario, vm: VehicleMatrices | None = None) -> np.ndarray:
     """Static wheel loads [N] the contact is linearised about.
 
-    ``contact.static_load`` if given, else the weight share of :func:`static_wheel_loads`.
+    ``contact.static_load`` if given, else the weight share of :func:`static_wheel_loads`
+    (:func:`frequency.contact.linearisation_loads`).
     """
     vm = train_matrices(scenario) if vm is None else vm
-    if scenario.contact.static_load is not None:
-        return np.full(vm.wheel_dofs.size, float(scenario.contact.static_load))
-    return static_wheel_loads(vm)
+    return _contact.linearisation_loads(scenario.contact, static_wheel_loads(vm))
 
 
 def wheel_receptance(vm: VehicleMatrices, omega: np.ndarray) -> np.ndarray:
@@ -252,3 +253,13 @@ def wheel_receptance(vm: VehicleMatrices, omega: np.ndarray) -> np.ndarray:
     E[vm.wheel_dofs, np.arange(vm.wheel_dofs.size)] = 1.0
     X = np.linalg.solve(D, np.broadcast_to(E, D.shape[:1] + E.shape))
     return X[:, vm.wheel_dofs, :]
+
+
+def wheel_radii(scenario: Scenario) -> np.ndarray:
+    """Rolling radius of every wheel of the train [m], in running order (leading first).
+
+    Each vehicle's ``wheel_radius`` for each of its wheels (one, two or four, as built by
+    :func:`vehicle_matrices`).
+    """
+    return np.concatenate([np.full(vehicle_matrices(veh).wheel_dofs.size, veh.wheel_radius)
+                           for veh, _ in scenario.vehicles()])
