@@ -38,6 +38,10 @@ __all__ = [
     "level_db",
     "kb_weighting",
     "kb_eff",
+    "KB_TAU",
+    "kb_response",
+    "running_rms",
+    "kb_f_max",
 ]
 
 V_REF = 1e-9
@@ -48,6 +52,8 @@ D_REF = 1e-12
 """Reference displacement of ISO 1683:2015 [m]."""
 KB_F0 = 5.6
 """Corner frequency of the DIN 4150-2 KB weighting [Hz]."""
+KB_TAU = 0.125
+"""Time constant of the running rms KB_F(t) of DIN 4150-2 ("fast") [s]."""
 
 
 def _check(f_hz: ArrayLike, psd: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
@@ -199,3 +205,54 @@ def kb_eff(f_hz: ArrayLike, psd_velocity: ArrayLike) -> np.ndarray:
     f, s = _check(f_hz, psd_velocity)
     h2 = (kb_weighting(f) ** 2).reshape((-1,) + (1,) * (s.ndim - 1))
     return rms(f, h2 * s)
+
+
+def kb_response(f_hz: ArrayLike) -> np.ndarray:
+    """Complex KB filter, the first-order high pass ``i f / (i f + f0)`` (f0 = 5.6 Hz) [-].
+
+    Its magnitude is :func:`kb_weighting`; applied to a velocity spectrum (exp(+i w t)) before
+    the inverse FFT it gives the KB-weighted time history KB(t) of DIN 4150-2:1999.
+    """
+    f = np.asarray(f_hz, dtype=float)
+    return 1j * f / (1j * f + KB_F0)
+
+
+def running_rms(x: ArrayLike, dt: float, tau: float = KB_TAU) -> np.ndarray:
+    """Exponential running rms ``sqrt((1/tau) int_{-inf}^t x^2(s) exp(-(t - s)/tau) ds``.
+
+    Discretised as the exact recursion of a sample-and-hold input,
+    ``m_n = a m_{n-1} + (1 - a) x_n^2`` with ``a = exp(-dt / tau)``, along axis 0.
+
+    Parameters
+    ----------
+    x : array_like (nt, ...)
+        Time history, e.g. KB(t) [m/s].
+    dt : float
+        Sampling interval [s].
+    tau : float
+        Time constant [s] (DIN 4150-2: 0.125 s).
+
+    Returns
+    -------
+    ndarray (nt, ...)
+        KB_F(t) [unit of x].
+    """
+    from scipy.signal import lfilter
+
+    if not (dt > 0 and tau > 0):
+        raise ValueError(f"dt and tau must be > 0 [s], got {dt}, {tau}")
+    a = np.exp(-dt / tau)
+    return np.sqrt(lfilter([1 - a], [1.0, -a], np.asarray(x, dtype=float) ** 2, axis=0))
+
+
+def kb_f_max(kb_history: ArrayLike, dt: float, tau: float = KB_TAU) -> np.ndarray:
+    """KB_F,max of DIN 4150-2: the largest running rms (tau = 0.125 s) of KB(t) [m/s].
+
+    Parameters
+    ----------
+    kb_history : array_like (nt, ...)
+        KB-weighted velocity time history [m/s] (:func:`kb_response` applied to velocity).
+    dt : float
+        Sampling interval [s].
+    """
+    return running_rms(kb_history, dt, tau).max(axis=0)

@@ -106,6 +106,8 @@ __all__ = [
     "moving_rail_receptance",
     "quasi_static_passage",
     "dynamic_passage_psd",
+    "critical_speed",
+    "QuasiStaticPassage",
 ]
 
 
@@ -260,7 +262,7 @@ def strip_compliance(soil: Soil, k: ArrayLike, omega: ArrayLike, y: ArrayLike,
             if not cols.any():
                 continue
             ymax = float(yy[cols].max())
-            cap = (1.0 / max(b, 1e-3) if on_axis else 1.5 / max(ymax, b, 1e-3)) / accuracy
+            cap = (2.0 / max(b, 1e-3) if on_axis else 3.0 / max(ymax, b, 1e-3)) / accuracy
             k_end = 10.0 * ks_max + 2.0 * float(kb.max()) + (
                 20.0 / max(b, 1e-3) if on_axis else 4.0 / ymax)
             t, w = _ky_nodes(max(k_top, step), step, cap, k_end * accuracy)
@@ -454,16 +456,20 @@ def quasi_static_passage(tr: SmearedTrack | None, soil: Soil, loads: ArrayLike,
         raise ValueError(f"speed must be > 0 [m/s], got {speed}")
     a_c = 0.5 * (a.min() + a.max())
     if duration is None:
-        duration = (a.max() - a.min() + 2 * max(200.0, 40.0 * float(yy.max()))) / v
+        duration = (a.max() - a.min() + 2 * max(150.0, 10.0 * float(yy.max()))) / v
     n = int(2 ** np.ceil(np.log2(2.5 * f_max * duration)))
     dt = duration / n
     f = np.arange(1, n // 2 + 1) / duration
     om = 2 * np.pi * f
     k = om / v
+    # beyond k (y - b) = 60 the field is below exp(-60) of its peak: not evaluated (zero)
+    b = 0.0 if tr is None else tr.half_width
+    live = k * max(float(yy.min()) - b, 0.05) < 60.0
+    h = np.zeros((k.size, yy.size), dtype=complex)
     if tr is None:
-        h = strip_compliance(soil, k, om, yy, 0.0, accuracy)
+        h[live] = strip_compliance(soil, k[live], om[live], yy, 0.0, accuracy)
     else:
-        h = receiver_transfer(tr, soil, k, om, yy, accuracy)
+        h[live] = receiver_transfer(tr, soil, k[live], om[live], yy, accuracy)
     phase = np.exp(-1j * np.outer(om, a - a_c) / v) @ p
     spec = (phase / v)[:, None] * h
     full = np.concatenate([np.zeros((1, yy.size)), spec], axis=0)
@@ -529,13 +535,84 @@ def dynamic_passage_psd(tr: SmearedTrack, soil: Soil, f_force: ArrayLike, s_forc
         if not ok.any():
             continue
         k, fo = k[ok], fo[ok]
+        if np.max(np.abs(flat[np.searchsorted(fq, np.abs(fo)).clip(0, fq.size - 1)])) == 0:
+            continue                                 # no force energy reaches this frequency
         s = np.empty((k.size, flat.shape[1]), dtype=complex)
         for c in range(flat.shape[1]):
             s[:, c] = (np.interp(np.abs(fo), fq, flat[:, c].real)
                        + 1j * np.sign(fo) * np.interp(np.abs(fo), fq, flat[:, c].imag))
         s = s.reshape(k.size, a.size, a.size) / (4 * np.pi)      # two-sided per rad/s
-        h = receiver_transfer(tr, soil, k, np.full(k.size, om), yy, accuracy)  # (nk, ny)
+        # H_rec is even in k (the track and the strip depend on k^2): evaluated for |k| once
+        kabs, inv = np.unique(np.round(np.abs(k) / dk * 2).astype(np.int64), return_inverse=True)
+        h = receiver_transfer(tr, soil, kabs * dk / 2, np.full(kabs.size, om), yy,
+                              accuracy)[inv.ravel()]                       # (nk, ny)
         e = np.exp(-1j * np.outer(k, a))                       # (nk, p)
         quad = np.real(np.einsum("ki,kij,kj->k", e, s, np.conj(e)))
         out[i] = (dk * (quad[:, None] * np.abs(h) ** 2).sum(axis=0)) / v
     return 2.0 * out / duration
+
+
+# ------------------------------------------------------------------------------- critical speed
+def critical_speed(tr: SmearedTrack, soil: Soil, k_range: tuple[float, float] = (0.02, 12.0),
+                   nk: int = 100, rtol: float = 2e-3) -> dict[str, float]:
+    """Lowest speed at which the line w = k v touches the dispersion curve of track and soil.
+
+    The elastic system (soil and track damping set to zero) under a constant moving load has
+    the kernel ``1 / D(k, k v)``, real for v below the Rayleigh speed c_R (no radiation); the
+    critical speed is the smallest v with ``min_k D(k, k v) = 0`` (Dieterman & Metrikine 1996:
+    the load's phase line touches the dispersion curve; always below c_R, because the soil's
+    equivalent stiffness vanishes as v -> c_R). Found by bisection on v.
+
+    The railpad is taken **rigid** here (rail and sleepers move together on the ballast and
+    the soil: the lowest branch). With a flexible pad the smeared sleeper layer has a flat
+    local-resonance branch near ``sqrt((k_p + K_bg) / m_s)`` that every line ``w = k v``
+    crosses at large k, where the rail is decoupled (E I k^4 >> k_p) and the branch does not
+    amplify the response; it is not a critical speed of the track.
+
+    Parameters
+    ----------
+    tr : SmearedTrack
+    soil : Soil
+        Damping ratios are ignored (elastic dispersion curve).
+    k_range : (float, float)
+        Wavenumbers searched [rad/m] (log grid of ``nk`` points).
+    nk : int
+        Grid points [-].
+    rtol : float
+        Relative tolerance of the bisection [-].
+
+    Returns
+    -------
+    dict
+        ``speed_m_s`` v_cr, ``wavenumber_rad_m`` and ``frequency_hz`` of the touching point,
+        ``rayleigh_speed_m_s`` c_R.
+    """
+    import dataclasses
+
+    el = dataclasses.replace(soil, shear_damping=0.0, compression_damping=0.0)
+    tre = dataclasses.replace(tr, c_pad=0.0, c_ballast=0.0)
+    k = np.geomspace(k_range[0], k_range[1], nk)
+    cr = el.rayleigh_speed
+
+    def d_min(v: float) -> tuple[float, float]:
+        c0 = strip_compliance(el, k, k * v, [0.0], tre.half_width)[:, 0].real
+        w2 = (k * v) ** 2
+        d = (tre.EI * k**4 - tre.rhoI * w2 * k**2 - (tre.m + tre.m_sleeper) * w2
+             + 1.0 / (1.0 / tre.k_ballast + 2.0 * c0))
+        dr = d / (tre.EI * k**4 + tre.k_ballast)
+        i = int(np.argmin(dr))
+        return float(dr[i]), float(k[i])
+
+    lo, hi = 0.0, cr * (1 - 1e-6)
+    if d_min(hi)[0] > 0:
+        hi = cr
+    else:
+        while hi - lo > rtol * cr:
+            mid = 0.5 * (lo + hi)
+            if d_min(mid)[0] > 0:
+                lo = mid
+            else:
+                hi = mid
+    kc = d_min(hi)[1]
+    return {"speed_m_s": float(hi), "wavenumber_rad_m": kc,
+            "frequency_hz": float(kc * hi / (2 * np.pi)), "rayleigh_speed_m_s": float(cr)}

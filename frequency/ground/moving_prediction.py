@@ -1,0 +1,208 @@
+"""Quasi-static, dynamic and total ground vibration of a moving train, with the critical speed.
+
+Combines :mod:`.moving` (moving loads on the smeared track on the half-space) with the
+standing model's wheel-rail forces (:func:`frequency.solve`) for ``railmbs ground``:
+
+* **quasi-static**: the static wheel loads moving at the train speed (deterministic passage
+  time history, its spectrum);
+* **dynamic**: the contact forces (cross-PSD over the wheels, ``FrequencyResult.psd_matrix``)
+  moving with the wheels (Doppler-shifted, equivalent PSD over the passage time);
+* **total**: their sum; the two are uncorrelated (the dynamic forces have zero mean), so band
+  powers and KB_eff^2 add. KB_F,max needs a time history: the dynamic part is synthesised as
+  one Gaussian realisation of its PSD over the passage time (random phases from a fixed seed,
+  rectangular envelope) and added to the quasi-static history.
+
+Levels: one-third-octave velocity levels (dB re 1e-9 m/s), KB_eff and KB_F,max of DIN 4150-2
+per distance (:mod:`.levels`). The passage time ``T`` is that of :mod:`.track_to_ground`
+(leading wheel over ``[-passage_margin, a_p + passage_margin]``).
+
+The ground is the homogeneous half-space of the ``[ground]`` section (layers, when given, are
+not in the moving-load model; noted in the result).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from frequency.ground import moving as _mv
+from frequency.ground.levels import (
+    V_REF,
+    band_powers,
+    kb_f_max,
+    kb_response,
+    kb_weighting,
+    level_db,
+    third_octave_bands,
+)
+
+__all__ = ["CRITICAL_FRACTION", "MovingPrediction", "predict_moving", "speed_warning"]
+
+CRITICAL_FRACTION = 0.7
+"""Train speed, as a fraction of the critical speed, above which a warning is given [-]."""
+
+PARTS = ("quasi_static", "dynamic", "total")
+
+
+def speed_warning(speed: float, critical: float,
+                  fraction: float = CRITICAL_FRACTION) -> str | None:
+    """The warning text when ``speed > fraction * critical``, else None."""
+    if speed > fraction * critical:
+        return (f"train speed {speed:.4g} m/s is {speed / critical:.2f} of the critical speed "
+                f"{critical:.4g} m/s of track and soil (above {fraction:g}): the quasi-static "
+                "response is amplified; the moving-load prediction is sensitive to the soil")
+    return None
+
+
+@dataclass
+class MovingPrediction:
+    """Moving-train ground vibration per distance (SI).
+
+    Attributes
+    ----------
+    distances : (ny,) [m]; speed [m/s]; duration : passage time T [s]
+    critical : dict from :func:`frequency.ground.moving.critical_speed`
+    bands : third-octave band dict (``centre``, ``nominal``, ``lower``, ``upper``) [Hz]
+    band_ms : part -> (nb, ny) band mean-square velocity [m^2/s^2]
+    kb_eff, kb_f_max : part -> (ny,) [m/s]
+    v_rms : part -> (ny,) velocity rms over T [m/s]
+    quasi_static : :class:`frequency.ground.moving.QuasiStaticPassage`
+    f_dynamic, psd_v_dynamic : receiver frequencies [Hz], dynamic velocity PSD [m^2/s^2/Hz]
+    notes, warnings : list of str
+    """
+
+    distances: np.ndarray
+    speed: float
+    duration: float
+    critical: dict[str, float]
+    bands: dict[str, np.ndarray]
+    band_ms: dict[str, np.ndarray]
+    kb_eff: dict[str, np.ndarray]
+    kb_f_max: dict[str, np.ndarray]
+    v_rms: dict[str, np.ndarray]
+    quasi_static: _mv.QuasiStaticPassage
+    f_dynamic: np.ndarray
+    psd_v_dynamic: np.ndarray
+    notes: list[str] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+
+    def levels(self) -> dict[str, np.ndarray]:
+        """One-third-octave velocity levels per part, (nb, ny) [dB re 1e-9 m/s]."""
+        return {p: level_db(np.sqrt(self.band_ms[p]), V_REF) for p in PARTS}
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready summary (units in the keys)."""
+        lv = self.levels()
+        return {
+            "model": "smeared track on the homogeneous half-space, frequency-wavenumber "
+                     "domain (docs/ground.md section 6)",
+            "speed_m_s": self.speed,
+            "passage_time_s": self.duration,
+            "critical_speed_m_s": self.critical["speed_m_s"],
+            "critical_speed_wavenumber_rad_m": self.critical["wavenumber_rad_m"],
+            "critical_speed_frequency_hz": self.critical["frequency_hz"],
+            "rayleigh_speed_m_s": self.critical["rayleigh_speed_m_s"],
+            "speed_over_critical": self.speed / self.critical["speed_m_s"],
+            "warning_fraction": CRITICAL_FRACTION,
+            "distances_m": self.distances,
+            "band_nominal_hz": self.bands["nominal"],
+            **{f"{p}_velocity_rms_m_s": self.v_rms[p] for p in PARTS},
+            **{f"{p}_kb_eff_mm_s": self.kb_eff[p] * 1e3 for p in PARTS},
+            **{f"{p}_kb_f_max_mm_s": self.kb_f_max[p] * 1e3 for p in PARTS},
+            **{f"{p}_max_third_octave_dB_re_1e-9_m_s": np.nanmax(lv[p], axis=0)
+               for p in PARTS},
+            "notes": self.notes,
+            "warnings": self.warnings,
+        }
+
+
+def predict_moving(res: Any, ground: Any, track: Any, seed: int = 0,
+                   per_band: int = 2, accuracy: float = 1.0) -> MovingPrediction:
+    """Quasi-static, dynamic and total ground vibration of the moving train.
+
+    Parameters
+    ----------
+    res : FrequencyResult
+        From :func:`frequency.solve` (static loads, wheel positions, speed, contact forces).
+    ground : GroundSection
+        Soil, distances, band, rails, passage margin.
+    track : Track
+        The scenario's ``[track]`` (smeared, :func:`frequency.ground.moving.smeared_track`).
+    seed : int
+        Seed of the dynamic realisation used for KB_F,max (``numpy.random.SeedSequence``).
+    per_band : int
+        Receiver frequencies of the dynamic part per one-third octave [-].
+    accuracy : float
+        Node density of the wavenumber integrals [-].
+    """
+    from frequency.ground.source import rail_factor
+    from frequency.ground.track_to_ground import _analysis_band, soil_from_section
+
+    soil = soil_from_section(ground)
+    tr = _mv.smeared_track(track)
+    y = np.asarray(ground.distances, dtype=float)
+    v = float(res.speed)
+    a = np.asarray(res.wheel_positions, dtype=float)
+    band, notes = _analysis_band(res, ground)
+    f_all = np.asarray(res.f_hz, dtype=float)
+    fq = f_all[band]
+    duration = (a.max() - a.min() + 2 * float(ground.passage_margin)) / v
+    if getattr(ground, "layers", None):
+        notes.append("moving-load model: the half-space of the [ground] section; the layers "
+                     "are not included")
+    bands = third_octave_bands(float(fq[0]), float(fq[-1]))
+    lo, hi = bands["lower"], bands["upper"]
+    # quasi-static: deterministic passage (the wheel loads are per rail, both rails alike)
+    qs = _mv.quasi_static_passage(tr, soil, res.static_loads, a, v, y, float(hi[-1]),
+                                  accuracy=accuracy)
+    om = 2 * np.pi * qs.f_hz
+    spec_v = 1j * om[:, None] * qs.spectrum
+    psd_qs = 2 * np.abs(spec_v) ** 2 / duration
+    # dynamic: the contact forces moving with the wheels
+    nb = int(np.ceil(per_band * 10 * np.log10(hi[-1] / lo[0])))
+    f_dyn = np.geomspace(lo[0], hi[-1], nb + 1)
+    factor = rail_factor(ground.rails, ground.rail_coherence) / 4.0
+    s_q = res.psd_matrix("Q")[band]
+    psd_w_dyn = factor * _mv.dynamic_passage_psd(tr, soil, fq, s_q, a, v, y, f_dyn, duration,
+                                                 accuracy)
+    psd_dyn = (2 * np.pi * f_dyn[:, None]) ** 2 * psd_w_dyn
+    ms = {"quasi_static": band_powers(qs.f_hz, psd_qs, lo, hi),
+          "dynamic": band_powers(f_dyn, psd_dyn, lo, hi)}
+    ms["total"] = ms["quasi_static"] + ms["dynamic"]
+    in_band = (qs.f_hz >= lo[0]) & (qs.f_hz <= hi[-1])
+    w2 = kb_weighting(qs.f_hz[in_band])[:, None] ** 2
+    df = 1.0 / (qs.t.size * (qs.t[1] - qs.t[0]))
+    kb2_qs = (w2 * psd_qs[in_band]).sum(axis=0) * df
+    kb2_dyn = np.trapezoid(kb_weighting(f_dyn)[:, None] ** 2 * psd_dyn, f_dyn, axis=0)
+    kb = {"quasi_static": np.sqrt(kb2_qs), "dynamic": np.sqrt(kb2_dyn),
+          "total": np.sqrt(kb2_qs + kb2_dyn)}
+    rms2_qs = psd_qs[in_band].sum(axis=0) * df
+    rms2_dyn = np.trapezoid(psd_dyn, f_dyn, axis=0)
+    vr = {"quasi_static": np.sqrt(rms2_qs), "dynamic": np.sqrt(rms2_dyn),
+          "total": np.sqrt(rms2_qs + rms2_dyn)}
+    # KB(t): quasi-static history, one dynamic realisation over the passage time
+    n = qs.t.size
+    dt = float(qs.t[1] - qs.t[0])
+    hkb = np.where(in_band, kb_response(qs.f_hz), 0.0)[:, None]
+    full = np.concatenate([np.zeros((1, y.size)), hkb * spec_v], axis=0)
+    kb_qs = np.roll(np.fft.irfft(full, n, axis=0) * n / (n * dt), n // 2, axis=0)
+    rng = np.random.default_rng(np.random.SeedSequence(seed))
+    s_on_grid = np.array([np.interp(qs.f_hz, f_dyn, psd_dyn[:, j], left=0.0, right=0.0)
+                          for j in range(y.size)]).T
+    amp = np.sqrt(2 * s_on_grid * df) * (n / 2)
+    phase = np.exp(2j * np.pi * rng.random(qs.f_hz.shape))[:, None]
+    full = np.concatenate([np.zeros((1, y.size)), hkb * amp * phase], axis=0)
+    kb_dyn = np.roll(np.fft.irfft(full, n, axis=0), n // 2, axis=0)
+    kb_dyn *= (np.abs(qs.t) <= 0.5 * duration)[:, None]
+    kb_f = {"quasi_static": kb_f_max(kb_qs, dt), "dynamic": kb_f_max(kb_dyn, dt),
+            "total": kb_f_max(kb_qs + kb_dyn, dt)}
+    crit = _mv.critical_speed(tr, soil)
+    warns = []
+    msg = speed_warning(v, crit["speed_m_s"])
+    if msg:
+        warns.append(msg)
+    return MovingPrediction(distances=y, speed=v, duration=duration, critical=crit,
+                            bands=bands, band_ms=ms, kb_eff=kb, kb_f_max=kb_f, v_rms=vr,
+                            quasi_static=qs, f_dynamic=f_dyn, psd_v_dynamic=psd_dyn,
+                            notes=notes, warnings=warns)
