@@ -38,6 +38,9 @@ def add_parser(sub: Any) -> None:
     )
     add_scenario_args(p, "ground")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--no-moving", action="store_true",
+                   help="skip the moving-load prediction (quasi-static, dynamic and total levels "
+                   "with the critical speed, docs/ground.md section 6)")
     p.set_defaults(func=run)
 
 
@@ -136,6 +139,19 @@ def run(args: argparse.Namespace) -> int:
             "floor_kb_eff_mm_s": kb_eff(f, pred.floor_psd_v) * 1e3,
             "note": "rows: distances, columns: floors 1..N; foundation follows the free field",
         }
+    moving = None
+    if not args.no_moving:
+        from frequency.ground.moving_prediction import predict_moving
+
+        moving = predict_moving(res, sc.ground, sc.track)
+        summary["moving_loads"] = moving.summary()
+        warning_lines += moving.warnings
+        lvm = moving.levels()
+        cols = {"nominal_hz": moving.bands["nominal"], "centre_hz": moving.bands["centre"]}
+        for part, lev in lvm.items():
+            for j, dist in enumerate(d):
+                cols[f"Lv_{part}_{_tag(dist)} [dB re 1e-9 m/s]"] = lev[:, j]
+        written.append(files.write_csv(out / "moving_third_octave.csv", cols))
     written.append(files.write_json(out / "summary.json", summary))
 
     if not args.no_figures:
@@ -168,6 +184,23 @@ def run(args: argparse.Namespace) -> int:
     for j, dist in enumerate(d):
         print(f"{dist:9.3g} {r['velocity'][j] * 1e3:11.4g} {lv[j]:7.1f} "
               f"{r['acceleration'][j]:11.4g} {r['kb_eff'][j] * 1e3:12.4g}")
+    if moving is not None:
+        cr = moving.critical
+        print(f"moving loads (smeared track on the half-space): critical speed "
+              f"{cr['speed_m_s']:.4g} m/s ({cr['speed_m_s'] * 3.6:.4g} km/h, c_R "
+              f"{cr['rayleigh_speed_m_s']:.4g} m/s); the train runs at {res.speed / cr['speed_m_s']:.2f} of it")
+        print(f"{'distance':>9} {'part':>13} {'v_rms mm/s':>11} {'KB_eff mm/s':>12} "
+              f"{'KB_Fmax mm/s':>13} {'max Lv dB':>10}")
+        lvm = moving.levels()
+        for j, dist in enumerate(d):
+            for part in ("quasi_static", "dynamic", "total"):
+                print(f"{dist:9.3g} {part:>13} {moving.v_rms[part][j] * 1e3:11.4g} "
+                      f"{moving.kb_eff[part][j] * 1e3:12.4g} "
+                      f"{moving.kb_f_max[part][j] * 1e3:13.4g} "
+                      f"{np.nanmax(lvm[part][:, j]):10.1f}")
+        for note in moving.notes:
+            if note not in pred.info["band_notes"]:
+                print(f"note: {note}")
     print(f"written {len(written)} files to {out}/")
     for w in warning_lines:
         print(f"warning: {w}", file=sys.stderr)
