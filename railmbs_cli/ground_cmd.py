@@ -188,7 +188,8 @@ def run(args: argparse.Namespace) -> int:
         cr = moving.critical
         print(f"moving loads (smeared track on the half-space): critical speed "
               f"{cr['speed_m_s']:.4g} m/s ({cr['speed_m_s'] * 3.6:.4g} km/h, c_R "
-              f"{cr['rayleigh_speed_m_s']:.4g} m/s); the train runs at {res.speed / cr['speed_m_s']:.2f} of it")
+              f"{cr['rayleigh_speed_m_s']:.4g} m/s); the train runs at "
+              f"{res.speed / cr['speed_m_s']:.2f} of it")
         print(f"{'distance':>9} {'part':>13} {'v_rms mm/s':>11} {'KB_eff mm/s':>12} "
               f"{'KB_Fmax mm/s':>13} {'max Lv dB':>10}")
         lvm = moving.levels()

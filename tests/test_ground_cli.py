@@ -36,7 +36,17 @@ def test_ground_command_default_scenario(tmp_path, capsys):
     # velocity PSD column equals (2 pi f)^2 times the displacement PSD column
     iw, iv = head.index("S_w_6m [m^2/Hz]"), head.index("S_v_6m [(m/s)^2/Hz]")
     assert np.allclose(data[:, iv], (2 * np.pi * data[:, 0]) ** 2 * data[:, iw], rtol=1e-6)
-    assert "KB_eff mm/s" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "KB_eff mm/s" in printed and "critical speed" in printed
+    m = s["moving_loads"]
+    assert m["rayleigh_speed_m_s"] > m["critical_speed_m_s"] > m["speed_m_s"]
+    for part in ("quasi_static", "dynamic", "total"):
+        assert len(m[f"{part}_kb_f_max_mm_s"]) == 2
+    # uncorrelated parts: KB_eff^2 adds
+    assert np.allclose(np.square(m["total_kb_eff_mm_s"]), np.square(m["quasi_static_kb_eff_mm_s"])
+                       + np.square(m["dynamic_kb_eff_mm_s"]), rtol=1e-9)
+    head, data = _read_csv(out / "moving_third_octave.csv")
+    assert "Lv_total_6m [dB re 1e-9 m/s]" in head
 
 
 def test_ground_command_errors(tmp_path, capsys):

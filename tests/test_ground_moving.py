@@ -45,7 +45,7 @@ def test_harmonic_moving_point_load_is_the_doppler_superposition():
 
 
 def test_quasi_static_field_tends_to_boussinesq_carried_along():
-    """zeta -> 0, v/c_s -> 0: surface velocity of a moving point load = d/dt Boussinesq."""
+    """Damping and v/c_s -> 0: surface velocity of a moving point load = d/dt Boussinesq."""
     soil = dataclasses.replace(SOIL, shear_damping=0.0, compression_damping=0.0)
     v, p, y = 2.0, 1.0e5, np.array([5.0, 10.0])
     qs = mv.quasi_static_passage(None, soil, [p], [0.0], v, y, f_max=4.0)

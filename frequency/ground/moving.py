@@ -121,10 +121,13 @@ def _moduli(soil: Soil, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.n
 
 
 def _root(z: np.ndarray, sgn: np.ndarray) -> np.ndarray:
-    """sqrt with Re >= 0; on the cut the outgoing branch i sign(w) sqrt(|z|) (exp(+i w t))."""
+    """Square root with Re >= 0; on the cut the outgoing branch i sign(w) sqrt(|z|) (exp(+i w t))."""
     s = np.sqrt(z)
-    cut = (z.imag == 0) & (z.real < 0)
-    return np.where(cut, 1j * np.where(sgn < 0, -1.0, 1.0) * np.sqrt(np.abs(z.real)), s)
+    cut = (z.imag == 0) & (z.real < 0)         # elastic soil only
+    if cut.any():
+        sg = np.broadcast_to(np.where(sgn < 0, -1.0, 1.0), z.shape)
+        s[cut] = 1j * sg[cut] * np.sqrt(-z.real[cut])
+    return s
 
 
 def halfspace_kernel(soil: Soil, kappa2: ArrayLike, omega: ArrayLike) -> np.ndarray:
@@ -199,7 +202,7 @@ def _ky_nodes(k_top: float, step: float, cap: float, k_end: float
 
 
 def strip_compliance(soil: Soil, k: ArrayLike, omega: ArrayLike, y: ArrayLike,
-                     half_width: float, accuracy: float = 1.0, block: int = 256
+                     half_width: float, accuracy: float = 1.0, block: int = 32
                      ) -> np.ndarray:
     """Surface displacement at distance ``y`` per unit line load on the strip [m/N per N/m].
 
@@ -263,7 +266,7 @@ def strip_compliance(soil: Soil, k: ArrayLike, omega: ArrayLike, y: ArrayLike,
                 continue
             ymax = float(yy[cols].max())
             cap = (2.0 / max(b, 1e-3) if on_axis else 3.0 / max(ymax, b, 1e-3)) / accuracy
-            k_end = 10.0 * ks_max + 2.0 * float(kb.max()) + (
+            k_end = (10.0 if on_axis else 6.0) * ks_max + 2.0 * float(kb.max()) + (
                 20.0 / max(b, 1e-3) if on_axis else 4.0 / ymax)
             t, w = _ky_nodes(max(k_top, step), step, cap, k_end * accuracy)
             kap2 = kb[:, None] ** 2 + t[None, :] ** 2
@@ -525,7 +528,7 @@ def dynamic_passage_psd(tr: SmearedTrack, soil: Soil, f_force: ArrayLike, s_forc
     for i, fi in enumerate(ff):
         om = 2 * np.pi * fi
         k_max = 1.6 * om / cr + 6.0 / max(float(yy.min()), 1.0)
-        dk = min(0.25 / span, zeta * om / cr / 3) / accuracy
+        dk = min(0.6 / span, zeta * om / cr / 2) / accuracy
         nk = int(np.ceil(2 * k_max / dk)) | 1
         k = np.linspace(-k_max, k_max, nk + 1)
         dk = float(k[1] - k[0])
