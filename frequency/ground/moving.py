@@ -121,7 +121,7 @@ def _moduli(soil: Soil, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.n
 
 
 def _root(z: np.ndarray, sgn: np.ndarray) -> np.ndarray:
-    """Square root with Re >= 0; on the cut the outgoing branch i sign(w) sqrt(|z|) (exp(+i w t))."""
+    """Square root, Re >= 0; on the cut the outgoing branch i sign(w) sqrt(|z|) (exp(+i w t))."""
     s = np.sqrt(z)
     cut = (z.imag == 0) & (z.real < 0)         # elastic soil only
     if cut.any():
