@@ -6,7 +6,9 @@ Run ``python benchmarks/bench_ground.py``; prints the wall time of
 it also times the layered-soil ground prediction of the default scenario (sandy loam 3.5 m over
 gravel sand, the docs/ground.md example) over its ground band 1-250 Hz: wall and CPU time of
 :func:`frequency.ground.track_to_ground.predict`, best of ``--repeat``, with the load average
-(the machine may be shared).
+(the machine may be shared). With ``--moving`` it times the moving-load prediction of the default
+scenario (:func:`frequency.ground.moving_prediction.predict_moving`: quasi-static, dynamic and
+total levels, critical speed) and prints its levels and the quasi-static amplification sweep.
 """
 from __future__ import annotations
 
@@ -65,11 +67,45 @@ def layered(repeat: int) -> None:
           f"{pred.info.get('layered_table_error_estimate', float('nan')):.1e}")
 
 
+def moving() -> None:
+    """Time the moving-load prediction of the default scenario; print levels and the sweep."""
+    from frequency import load_scenario, solve
+    from frequency.ground import moving as mv
+    from frequency.ground.moving_prediction import predict_moving
+    from frequency.ground.track_to_ground import soil_from_section
+
+    sc = load_scenario("scenarios/skoda_e699_r65_sb8.toml", [])
+    res = solve(sc)
+    load = os.getloadavg()[0]
+    t0, c0 = time.perf_counter(), time.process_time()
+    m = predict_moving(res, sc.ground, sc.track)
+    print(f"moving-load prediction: {time.perf_counter() - t0:.2f} s wall, "
+          f"{time.process_time() - c0:.2f} s CPU (load {load:.1f})")
+    cr = m.critical
+    print(f"critical speed {cr['speed_m_s']:.4g} m/s (c_R {cr['rayleigh_speed_m_s']:.4g} m/s, "
+          f"k {cr['wavenumber_rad_m']:.3g} rad/m, {cr['frequency_hz']:.3g} Hz); train "
+          f"{m.speed:.4g} m/s = {m.speed / cr['speed_m_s']:.3f} of it")
+    for j, d in enumerate(m.distances):
+        print(f"  {d:5g} m: " + "; ".join(
+            f"{p} v_rms {m.v_rms[p][j] * 1e3:.4g} KB_eff {m.kb_eff[p][j] * 1e3:.4g} "
+            f"KB_Fmax {m.kb_f_max[p][j] * 1e3:.4g} mm/s" for p in m.v_rms))
+    speeds = np.array([0.5, 0.75, 0.9, 0.95]) * cr["speed_m_s"]
+    t0 = time.perf_counter()
+    amp = mv.quasi_static_amplification(mv.smeared_track(sc.track), soil_from_section(sc.ground),
+                                        speeds)
+    print("quasi-static amplification of the rail deflection: " + ", ".join(
+        f"{a:.3f} at {s:.4g} m/s" for a, s in zip(amp, speeds))
+        + f" ({time.perf_counter() - t0:.1f} s)")
+
+
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--layered", action="store_true", help="also time the layered prediction")
     ap.add_argument("--repeat", type=int, default=3, help="repetitions of the layered timing")
+    ap.add_argument("--moving", action="store_true", help="also time the moving-load prediction")
     args = ap.parse_args()
     main()
     if args.layered:
         layered(args.repeat)
+    if args.moving:
+        moving()

@@ -78,6 +78,10 @@ Sheng, X., Jones, C. J. C., Thompson, D. J. (2004). A theoretical model for grou
 Dieterman, H. A., Metrikine, A. V. (1996). The equivalent stiffness of a half-space interacting
   with a beam. Critical velocities of a moving load along the beam. Eur. J. Mech. A/Solids 15,
   67-90.
+Dieterman, H. A., Metrikine, A. V. (1997). Steady-state displacements of a beam on an elastic
+  half-space due to a uniformly moving constant load. Eur. J. Mech. A/Solids 16, 295-306.
+Madshus, C., Kaynia, A. M. (2000). High-speed railway lines on soft ground: dynamic behaviour
+  at critical train speed. J. Sound Vib. 231, 689-701.
 Lombaert, G., Degrande, G. (2009). Ground-borne vibration due to static and dynamic axle loads
   of InterCity and high-speed trains. J. Sound Vib. 319, 1036-1066.
 Abramowitz, M., Stegun, I. A. (1964). Handbook of Mathematical Functions, 11.1.8.
@@ -107,6 +111,7 @@ __all__ = [
     "quasi_static_passage",
     "dynamic_passage_psd",
     "critical_speed",
+    "quasi_static_amplification",
     "QuasiStaticPassage",
 ]
 
@@ -619,3 +624,26 @@ def critical_speed(tr: SmearedTrack, soil: Soil, k_range: tuple[float, float] = 
     kc = d_min(hi)[1]
     return {"speed_m_s": float(hi), "wavenumber_rad_m": kc,
             "frequency_hz": float(kc * hi / (2 * np.pi)), "rayleigh_speed_m_s": float(cr)}
+
+
+def quasi_static_amplification(tr: SmearedTrack, soil: Soil, speeds: ArrayLike,
+                               k_max: float = 12.0, nk: int = 1201) -> np.ndarray:
+    """Rail deflection under a constant moving wheel load relative to the static one [-].
+
+    ``|alpha_v(0)| / alpha_0(0)`` from :func:`moving_rail_receptance` (damped soil and track):
+    the amplification of the quasi-static response as the speed approaches the critical
+    speed (Dieterman & Metrikine 1997; Madshus & Kaynia 2000 measured it at Ledsgard).
+
+    Parameters
+    ----------
+    tr : SmearedTrack
+    soil : Soil
+    speeds : array_like (ns,)
+        Train speeds >= 0 [m/s].
+    k_max, nk : float, int
+        Wavenumber range [rad/m] and points of the trapezoidal rule [-].
+    """
+    v = np.atleast_1d(np.asarray(speeds, dtype=float))
+    static = moving_rail_receptance(tr, soil, [0.0], 0.0, k_max, nk)[0]
+    return np.array([abs(moving_rail_receptance(tr, soil, [0.0], s, k_max, nk)[0])
+                     for s in v]) / abs(static)
