@@ -38,7 +38,7 @@ def test_harmonic_moving_point_load_is_the_doppler_superposition():
         ref.append(2 * np.trapezoid(g(fi, np.hypot(xi, y)) * np.cos(ki * xi), xi) / v)
     ref = np.array(ref)
     err = np.abs(prod - ref) / np.abs(ref).max()
-    assert err.max() < 1e-3, err          # measured 1.2e-4 (the reference's table)
+    assert err.max() < 1e-3, err          # measured 1.1e-4 .. 3.2e-4
     # sign(omega) convention of the hysteretic damping: a real response
     neg = mv.strip_compliance(SOIL, k, -om, [y], 0.0)[:, 0] / v
     assert np.allclose(neg, np.conj(prod), rtol=1e-12)
@@ -60,6 +60,31 @@ def test_quasi_static_field_tends_to_boussinesq_carried_along():
     fast = mv.quasi_static_passage(None, soil, [p], [0.0], 120.0, y[:1], f_max=240.0)
     peak = np.abs(fast.velocity).max() / (c * 120.0 * 2 / (3 * np.sqrt(3) * y[0] ** 2))
     assert peak > 1.2
+
+
+def test_hysteretic_quasi_static_limit_is_the_hilbert_closed_form():
+    """Zeta > 0, v -> 0, mu* = mu (1 + 2 i zeta sign w): u = (u_el + 2 zeta H u_el)/(1 + 4 zeta^2).
+
+    ``H`` the Hilbert transform (spectral factor -i sign w); for the Boussinesq pulse
+    ``u_el = (c/v) / sqrt(t^2 + a^2)``, ``a = y / v``, ``H[u_el] = (c/v) (2/pi) asinh(t/a) /
+    sqrt(t^2 + a^2)`` (Erdelyi et al. 1954, tables of integral transforms, checked by quad).
+    """
+    zeta, v, p, y = 0.05, 2.0, 1.0e5, np.array([6.0])
+    soil = dataclasses.replace(SOIL, shear_damping=zeta, compression_damping=zeta)
+    qs = mv.quasi_static_passage(None, soil, [p], [0.0], v, y, f_max=4.0)
+    period = qs.t.size * (qs.t[1] - qs.t[0])
+    c = p * (1 - soil.nu) / (2 * np.pi * soil.mu)
+    a = y[0] / v
+    t = qs.t[None, :] + period * np.arange(-400, 401)[:, None]
+    r2 = t * t + a * a
+    d_el = -t / r2**1.5
+    d_hil = (2 / np.pi) * (1 / r2 - np.arcsinh(t / a) * t / r2**1.5)
+    ref = (c / v) * ((d_el + 2 * zeta * d_hil) / (1 + 4 * zeta**2)).sum(axis=0)
+    err = np.abs(qs.velocity[:, 0] - ref).max() / np.abs(ref).max()
+    assert err < 3e-3, err
+    # the odd (Hilbert) part is there: the elastic pulse alone misses it by ~2 zeta
+    el = (c / v) * d_el.sum(axis=0)
+    assert np.abs(qs.velocity[:, 0] - el).max() / np.abs(ref).max() > 0.05
 
 
 def _track():
@@ -100,11 +125,10 @@ def _dm_compliance(soil: Soil, k: float, v: float, b: float) -> float:
     return float(val)
 
 
-@pytest.mark.slow
 def test_critical_speed_of_a_beam_on_the_half_space():
     """Dieterman & Metrikine (1996): E I k^4 - m k^2 v^2 + chi(k, k v) = 0, chi = 1 / C_0."""
     soil = Soil(shear_wave_speed=100.0, density=1800.0, poisson_ratio=0.3)
-    beam_ei, beam_m, b = 2.0e8, 5000.0, 1.5            # embankment-like beam, both rails
+    beam_ei, beam_m, b = 2.0e8, 2.0e4, 1.5             # heavy embankment-like beam
     tr = mv.SmearedTrack(EI=beam_ei / 2, rhoI=0.0, m=beam_m / 2, k_pad=1e14, c_pad=0.0,
                          m_sleeper=0.0, k_ballast=1e14, c_ballast=0.0, half_width=b)
     got = mv.critical_speed(tr, soil, rtol=1e-4)
@@ -119,7 +143,7 @@ def test_critical_speed_of_a_beam_on_the_half_space():
 
     ref = optimize.brentq(dmin, 0.3 * cr, 0.999999 * cr, xtol=1e-3)
     assert got["speed_m_s"] == pytest.approx(ref, rel=3e-3)
-    assert 0.5 * cr < got["speed_m_s"] < cr           # "mostly slightly smaller" than c_R
+    assert 0.5 * cr < got["speed_m_s"] < 0.97 * cr    # below c_R (measured 0.932 c_R)
 
 
 def test_speed_warning_above_the_stated_fraction():
