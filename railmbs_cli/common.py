@@ -8,6 +8,12 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeAlias
 
+#: exit codes of every sub-command (also in the README and ``railmbs -h``): success, a verdict
+#: FAIL (``validate``), bad input (one line on stderr), a verdict UNRESOLVED (``validate``),
+#: interrupted (Ctrl-C), terminated (SIGTERM)
+EXIT_OK, EXIT_FAIL, EXIT_BAD_INPUT, EXIT_UNRESOLVED = 0, 1, 2, 3
+EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143
+
 #: the object ``parser.add_subparsers()`` returns, passed to each command's ``add_parser``
 Subparsers: TypeAlias = "argparse._SubParsersAction[argparse.ArgumentParser]"
 

@@ -11,6 +11,8 @@ import signal
 import sys
 from types import FrameType, ModuleType
 
+from railmbs_cli.common import EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_OK, EXIT_TERMINATED
+
 #: sub-command name -> module implementing it (imported only when needed)
 COMMANDS: dict[str, str] = {
     "frf": "railmbs_cli.frf_cmd",
@@ -48,10 +50,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-#: exit codes of every sub-command (also in the README and ``railmbs -h``)
-EXIT_OK, EXIT_FAIL, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 130, 143
-
-
 class Terminated(KeyboardInterrupt):
     """SIGTERM received: unwinds like Ctrl-C (workers ended, nothing half-written)."""
 
@@ -84,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     previous = signal.signal(signal.SIGTERM, on_sigterm)
     try:
-        return int(args.func(args) or 0)
+        return int(args.func(args) or EXIT_OK)
     except BrokenPipeError:  # output piped into `head` and closed: not an error of the run
         sys.stderr.close()
         return EXIT_OK

@@ -2,13 +2,22 @@
 from __future__ import annotations
 
 import argparse
-import importlib
 import shutil
-from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from railmbs_cli.common import Subparsers, int_at_least, out_dir, positive_float
+from railmbs_cli.common import (
+    EXIT_FAIL,
+    EXIT_OK,
+    EXIT_UNRESOLVED,
+    Subparsers,
+    int_at_least,
+    out_dir,
+    positive_float,
+)
+
+if TYPE_CHECKING:
+    from validation.summary import CaseSummary
 
 
 def add_parser(sub: Subparsers) -> None:
@@ -57,22 +66,12 @@ def add_parser(sub: Subparsers) -> None:
                    help="delete the passages of earlier runs in OUT/passages first")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
-    p.add_argument("--passage-function", default=None, metavar="MODULE:FUNCTION",
-                   help=argparse.SUPPRESS)
     p.set_defaults(func=run)
-
-
-def _passage_fn(spec: str | None) -> Callable[..., Any]:
-    from validation.passages import td_passage
-
-    if not spec:
-        return td_passage
-    mod, _, name = spec.partition(":")
-    return getattr(importlib.import_module(mod), name)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the validation; exit code 0 on PASS (or nothing to judge), 1 on FAIL, 3 UNRESOLVED."""
+    # imported here: every command's parser is built at each start (railmbs_cli.main)
     import frequency
     from validation import pipeline
 
@@ -82,58 +81,66 @@ def run(args: argparse.Namespace) -> int:
     out = out_dir(args, sc.name, suffix)
     if args.fresh and (out / "passages").is_dir():
         shutil.rmtree(out / "passages")
-    kw = dict(kind=args.executor, workers=args.workers, scheduler=args.scheduler,
-              passage_fn=_passage_fn(args.passage_function), progress=not args.no_progress,
-              figures=not args.no_figures, scenario_path=name)
+    kw: dict[str, Any] = dict(kind=args.executor, workers=args.workers, scheduler=args.scheduler,
+                              progress=not args.no_progress, figures=not args.no_figures,
+                              scenario_path=name)
     if args.study == "linearity":
         s = pipeline.validate_linearity(sc, out, speeds=args.speeds, scales=args.scales,
                                         passages=args.passages, flat=not args.no_flat, **kw)
-        lin = s["linearity"]
-        print(f"linearity study: {len(lin['speeds'])} speeds x {len(lin['scales'])} factors, "
-              f"{lin['passages']} paired passages each, {s['wall_s']:.0f} s")
-        for i, v in enumerate(lin["speeds"]):
-            ok = [f"x{x:g}" for x, good in zip(lin["scales"], lin["valid"][i]) if good]
-            print(f"  {v:g} m/s: linear within {100 * lin['tolerance']:g} % for "
-                  f"{', '.join(ok) or 'none'}")
+        _print_linearity(s.linearity or {}, s.wall_s)
         print(f"written to {out}/")
-        return 0
+        return EXIT_OK
     support = args.support or ("both" if args.scenario is None else "scenario")
     s = pipeline.validate(sc, out, support=support, passages=args.passages,
                           discrete_passages=args.discrete_passages,
                           linearity=args.study == "all",
                           numerics=args.study in ("numerics", "all"), **kw)
-    for cname, c in s["cases"].items():
-        print(f"{cname} support ({c['reference']} load reference), {c['passages']} passages, "
-              f"{c['record_total_s']:.4g} s of record:")
-        lvl = f"{100 * next(iter(c['quantities'].values()))['ci_level']:.3g}% CI"
-        print(f"  {'qty':<4} {'sigma_FD':>11} {'sigma_TD':>11} {lvl:>23} {'ratio':>7} "
-              f"{'rms diff':>8} {'PSD in':>7}  status")
-        for n, q in c["quantities"].items():
-            print(f"  {n:<4} {q['sigma_fd']:11.4g} {q['sigma_td']:11.4g} "
-                  f"{q['ci_low']:11.4g}-{q['ci_high']:<11.4g} {q['ratio']:7.4f} "
-                  f"{100 * q['rms_difference']:7.2f}% {100 * q['psd_fraction_in_band']:6.0f}%  "
-                  f"{q['status']}")
-        if "load_motion_effect" in c:
-            print(f"  load-motion effect on sigma_Q: {100 * c['load_motion_effect']['Q']:+.2f} %")
-        if "sleeper_passing" in c:
-            sp = c["sleeper_passing"]
-            print(f"  sleeper passing {sp['f_pass_hz']:.4g} Hz: share of var(Q) "
-                  f"{100 * sp['quantities']['Q']['share']:.2f} %")
-    for label, v in s.get("numerics", {}).get("variants", {}).items():
+    for c in s.cases.values():
+        _print_case(c)
+    for label, v in (s.numerics or {}).get("variants", {}).items():
         if "quantities" in v:
             q = v["quantities"]["Q"]
             print(f"  numerics {label:<20} rms diff Q {100 * q['rms_difference']:.2f} %, "
                   f"sigma ratio {q['sigma_ratio']:.4f}")
-    acc = s["acceptance"]
-    print(f"wall time {s['wall_s']:.0f} s; written to {out}/")
-    if acc.get("evaluated"):
-        what = "acceptance" if acc.get("acceptance_case", True) else "acceptance rule"
-        extra = ""
-        if acc["failed"]:
-            extra += " failed: " + ", ".join(acc["failed"])
-        if acc["unresolved"]:
-            extra += " unresolved: " + ", ".join(
-                f"{k} (~{acc['resolve_passages'].get(k)} passages)" for k in acc["unresolved"])
-        print(f"{what}: {acc['verdict']}{extra}")
-        return {"PASS": 0, "FAIL": 1}.get(acc["verdict"], 3)
-    return 0
+    print(f"wall time {s.wall_s:.0f} s; written to {out}/")
+    acc = s.acceptance
+    if acc is None:
+        return EXIT_OK
+    what = "acceptance" if s.acceptance_case else "acceptance rule"
+    extra = ""
+    if acc.failed:
+        extra += " failed: " + ", ".join(acc.failed)
+    if acc.unresolved:
+        extra += " unresolved: " + ", ".join(
+            f"{k} (~{acc.resolve_passages.get(k)} passages)" for k in acc.unresolved)
+    print(f"{what}: {acc.verdict}{extra}")
+    return {"PASS": EXIT_OK, "FAIL": EXIT_FAIL}.get(acc.verdict, EXIT_UNRESOLVED)
+
+
+def _print_linearity(lin: dict[str, Any], wall_s: float) -> None:
+    """The linearity study's validity per speed."""
+    print(f"linearity study: {len(lin['speeds'])} speeds x {len(lin['scales'])} factors, "
+          f"{lin['passages']} paired passages each, {wall_s:.0f} s")
+    for i, v in enumerate(lin["speeds"]):
+        ok = [f"x{x:g}" for x, good in zip(lin["scales"], lin["valid"][i]) if good]
+        print(f"  {v:g} m/s: linear within {100 * lin['tolerance']:g} % for "
+              f"{', '.join(ok) or 'none'}")
+
+
+def _print_case(c: CaseSummary) -> None:
+    """The table of one case: sigma FD and TD, interval, ratio, rms, PSD fraction, status."""
+    print(f"{c.name} support ({c.reference} load reference), {c.passages} passages, "
+          f"{c.record_total_s:.4g} s of record:")
+    lvl = f"{100 * next(iter(c.quantities.values())).ci_level:.3g}% CI"
+    print(f"  {'qty':<4} {'sigma_FD':>11} {'sigma_TD':>11} {lvl:>23} {'ratio':>7} "
+          f"{'rms diff':>8} {'PSD in':>7}  status")
+    for n, q in c.quantities.items():
+        print(f"  {n:<4} {q.sigma_fd:11.4g} {q.sigma_td:11.4g} "
+              f"{q.ci_low:11.4g}-{q.ci_high:<11.4g} {q.ratio:7.4f} "
+              f"{100 * q.rms_difference:7.2f}% {100 * q.psd_fraction_in_band:6.0f}%  "
+              f"{q.status}")
+    if c.load_motion_effect is not None:
+        print(f"  load-motion effect on sigma_Q: {100 * c.load_motion_effect['Q']:+.2f} %")
+    if c.sleeper_passing_hz is not None:
+        print(f"  sleeper passing {c.sleeper_passing_hz:.4g} Hz: share of var(Q) "
+              f"{100 * (c.sleeper_passing_share('Q') or 0.0):.2f} %")

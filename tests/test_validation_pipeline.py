@@ -1,4 +1,5 @@
 """railmbs validate end to end: stand-in passages (fast) and the reduced real acceptance case."""
+import functools
 import json
 import sys
 from pathlib import Path
@@ -9,9 +10,11 @@ import pytest
 import frequency
 from railmbs_cli.main import main
 from validation import pipeline
+from validation.sizing import size_ensemble
+from validation.windows import Window
 
 sys.path.insert(0, str(Path(__file__).parent))
-from standin import standin_passage  # noqa: E402
+from standin import standin_moving, standin_passage  # noqa: E402
 
 
 def test_pipeline_with_standin_writes_report(tmp_path):
@@ -35,17 +38,36 @@ def test_pipeline_with_standin_writes_report(tmp_path):
     assert "<table>" in (tmp_path / "report.html").read_text()
 
 
-def test_cli_validate_and_linearity_with_standin(tmp_path, capsys):
-    """The sub-command (acceptance and linearity study) through railmbs_cli.main."""
+def test_api_verdict_with_few_passages_is_unresolved(tmp_path):
+    """6 passages of a correct stand-in cannot resolve sigma_Q to 3 %: UNRESOLVED."""
+    s = pipeline.validate(None, tmp_path, passages=6, support="continuous", kind="serial",
+                          passage_fn=standin_moving, progress=False, figures=False)
+    assert s.acceptance is not None and s.acceptance.verdict == "UNRESOLVED"
+    assert "continuous/Q" in s.acceptance.unresolved
+    js = json.loads((tmp_path / "validation.json").read_text())
+    assert js["acceptance"]["verdict"] == "UNRESOLVED"
+    q = s.cases["continuous"].quantities["Q"]
+    assert js["cases"]["continuous"]["quantities"]["Q"]["sigma_td"] == pytest.approx(q.sigma_td)
+    assert js["cases"]["continuous"]["quantities"]["Q"]["status"] == q.status == "unresolved"
+
+
+def test_cli_validate_and_linearity_with_standin(tmp_path, capsys, monkeypatch):
+    """The sub-command (acceptance and linearity study) through railmbs_cli.main.
+
+    The stand-in passages enter through the Python API (the pipeline's ``passage_fn``).
+    """
+    monkeypatch.setattr(pipeline, "validate",
+                        functools.partial(pipeline.validate, passage_fn=standin_moving))
+    monkeypatch.setattr(pipeline, "validate_linearity",
+                        functools.partial(pipeline.validate_linearity,
+                                          passage_fn=standin_passage))
     rc = main(["validate", "-o", str(tmp_path / "a"), "--passages", "6", "--support",
-               "continuous", "--executor", "serial", "--no-progress",
-               "--passage-function", "standin:standin_moving"])
+               "continuous", "--executor", "serial", "--no-progress"])
     # 6 passages cannot resolve sigma_Q to 3 %: the verdict says so, exit code 3
     assert "acceptance: UNRESOLVED" in capsys.readouterr().out
     assert rc == 3
     rc = main(["validate", "--study", "linearity", "-o", str(tmp_path / "l"), "--speeds", "20",
-               "--scales", "1", "16", "--passages", "2", "--executor", "serial", "--no-progress",
-               "--passage-function", "standin:standin_passage"])
+               "--scales", "1", "16", "--passages", "2", "--executor", "serial", "--no-progress"])
     assert rc == 0
     js = json.loads((tmp_path / "l" / "validation.json").read_text())
     lin = js["linearity"]
@@ -62,22 +84,21 @@ def test_sizing_targets_the_halfwidth():
     """
     sc = frequency.load_scenario("one_axle_uic60", ["validation.target_halfwidth=0.015",
                                                     "validation.max_passages=1000"])
-    win = {"dt": 1e-4, "n_samples": 12001, "n_window": 10001, "window_s": 1.0001}
-    s = pipeline.size_ensemble(sc, win, sc.validation)
-    assert 20 < s["bandwidth_hz"] < 60
-    assert s["per_test_confidence"] == pytest.approx(1 - 0.05 / 8)
-    assert s["expected_halfwidth"] == pytest.approx(0.015, abs=0.001)
-    assert not s["capped"]
-    capped = pipeline.size_ensemble(sc, win, sc.validation.model_copy(
-        update={"max_passages": 100}))
-    assert capped["capped"] and capped["passages"] == 100
+    win = Window(dt=1e-4, n_samples=12001, n_window=10001, window_s=1.0001)
+    s = size_ensemble(sc, win, sc.validation)
+    assert 20 < s.bandwidth_hz < 60
+    assert s.per_test_confidence == pytest.approx(1 - 0.05 / 8)
+    assert s.expected_halfwidth == pytest.approx(0.015, abs=0.001)
+    assert not s.capped
+    capped = size_ensemble(sc, win, sc.validation.model_copy(update={"max_passages": 100}))
+    assert capped.capped and capped.passages == 100
 
 
 def test_reduced_acceptance_case_with_exudyn(tmp_path):
     """Reduced acceptance case (real time-domain model, 32 passages, continuous, linear)."""
     pytest.importorskip("exudyn")
     s = pipeline.validate(None, tmp_path, support="continuous", passages=32, progress=False,
-                          figures=False)
+                          figures=False).to_dict()
     c = s["cases"]["continuous"]
     q = c["quantities"]["Q"]
     assert q["rms_difference"] < 0.02

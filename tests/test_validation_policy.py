@@ -15,7 +15,9 @@ import pytest
 import scipy.stats
 
 import frequency
-from validation import pipeline, policy
+from validation import cases, pipeline, policy
+from validation.sizing import size_ensemble
+from validation.windows import Window
 
 sys.path.insert(0, str(Path(__file__).parent))
 import standin  # noqa: E402
@@ -26,8 +28,8 @@ CORRECT = standin.standin_moving
 
 @pytest.fixture
 def cached(monkeypatch):
-    """The pipeline's FD prediction memoised (it is the stand-in's own, built once)."""
-    monkeypatch.setattr(pipeline, "build_prediction", standin.cached_prediction)
+    """The cases' FD prediction memoised (it is the stand-in's own, built once)."""
+    monkeypatch.setattr(cases, "build_prediction", standin.cached_prediction)
 
 
 # ---------------------------------------------------------------- the interval test alone
@@ -87,14 +89,14 @@ def test_dof_for_power_solves_the_power_equation():
     za, zp = scipy.stats.norm.ppf(0.5 + conf / 2), scipy.stats.norm.ppf(0.5 + power / 2)
     assert nu == pytest.approx((za + zp) ** 2 / (2 * tol**2), rel=0.03)
     sc = frequency.load_scenario("one_axle_uic60")
-    win = {"dt": 1e-4, "n_samples": 12001, "n_window": 10001, "window_s": 1.0001}
-    s = pipeline.size_ensemble(sc, win, sc.validation)
-    n = s["passages"]
-    dof = lambda k: 2 * s["bandwidth_hz"] * k * win["window_s"]  # noqa: E731
-    assert s["required_dof"] == pytest.approx(nu)
+    win = Window(dt=1e-4, n_samples=12001, n_window=10001, window_s=1.0001)
+    s = size_ensemble(sc, win, sc.validation)
+    n = s.passages
+    dof = lambda k: 2 * s.bandwidth_hz * k * win.window_s  # noqa: E731
+    assert s.required_dof == pytest.approx(nu)
     assert policy.pass_probability(dof(n), tol, conf) >= power
     assert policy.pass_probability(dof(n - 1), tol, conf) < power  # the least such n
-    assert s["expected_pass_probability"] >= power
+    assert s.expected_pass_probability >= power
 
 
 def _verdict(name, sigma_td, dof, rms=0.0, psd=1.0, rule=None):
@@ -135,22 +137,22 @@ def test_biased_and_noisy_standin_fail_the_acceptance(tmp_path, cached):
     fn = functools.partial(standin.standin_moving, bias={"v1": 0.10}, noise={"M1": 0.05})
     s = pipeline.validate(None, tmp_path, support="continuous", passages=60, kind="serial",
                           passage_fn=fn, progress=False, figures=False)
-    c = s["cases"]["continuous"]
-    q = c["quantities"]
-    assert q["Q"]["status"] != "fail"
-    assert q["v1"]["status"] == "fail" and q["v1"]["checks"]["sigma"] == "fail"
-    assert q["v1"]["ratio"] == pytest.approx(1.10, abs=0.03)
-    assert q["M1"]["status"] == "fail"
-    assert q["M1"]["checks"]["rms"] == "fail" and q["M1"]["checks"]["sigma"] != "fail"
-    assert q["M1"]["checks"]["psd"] == "pass"
-    assert q["M1"]["rms_difference"] == pytest.approx(0.05, rel=0.1)
-    assert q["z"]["sigma_measure"] == "band" and q["z"]["status"] == "unresolved"
-    assert q["z"]["passages_to_resolve"] > c["passages"]
-    acc = s["acceptance"]
-    assert acc["verdict"] == "FAIL" and not acc["pass"]
-    assert set(acc["failed"]) == {"continuous/v1", "continuous/M1"}
-    assert "continuous/z" in acc["unresolved"]
-    assert any("continuous/z" in w for w in s["warnings"])
+    c = s.cases["continuous"]
+    q = c.quantities
+    assert q["Q"].status != "fail"
+    assert q["v1"].status == "fail" and q["v1"].verdict.checks["sigma"] == "fail"
+    assert q["v1"].ratio == pytest.approx(1.10, abs=0.03)
+    assert q["M1"].status == "fail"
+    assert q["M1"].verdict.checks["rms"] == "fail" and q["M1"].verdict.checks["sigma"] != "fail"
+    assert q["M1"].verdict.checks["psd"] == "pass"
+    assert q["M1"].rms_difference == pytest.approx(0.05, rel=0.1)
+    assert q["z"].sigma_measure == "band" and q["z"].status == "unresolved"
+    assert q["z"].verdict.passages_to_resolve > c.passages
+    acc = s.acceptance
+    assert acc.verdict == "FAIL" and not acc.passed
+    assert set(acc.failed) == {"continuous/v1", "continuous/M1"}
+    assert "continuous/z" in acc.unresolved
+    assert any("continuous/z" in w for w in s.warnings)
     md = (tmp_path / "report.md").read_text()
     assert "Acceptance (issue 4): FAIL" in md and "continuous/z" in md
 
@@ -162,11 +164,11 @@ def test_few_passages_leave_the_verdict_unresolved(tmp_path, cached):
     """
     s = pipeline.validate(None, tmp_path, support="continuous", passages=12, kind="serial",
                           passage_fn=CORRECT, progress=False, figures=False)
-    q = s["cases"]["continuous"]["quantities"]["Q"]
-    assert q["status"] == "unresolved" and q["in_ci"]
-    acc = s["acceptance"]
-    assert acc["verdict"] == "UNRESOLVED" and not acc["pass"] and not acc["failed"]
-    assert 60 < acc["resolve_passages"]["continuous/Q"] < 400
+    q = s.cases["continuous"].quantities["Q"]
+    assert q.status == "unresolved" and q.verdict.sigma.fd_in_ci
+    acc = s.acceptance
+    assert acc.verdict == "UNRESOLVED" and not acc.passed and not acc.failed
+    assert 60 < acc.resolve_passages["continuous/Q"] < 400
 
 
 def test_psd_fraction_setting_drives_the_verdict(tmp_path, cached):
@@ -174,12 +176,14 @@ def test_psd_fraction_setting_drives_the_verdict(tmp_path, cached):
     s = pipeline.validate(None, tmp_path, overrides=["validation.psd_fraction=0.995"],
                           support="continuous", passages=40, kind="serial", passage_fn=CORRECT,
                           progress=False, figures=False)
-    q = s["cases"]["continuous"]["quantities"]["Q"]
-    assert q["psd_fraction_in_band"] < 0.995
-    assert q["checks"]["psd"] == "fail" and q["status"] == "fail"
-    assert q["tolerance"]["psd_fraction"] == 0.995
-    assert s["acceptance"]["verdict"] == "FAIL"
-    assert "continuous/Q" in s["acceptance"]["failed"]
+    q = s.cases["continuous"].quantities["Q"]
+    assert q.psd_fraction_in_band < 0.995
+    assert q.verdict.checks["psd"] == "fail" and q.status == "fail"
+    assert q.psd_fraction_tolerance == 0.995
+    assert s.to_dict()["cases"]["continuous"]["quantities"]["Q"]["tolerance"]["psd_fraction"] \
+        == 0.995
+    assert s.acceptance.verdict == "FAIL"
+    assert "continuous/Q" in s.acceptance.failed
 
 
 def _rate(tmp_path, replicates, rule):
@@ -190,19 +194,19 @@ def _rate(tmp_path, replicates, rule):
 
     sc0 = frequency.load_scenario("one_axle_uic60")
     dt = 1 / 2000
-    window = {"dt": dt, "n_samples": int(round((standin.STANDIN_SETTLE + 1.0) / dt)) + 1,
-              "n_window": 2001, "window_s": 2001 * dt}
-    full = standin.cached_prediction(sc0, window["dt"], window["n_samples"], moving=True)
+    window = Window(dt=dt, n_samples=int(round((standin.STANDIN_SETTLE + 1.0) / dt)) + 1,
+                    n_window=2001, window_s=2001 * dt)
+    full = standin.cached_prediction(sc0, window.dt, window.n_samples, moving=True)
     pred = dataclasses.replace(full, frf={"moving": full.frf["moving"]})  # the reference only
     out = []
     with make_executor("serial") as (ex, _):
         for k in range(replicates):
             sc = sc0.model_copy(update={"validation": sc0.validation.model_copy(
                 update={"seed": 1000 + k})})
-            case = pipeline.run_case("continuous", sc, tmp_path / str(k), passage_fn=CORRECT,
-                                     progress=False, rule=rule, window=window, executor=ex,
-                                     pred=pred)
-            out.append(policy.acceptance({"continuous": pipeline.judge_case(case, rule)}, rule))
+            case = cases.run_case("continuous", sc, tmp_path / str(k), passage_fn=CORRECT,
+                                  progress=False, rule=rule, window=window, executor=ex,
+                                  pred=pred)
+            out.append(policy.acceptance({"continuous": policy.judge_case(case, rule)}, rule))
     return out
 
 

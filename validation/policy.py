@@ -44,10 +44,11 @@ approach for assessing the equivalence of average bioavailability. J. Pharmacoki
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import scipy.optimize
 import scipy.stats
@@ -55,11 +56,14 @@ import scipy.stats
 from validation import statistics as st
 
 if TYPE_CHECKING:
+    from frequency.scenario import Scenario
     from frequency.sections.validation import ValidationSection
+    from validation.cases import CaseRun
 
 __all__ = ["Tolerance", "TOLERANCES", "DISCRETE_SIGMA_TOL", "PRIMARY", "Status", "Rule",
            "SigmaTest", "QuantityVerdict", "Acceptance", "sigma_test", "judge_quantity",
-           "acceptance", "pass_probability", "dof_for_power", "passages_for"]
+           "is_judged", "judge_case", "acceptance", "pass_probability", "dof_for_power",
+           "passages_for"]
 
 #: a check's or a quantity's status
 Status = Literal["pass", "fail", "unresolved"]
@@ -176,6 +180,11 @@ class Rule:
                 f"for {self.primary} to pass with probability {self.power:.3g} if the model is "
                 f"right; PSD: at least {100 * self.psd_fraction:.3g} % of bins in band")
 
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready mapping: the fields, the per-test level and the statement."""
+        return {**dataclasses.asdict(self), "per_test_confidence": self.test_confidence,
+                "statement": self.describe()}
+
 
 @dataclass(frozen=True)
 class SigmaTest:
@@ -267,6 +276,8 @@ class Acceptance:
         case -> status of the primary quantity.
     resolve_passages : dict
         ``case/quantity`` -> passages that would resolve an unresolved quantity [-].
+    criteria : dict
+        ``case/quantity`` -> status of every judged quantity.
     """
 
     verdict: Literal["PASS", "FAIL", "UNRESOLVED"]
@@ -275,11 +286,18 @@ class Acceptance:
     unresolved: list[str] = field(default_factory=list)
     primary: dict[str, Status] = field(default_factory=dict)
     resolve_passages: dict[str, int | None] = field(default_factory=dict)
+    criteria: dict[str, Status] = field(default_factory=dict)
 
     @property
     def passed(self) -> bool:
         """Whether the verdict is PASS."""
         return self.verdict == "PASS"
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready mapping: the ``acceptance`` entry of ``validation.json`` (less the run's)."""
+        return {"verdict": self.verdict, "pass": self.passed, "rule": self.rule.to_dict(),
+                "failed": self.failed, "unresolved": self.unresolved, "primary": self.primary,
+                "resolve_passages": self.resolve_passages, "criteria": self.criteria}
 
 
 def sigma_test(sigma_td: float, dof: float, sigma_fd: float, tol: float,
@@ -362,6 +380,48 @@ def judge_quantity(name: str, sigma_td: float, dof: float, sigma_fd: float, rms:
                            float(psd_fraction), tol, n_res)
 
 
+def is_judged(scenario: Scenario) -> bool:
+    """Whether a case's statuses enter the verdict (continuous support: eq. 2.10 applies)."""
+    return scenario.track.support == "continuous"
+
+
+def judge_case(case: CaseRun, rule: Rule) -> dict[str, QuantityVerdict]:
+    """Status of every quantity of a compared case by the rule.
+
+    The leading wheel's sigma (for ``band = "resolved"`` quantities over the PSD band), the
+    same-realisation rms difference (support quantities :data:`LINE_JUDGED`: without the
+    passing lines, their time-domain output being interpolated between lumped supports) and the
+    PSD fraction in band. On the discrete support the sigma tolerance is widened to
+    :data:`DISCRETE_SIGMA_TOL` (the statuses are informative there).
+
+    Parameters
+    ----------
+    case : CaseRun
+        Result of :func:`validation.cases.run_case` with the comparison.
+    rule : Rule
+        The rule applied.
+    """
+    ref = case.reference
+    if ref is None:
+        raise TypeError(f"case {case.name}: run without the frequency-domain comparison")
+    discrete = not is_judged(case.scenario)
+    n_pass = len(case.records)
+    out = {}
+    for n, st_ref in case.stat[ref]["quantities"].items():
+        w0 = st_ref["per_wheel"][0]
+        det = case.det[ref][n]
+        tol = TOLERANCES[n]
+        if discrete:
+            tol = dataclasses.replace(tol, sigma=max(tol.sigma, DISCRETE_SIGMA_TOL))
+        rms_used = det["rms_difference"]
+        if n in LINE_JUDGED and det["rms_difference_no_lines"] is not None:
+            rms_used = det["rms_difference_no_lines"]
+        out[n] = judge_quantity(n, w0["sigma_td"], w0["dof"], w0["sigma_fd"], rms_used,
+                                st_ref["psd"]["fraction_in_band"], rule, n_pass,
+                                tolerance=tol)
+    return out
+
+
 def acceptance(cases: Mapping[str, Mapping[str, QuantityVerdict]], rule: Rule) -> Acceptance:
     """Acceptance verdict over the judged cases (case -> quantity -> verdict)."""
     failed = [f"{c}/{n}" for c, q in cases.items() for n, v in q.items() if v.status == "fail"]
@@ -378,7 +438,8 @@ def acceptance(cases: Mapping[str, Mapping[str, QuantityVerdict]], rule: Rule) -
         verdict = "UNRESOLVED"
     else:
         verdict = "PASS"
-    return Acceptance(verdict, rule, failed, unres, primary, resolve)
+    crit = {f"{c}/{n}": v.status for c, q in cases.items() for n, v in q.items()}
+    return Acceptance(verdict, rule, failed, unres, primary, resolve, crit)
 
 
 def pass_probability(dof: float, tol: float, confidence: float) -> float:

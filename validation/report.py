@@ -1,6 +1,7 @@
 """Report files of ``railmbs validate``: PNG figures, ``report.md`` and ``report.html``.
 
-``validation.json`` is written by :func:`validation.pipeline.validate` from the same summary.
+``validation.json`` is written by :func:`validation.pipeline.validate` from the same summary
+(:meth:`validation.summary.ValidationResult.to_dict`).
 """
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["write", "markdown", "to_html", "write_figures"]
+__all__ = ["write", "markdown", "to_html", "write_figures", "write_linearity_figures"]
 
 
 def _fmt(x: float | None, unit: str = "") -> str:
@@ -331,3 +332,11 @@ def write(summary: dict, raw: dict, out: Path, figures: bool = True,
     (out / "report.html").write_text(to_html(md, f"railmbs validation: "
                                              f"{summary['scenario']['name']}"))
     return [out / "report.md", out / "report.html"]
+
+
+def write_linearity_figures(lin: dict, out: Path) -> list[str]:
+    """Write the validity map and the linearity curves as PNGs; returns the file names."""
+    from validation import plots
+
+    return [_save(plots.validity_map(lin, lin["tolerance"]), Path(out) / "validity_map.png"),
+            _save(plots.linearity_curves(lin), Path(out) / "linearity.png")]

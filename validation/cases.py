@@ -1,0 +1,280 @@
+"""One validation case: run (or resume) its ensemble and compare it with the frequency domain.
+
+A case is one scenario (support, contact law, defects) run as a seeded ensemble of time-domain
+passages (:func:`validation.ensemble.run_ensemble`, each passage written to disk as it finishes,
+so that a rerun resumes), the frequency-domain FRFs on the FFT grid of the records
+(:func:`validation.prediction.build_prediction`) and the comparisons of
+:mod:`validation.compare`. The reference for the pass/fail decision is the moving-load
+prediction where it exists (the time-domain wheel moves, continuous support), else eq. 2.10.
+"""
+from __future__ import annotations
+
+import dataclasses
+import functools
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from validation import compare as cmp
+from validation import policy
+from validation import statistics as st
+from validation.ensemble import EnsembleStore, run_ensemble
+from validation.passages import PassageFunction, td_passage
+from validation.prediction import FDPrediction, build_prediction, generator_variance_factor
+from validation.records import WHEEL_QUANTITIES, PassageRecord
+from validation.sizing import Sizing, size_ensemble
+from validation.windows import Window
+
+if TYPE_CHECKING:
+    from frequency.scenario import Scenario
+
+__all__ = ["EnsembleStats", "CaseRun", "run_case", "engine_label", "reference_kind"]
+
+
+@dataclass(frozen=True)
+class EnsembleStats:
+    """Bookkeeping of a case's ensemble run.
+
+    Attributes
+    ----------
+    passages : int
+        Passages asked for [-].
+    computed, reused : int
+        Passages computed in this run and reused from an earlier one [-].
+    failed : dict
+        Passage index -> error message.
+    wall_s : float
+        Wall time of the ensemble [s].
+    executor : str
+        Executor label.
+    store : str
+        Folder of the passage files.
+    """
+
+    passages: int
+    computed: int
+    reused: int
+    failed: dict[int, str]
+    wall_s: float
+    executor: str
+    store: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready mapping (the ``ensemble`` entry of a case in ``validation.json``)."""
+        return dataclasses.asdict(self)
+
+
+@dataclass
+class CaseRun:
+    """Records, prediction and comparisons of one case (:func:`run_case`).
+
+    Attributes
+    ----------
+    name : str
+        Case label.
+    scenario : Scenario
+        Scenario of the passages.
+    contact : str
+        Contact law.
+    defects : list or None
+        Defect mappings of the passages.
+    records : list of PassageRecord
+        Finished passages.
+    sizing : Sizing or None
+        Ensemble sizing (None when the number of passages was given).
+    ensemble : EnsembleStats
+        Bookkeeping of the run.
+    pred : FDPrediction or None
+        Frequency-domain prediction on the records' grid (None without comparison).
+    reference : str or None
+        Prediction kind the verdict is taken against (``moving`` or ``standing``).
+    lines_hz : list of float
+        Discretisation (passing) lines [Hz].
+    det, stat : dict
+        Prediction kind -> :func:`validation.compare.deterministic` /
+        :func:`validation.compare.statistical` result.
+    sleeper_passing : dict or None
+        :func:`validation.compare.sleeper_passing` (discrete support).
+    generator_factor : dict
+        Quantity -> sigma factor of the roughness generator's finite profile [-].
+    compare_wall_s : float
+        Wall time of the comparisons [s].
+    """
+
+    name: str
+    scenario: Scenario
+    contact: str
+    defects: Sequence[dict[str, Any]] | None
+    records: list[PassageRecord]
+    sizing: Sizing | None
+    ensemble: EnsembleStats
+    pred: FDPrediction | None = None
+    reference: str | None = None
+    lines_hz: list[float] = field(default_factory=list)
+    det: dict[str, dict[str, Any]] = field(default_factory=dict)
+    stat: dict[str, dict[str, Any]] = field(default_factory=dict)
+    sleeper_passing: dict[str, Any] | None = None
+    generator_factor: dict[str, float] = field(default_factory=dict)
+    compare_wall_s: float = 0.0
+
+    @property
+    def compared(self) -> FDPrediction:
+        """The prediction, which a compared case has (TypeError otherwise)."""
+        if self.pred is None or self.reference is None:
+            raise TypeError(f"case {self.name}: run without the frequency-domain comparison")
+        return self.pred
+
+    def to_dict(self) -> dict[str, Any]:
+        """The case as the string-keyed mapping :mod:`validation.report` reads."""
+        out: dict[str, Any] = {
+            "name": self.name, "scenario": self.scenario, "contact": self.contact,
+            "defects": self.defects, "records": self.records,
+            "sizing": None if self.sizing is None else self.sizing.to_dict(),
+            "ensemble": self.ensemble.to_dict()}
+        if self.pred is None:
+            return out
+        out.update({"pred": self.pred, "reference": self.reference, "lines_hz": self.lines_hz,
+                    "det": self.det, "stat": self.stat})
+        if self.sleeper_passing is not None:
+            out["sleeper_passing"] = self.sleeper_passing
+        out.update({"generator_factor": self.generator_factor,
+                    "compare_wall_s": self.compare_wall_s})
+        return out
+
+
+def engine_label(fn: Callable[..., PassageRecord]) -> str:
+    """``module.name`` of a passage function; a ``functools.partial`` adds its keywords."""
+    if isinstance(fn, functools.partial):
+        kw = ", ".join(f"{k}={v!r}" for k, v in sorted(fn.keywords.items()))
+        return f"{engine_label(fn.func)}({kw})"
+    return f"{fn.__module__}.{fn.__qualname__}"
+
+
+def reference_kind(scenario: Scenario) -> str:
+    """Prediction the verdict is taken against: ``moving`` (continuous support) or ``standing``."""
+    return "moving" if scenario.track.support == "continuous" else "standing"
+
+
+def _description(scenario: Scenario, contact: str, defects: Sequence[dict[str, Any]] | None,
+                 engine: str) -> dict[str, Any]:
+    return {"scenario": scenario.model_dump(mode="json"), "contact": contact,
+            "defects": defects, "engine": engine}
+
+
+def run_case(name: str, scenario: Scenario, outdir: Path, *, contact: str = "linear",
+             defects: Sequence[dict[str, Any]] | None = None, passages: int | None = None,
+             executor: Executor | None = None, passage_fn: PassageFunction = td_passage,
+             progress: bool = True, window: Window | None = None,
+             names: Sequence[str] | None = None, prediction: bool = True,
+             rule: policy.Rule | None = None, pred: FDPrediction | None = None) -> CaseRun:
+    """Run (or resume) one ensemble and compare it with the frequency domain.
+
+    Parameters
+    ----------
+    name : str
+        Case label (directory ``outdir/passages/name``).
+    scenario : Scenario
+        Scenario of the passages.
+    outdir : Path
+        Output directory.
+    contact : {"linear", "hertz"}
+        Contact law.
+    defects : list, optional
+        Defect mappings for the passages.
+    passages : int, optional
+        Number of passages (default: sized, :func:`validation.sizing.size_ensemble`).
+    executor : Executor, optional
+        Shared executor.
+    passage_fn : callable
+        ``fn(scenario, index, seed, contact=, defects=) -> PassageRecord``.
+    progress : bool
+        Progress bar.
+    window : Window, optional
+        Time step and evaluation window (:func:`validation.windows.window_plan`; else from a
+        pilot passage).
+    names : sequence of str, optional
+        Quantities compared (default all under-wheel records).
+    prediction : bool
+        Build the frequency-domain prediction and the comparisons.
+    rule : policy.Rule, optional
+        Rule the ensemble is sized for (default: one case of ``names``).
+    pred : FDPrediction, optional
+        Prediction on the records' grid to reuse (:func:`validation.prediction.build_prediction`
+        of the same scenario, step and length; its kinds are the kinds compared).
+
+    Returns
+    -------
+    CaseRun
+        Records, sizing, ensemble bookkeeping and, with ``prediction``, the comparisons.
+    """
+    vs = scenario.validation
+    names = list(names or WHEEL_QUANTITIES)
+    engine = engine_label(passage_fn)
+    store = EnsembleStore(Path(outdir) / "passages" / name,
+                          _description(scenario, contact, defects, engine))
+    task = functools.partial(passage_fn, scenario, contact=contact, defects=defects)
+    sizing = None
+    given = passages if passages is not None else vs.passages
+    if given is None:
+        if window is None:
+            pilot = store.done()
+            if not pilot:
+                run_ensemble(task, 1, vs.seed, store, kind="serial", progress=False)
+            window = Window.from_record(store.load([0])[0])
+        sizing = size_ensemble(scenario, window, vs,
+                               rule or policy.Rule.from_settings(vs, len(names)))
+        n = sizing.passages
+    else:
+        n = int(given)
+    t0 = time.perf_counter()
+    ens = run_ensemble(task, n, vs.seed, store, executor=executor, progress=progress,
+                       desc=f"{name} passages")
+    stats = EnsembleStats(passages=n, computed=len(ens.computed), reused=len(ens.reused),
+                          failed=ens.failed, wall_s=time.perf_counter() - t0,
+                          executor=ens.executor, store=str(store.root))
+    case = CaseRun(name, scenario, contact, defects, ens.records, sizing, stats)
+    if not ens.records:
+        raise RuntimeError(f"case {name}: every passage failed: "
+                           f"{next(iter(ens.failed.values()), '?')}")
+    if prediction:
+        _compare(case, names, pred)
+    return case
+
+
+def _compare(case: CaseRun, names: list[str], pred: FDPrediction | None) -> None:
+    """Fill the prediction and the comparisons of ``case`` (:mod:`validation.compare`)."""
+    t1 = time.perf_counter()
+    scenario, recs = case.scenario, case.records
+    vs = scenario.validation
+    # moving-load FRFs also for the discrete support (smeared continuous track, informative)
+    if pred is None:
+        pred = build_prediction(scenario, recs[0].dt, recs[0].t.size, pad_time=vs.pad_time,
+                                moving=True)
+    case.pred = pred
+    ref = reference_kind(scenario)
+    case.reference = ref
+    lines = cmp.discretisation_lines(scenario, pred.speed, recs[0].info.get("element_length"),
+                                     pred.f_hz[-1])
+    case.lines_hz = lines
+    seg = int(round(vs.segment_duration / recs[0].dt)) if vs.segment_duration else None
+    for kind in pred.kinds:
+        case.det[kind] = cmp.deterministic(recs, pred, kind, names, lines_hz=lines)
+        case.stat[kind] = cmp.statistical(recs, pred, kind, names, vs.confidence, seg,
+                                          lines_hz=lines)
+    if scenario.track.support == "discrete":
+        case.sleeper_passing = cmp.sleeper_passing(recs, pred, ref, names,
+                                                   scenario.track.sleeper.spacing, segment=seg)
+    n_win = int(np.count_nonzero(recs[0].window))
+    weight = functools.partial(st.mean_removal_weight, n=n_win, dt=recs[0].dt)
+    length = pred.speed * recs[0].t[-1] + float(pred.wheel_positions[-1]) + 2.0
+    period = max(length, 4.0 * scenario.roughness.wavelength_max)
+    dx = min(scenario.roughness.wavelength_min / 16.0, 0.01)
+    case.generator_factor = {
+        n: float(np.sqrt(generator_variance_factor(pred, ref, n, period, dx, weight)[0]))
+        for n in names}
+    case.compare_wall_s = time.perf_counter() - t1
