@@ -16,9 +16,7 @@ import sys
 import warnings
 from typing import Any
 
-import numpy as np
-
-from railmbs_cli.common import add_scenario_args, out_dir
+from railmbs_cli.common import EXIT_OK, add_scenario_args, out_dir
 
 
 class GroundInputError(ValueError):
@@ -41,15 +39,10 @@ def add_parser(sub: Any) -> None:
     p.set_defaults(func=run)
 
 
-def _tag(d: float) -> str:
-    return f"{d:g}m"
-
-
 def run(args: argparse.Namespace) -> int:
     """Predict and write the ground vibration; prints a table per distance."""
+    # imported here: every command's parser is built at each start (railmbs_cli.main)
     from frequency import load_scenario, solve
-    from frequency.ground import files
-    from frequency.ground.levels import A_REF, V_REF, level_db
     from frequency.ground.track_to_ground import predict
 
     sc = load_scenario(args.scenario, args.overrides)
@@ -66,81 +59,11 @@ def run(args: argparse.Namespace) -> int:
         pred = predict(res, sc.ground, sc.track.sleeper.length)
     warning_lines = list(pred.info["warnings"]) + sorted({str(w.message) for w in caught})
     f, d = pred.f_hz, pred.distances
-
-    cols = {"f_hz": f}
-    for j, dist in enumerate(d):
-        t = _tag(dist)
-        g = pred.green_point[:, j]
-        cols[f"G_point_re_{t} [m/N]"] = g.real
-        cols[f"G_point_im_{t} [m/N]"] = g.imag
-        cols[f"G_footprint_abs_{t} [m/N]"] = np.abs(pred.green_footprint[:, j])
-        cols[f"H_eq31_abs_{t} [-]"] = np.abs(pred.h_eq31[:, j])
-    written = [files.write_csv(out / "ground_frf.csv", cols)]
-
-    cols = {"f_hz": f}
-    for j, dist in enumerate(d):
-        t = _tag(dist)
-        cols[f"S_w_{t} [m^2/Hz]"] = pred.psd_w[:, j]
-        cols[f"S_v_{t} [(m/s)^2/Hz]"] = pred.psd_v[:, j]
-        cols[f"S_a_{t} [(m/s^2)^2/Hz]"] = pred.psd_a[:, j]
-        cols[f"S_w_eq31_leading_wheel_{t} [m^2/Hz]"] = pred.psd_w_eq31[:, j]
-    written.append(files.write_csv(out / "psd.csv", cols))
-
-    bands = pred.third_octaves()
-    bv, ba = bands["velocity"], bands["acceleration"]
-    cols = {"nominal_hz": bv["nominal"], "centre_hz": bv["centre"], "lower_hz": bv["lower"],
-            "upper_hz": bv["upper"]}
-    for j, dist in enumerate(d):
-        cols[f"Lv_{_tag(dist)} [dB re 1e-9 m/s]"] = bv["level"][:, j]
-    for j, dist in enumerate(d):
-        cols[f"La_{_tag(dist)} [dB re 1e-6 m/s^2]"] = ba["level"][:, j]
-    written.append(files.write_csv(out / "third_octave.csv", cols))
-
-    r = pred.rms()
-    lv = level_db(r["velocity"], V_REF)
-    la = level_db(r["acceleration"], A_REF)
-    summary = {
-        "scenario": sc.name,
-        "speed_m_s": res.speed,
-        "band_hz": [float(f[0]), float(f[-1])],
-        "distances_m": d,
-        "soil": sc.ground.model_dump(),
-        "assumptions": pred.info,
-        "warnings": warning_lines,
-        "rms": {
-            "displacement_m": r["displacement"],
-            "velocity_m_s": r["velocity"],
-            "acceleration_m_s2": r["acceleration"],
-            "velocity_level_dB_re_1e-9_m_s": lv,
-            "acceleration_level_dB_re_1e-6_m_s2": la,
-            "kb_eff_din4150_2_mm_s": r["kb_eff"] * 1e3,
-        },
-        "max_third_octave_velocity_level_dB": np.nanmax(bv["level"], axis=0),
-        "references": {
-            "levels": "ISO 1683:2015 (v0 = 1e-9 m/s, a0 = 1e-6 m/s^2)",
-            "bands": "IEC 61260-1:2014 base-10 one-third-octave bands",
-            "weighting": "DIN 4150-2:1999 KB (1/sqrt(1+(5.6 Hz/f)^2)), KB_eff from the PSD",
-        },
-    }
-    if pred.floor_psd_v is not None and sc.ground.building is not None:
-        from frequency.ground.levels import kb_eff, rms
-
-        cols = {"f_hz": f}
-        for j, dist in enumerate(d):
-            for n in range(pred.floor_psd_v.shape[2]):
-                cols[f"S_v_floor{n + 1}_{_tag(dist)} [(m/s)^2/Hz]"] = pred.floor_psd_v[:, j, n]
-        written.append(files.write_csv(out / "floors.csv", cols))
-        summary["building"] = {
-            "model": sc.ground.building.model_dump(),
-            "floor_velocity_rms_m_s": rms(f, pred.floor_psd_v),
-            "floor_kb_eff_mm_s": kb_eff(f, pred.floor_psd_v) * 1e3,
-            "note": "rows: distances, columns: floors 1..N; foundation follows the free field",
-        }
-    written.append(files.write_json(out / "summary.json", summary))
-
+    written = pred.write(out, sc.name, res.speed, sc.ground, warning_lines)
     if not args.no_figures:
-        from frequency.ground import plotting as gp
+        from frequency.ground import plotting as gp  # matplotlib only when figures are drawn
 
+        bv = pred.third_octaves()["velocity"]
         written += [
             gp.save(gp.green_figure(f, d, pred.green_footprint, pred.h_eq31),
                     out / "ground_frf.png"),
@@ -165,10 +88,11 @@ def run(args: argparse.Namespace) -> int:
           f"{sc.ground.shear_damping:g}), {f[0]:.4g}-{f[-1]:.4g} Hz")
     print(f"{'distance':>9} {'v_rms mm/s':>11} {'Lv dB':>7} {'a_rms m/s2':>11} "
           f"{'KB_eff mm/s':>12}")
+    lv = pred.levels()
     for j, dist in enumerate(d):
-        print(f"{dist:9.3g} {r['velocity'][j] * 1e3:11.4g} {lv[j]:7.1f} "
-              f"{r['acceleration'][j]:11.4g} {r['kb_eff'][j] * 1e3:12.4g}")
+        print(f"{dist:9.3g} {lv.velocity[j] * 1e3:11.4g} {lv.velocity_level_db[j]:7.1f} "
+              f"{lv.acceleration[j]:11.4g} {lv.kb_eff[j] * 1e3:12.4g}")
     print(f"written {len(written)} files to {out}/")
     for w in warning_lines:
         print(f"warning: {w}", file=sys.stderr)
-    return 0
+    return EXIT_OK

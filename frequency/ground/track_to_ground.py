@@ -44,12 +44,14 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from frequency import sleeper as _sleeper
+from frequency.ground import files
 from frequency.ground import source as _source
 from frequency.ground.footprint import footprint_green
 from frequency.ground.halfspace import GreenInterpolator, Soil
@@ -58,6 +60,7 @@ from frequency.ground.levels import (
     V_REF,
     derivative_psds,
     kb_eff,
+    level_db,
     rms,
     third_octave_levels,
 )
@@ -65,7 +68,7 @@ from frequency.ground.source import rail_factor
 from frequency.sections.ground import SoilProperties
 
 if TYPE_CHECKING:
-    from frequency.sections.ground import SoilProperties
+    from frequency.sections.ground import GroundSection
 
 __all__ = [
     "RAIL_SEATS",
@@ -75,6 +78,7 @@ __all__ = [
     "passage_psd_transfer",
     "sleeper_to_surface_frf",
     "psd_from_sleeper_displacement",
+    "GroundLevels",
     "GroundPrediction",
     "predict",
     "soil_from_section",
@@ -255,6 +259,152 @@ class GroundPrediction:
             "velocity": third_octave_levels(self.f_hz, self.psd_v, V_REF),
             "acceleration": third_octave_levels(self.f_hz, self.psd_a, A_REF),
         }
+
+    def levels(self) -> GroundLevels:
+        """Root-mean-square values, their ISO 1683 levels and DIN 4150-2 KB_eff per distance."""
+        r = self.rms()
+        return GroundLevels(displacement=r["displacement"], velocity=r["velocity"],
+                            acceleration=r["acceleration"], kb_eff=r["kb_eff"],
+                            velocity_level_db=level_db(r["velocity"], V_REF),
+                            acceleration_level_db=level_db(r["acceleration"], A_REF))
+
+    def frf_table(self) -> dict[str, np.ndarray]:
+        """Columns of ``ground_frf.csv``: point and footprint receptances, eq. 3.1 FRF."""
+        cols = {"f_hz": self.f_hz}
+        for j, dist in enumerate(self.distances):
+            t = _tag(dist)
+            g = self.green_point[:, j]
+            cols[f"G_point_re_{t} [m/N]"] = g.real
+            cols[f"G_point_im_{t} [m/N]"] = g.imag
+            cols[f"G_footprint_abs_{t} [m/N]"] = np.abs(self.green_footprint[:, j])
+            cols[f"H_eq31_abs_{t} [-]"] = np.abs(self.h_eq31[:, j])
+        return cols
+
+    def psd_table(self) -> dict[str, np.ndarray]:
+        """Columns of ``psd.csv``: displacement, velocity, acceleration PSDs and eq. 3.1's."""
+        cols = {"f_hz": self.f_hz}
+        for j, dist in enumerate(self.distances):
+            t = _tag(dist)
+            cols[f"S_w_{t} [m^2/Hz]"] = self.psd_w[:, j]
+            cols[f"S_v_{t} [(m/s)^2/Hz]"] = self.psd_v[:, j]
+            cols[f"S_a_{t} [(m/s^2)^2/Hz]"] = self.psd_a[:, j]
+            cols[f"S_w_eq31_leading_wheel_{t} [m^2/Hz]"] = self.psd_w_eq31[:, j]
+        return cols
+
+    def third_octave_table(self) -> dict[str, np.ndarray]:
+        """Columns of ``third_octave.csv``: the bands and the velocity and acceleration levels."""
+        bands = self.third_octaves()
+        bv, ba = bands["velocity"], bands["acceleration"]
+        cols = {"nominal_hz": bv["nominal"], "centre_hz": bv["centre"], "lower_hz": bv["lower"],
+                "upper_hz": bv["upper"]}
+        for j, dist in enumerate(self.distances):
+            cols[f"Lv_{_tag(dist)} [dB re 1e-9 m/s]"] = bv["level"][:, j]
+        for j, dist in enumerate(self.distances):
+            cols[f"La_{_tag(dist)} [dB re 1e-6 m/s^2]"] = ba["level"][:, j]
+        return cols
+
+    def floor_table(self) -> dict[str, np.ndarray]:
+        """Columns of ``floors.csv``: floor velocity PSDs of the building (TypeError without)."""
+        if self.floor_psd_v is None:
+            raise TypeError("the prediction has no building (floor_psd_v is None)")
+        cols = {"f_hz": self.f_hz}
+        for j, dist in enumerate(self.distances):
+            for n in range(self.floor_psd_v.shape[2]):
+                cols[f"S_v_floor{n + 1}_{_tag(dist)} [(m/s)^2/Hz]"] = self.floor_psd_v[:, j, n]
+        return cols
+
+    def summary(self, scenario_name: str, speed: float, ground: GroundSection,
+                warnings: list[str]) -> dict[str, Any]:
+        """Content of ``summary.json``: band, soil, assumptions, rms and levels, references.
+
+        Parameters
+        ----------
+        scenario_name : str
+            Scenario name.
+        speed : float
+            Train speed [m/s].
+        ground : GroundSection
+            The ``[ground]`` section predicted with.
+        warnings : list of str
+            Warnings of the prediction.
+        """
+        f = self.f_hz
+        lv = self.levels()
+        out: dict[str, Any] = {
+            "scenario": scenario_name,
+            "speed_m_s": speed,
+            "band_hz": [float(f[0]), float(f[-1])],
+            "distances_m": self.distances,
+            "soil": ground.model_dump(),
+            "assumptions": self.info,
+            "warnings": warnings,
+            "rms": {
+                "displacement_m": lv.displacement,
+                "velocity_m_s": lv.velocity,
+                "acceleration_m_s2": lv.acceleration,
+                "velocity_level_dB_re_1e-9_m_s": lv.velocity_level_db,
+                "acceleration_level_dB_re_1e-6_m_s2": lv.acceleration_level_db,
+                "kb_eff_din4150_2_mm_s": lv.kb_eff * 1e3,
+            },
+            "max_third_octave_velocity_level_dB": np.nanmax(
+                self.third_octaves()["velocity"]["level"], axis=0),
+            "references": {
+                "levels": "ISO 1683:2015 (v0 = 1e-9 m/s, a0 = 1e-6 m/s^2)",
+                "bands": "IEC 61260-1:2014 base-10 one-third-octave bands",
+                "weighting": "DIN 4150-2:1999 KB (1/sqrt(1+(5.6 Hz/f)^2)), KB_eff from the PSD",
+            },
+        }
+        if self.floor_psd_v is not None and ground.building is not None:
+            out["building"] = {
+                "model": ground.building.model_dump(),
+                "floor_velocity_rms_m_s": rms(f, self.floor_psd_v),
+                "floor_kb_eff_mm_s": kb_eff(f, self.floor_psd_v) * 1e3,
+                "note": "rows: distances, columns: floors 1..N; foundation follows the free field",
+            }
+        return out
+
+    def write(self, out: Path, scenario_name: str, speed: float, ground: GroundSection,
+              warnings: list[str]) -> list[Path]:
+        """Write the CSV tables and ``summary.json`` into ``out``; returns the paths.
+
+        ``ground_frf.csv``, ``psd.csv``, ``third_octave.csv``, ``floors.csv`` (with a building)
+        and ``summary.json`` (:meth:`summary`; parameters as there).
+        """
+        written = [files.write_csv(out / "ground_frf.csv", self.frf_table()),
+                   files.write_csv(out / "psd.csv", self.psd_table()),
+                   files.write_csv(out / "third_octave.csv", self.third_octave_table())]
+        if self.floor_psd_v is not None and ground.building is not None:
+            written.append(files.write_csv(out / "floors.csv", self.floor_table()))
+        written.append(files.write_json(out / "summary.json",
+                                        self.summary(scenario_name, speed, ground, warnings)))
+        return written
+
+
+@dataclass(frozen=True)
+class GroundLevels:
+    """rms values at the receiver distances and their levels (:meth:`GroundPrediction.levels`).
+
+    Attributes
+    ----------
+    displacement, velocity, acceleration : (nr,) ndarray
+        rms displacement [m], velocity [m/s], acceleration [m/s^2].
+    kb_eff : (nr,) ndarray
+        DIN 4150-2 KB_eff [m/s].
+    velocity_level_db, acceleration_level_db : (nr,) ndarray
+        Levels [dB re 1e-9 m/s] and [dB re 1e-6 m/s^2] (ISO 1683).
+    """
+
+    displacement: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    kb_eff: np.ndarray
+    velocity_level_db: np.ndarray
+    acceleration_level_db: np.ndarray
+
+
+def _tag(d: float) -> str:
+    """Column tag of a receiver distance [m], e.g. ``8m``."""
+    return f"{d:g}m"
 
 
 def _sleeper_pressure(res: Any, ground: Any, f: np.ndarray,
