@@ -13,9 +13,12 @@ import sys
 import warnings
 from pathlib import Path
 
-from railmbs_cli.common import Subparsers, ensure_out_dir
+from typing import TYPE_CHECKING
 
-DEFAULT_DENSITY = 1850.0  # kg/m^3, medium-dense sandy loam (docs/ground.md, section 5)
+from railmbs_cli.common import EXIT_OK, Subparsers, ensure_out_dir
+
+if TYPE_CHECKING:
+    from frequency.sections.ground import FitAssumptionsSection
 
 
 class GroundFrfInputError(ValueError):
@@ -63,8 +66,9 @@ def add_parser(sub: Subparsers) -> None:
     p.add_argument("--set", dest="overrides", action="append", default=[],
                    metavar="PATH=VALUE", help="override a scenario field (with --scenario)")
     p.add_argument("--density", type=float, default=None,
-                   help="soil density for the shear modulus, without --scenario "
-                   f"(default {DEFAULT_DENSITY:g}) [kg/m^3]")
+                   help="soil density for the shear modulus, without --scenario (default: "
+                   "that of frequency.sections.ground.FitAssumptionsSection, a medium-dense "
+                   "sandy loam) [kg/m^3]")
     p.add_argument("--poisson", type=float, default=None,
                    help="state the Poisson ratio in (-1, 0.5) of the half-space model and c_s, "
                    "without --scenario (default: fitted with c_R, zeta, n) [-]")
@@ -84,49 +88,51 @@ def _column(text: str | None) -> int | str | None:
     return int(text) if text.lstrip("-").isdigit() else text
 
 
-def _soil_assumptions(args: argparse.Namespace) -> tuple[float, float | None, str, list[str]]:
-    """Density [kg/m^3], Poisson ratio [-] (None: fitted), their source and notes."""
+def _soil_assumptions(args: argparse.Namespace) -> tuple[FitAssumptionsSection, str, list[str]]:
+    """Density [kg/m^3] and Poisson ratio [-] (None: fitted) of the fit, their source, notes.
+
+    The options map onto the keys of :class:`~frequency.sections.ground.FitAssumptionsSection`
+    (its defaults when not given); ``--scenario`` takes them from the scenario's ``[ground]``.
+    """
+    # imported here: every command's parser is built at each start (railmbs_cli.main)
+    from frequency import load_scenario
+    from frequency.ground.experimental import check_density, check_poisson_ratio, fit_assumptions
+    from frequency.sections.ground import FitAssumptionsSection
+
     if args.scenario is None:
         if args.overrides:
             raise GroundFrfInputError("--set needs --scenario")
         notes = []
         if args.density is None:
+            default = FitAssumptionsSection.model_fields["density"].default
             notes.append(
-                f"assumed soil density {DEFAULT_DENSITY:g} kg/m^3 for G = rho c_s^2 (give "
+                f"assumed soil density {default:g} kg/m^3 for G = rho c_s^2 (give "
                 "--density or --scenario)"
             )
-        rho = DEFAULT_DENSITY if args.density is None else float(args.density)
-        nu = None if args.poisson is None else float(args.poisson)
-        return rho, nu, "options" if nu is not None else "options; Poisson ratio fitted", notes
+        else:
+            check_density(float(args.density))
+        if args.poisson is not None:
+            check_poisson_ratio(float(args.poisson))
+        given = {k: float(v) for k, v in (("density", args.density),
+                                          ("poisson_ratio", args.poisson)) if v is not None}
+        fit = FitAssumptionsSection(**given)
+        return fit, "options" if fit.poisson_ratio is not None else \
+            "options; Poisson ratio fitted", notes
     if args.density is not None or args.poisson is not None:
         raise GroundFrfInputError(
             "--density/--poisson and --scenario both given: the scenario's [ground] section "
             "sets them (change it with --set ground.density=...)"
         )
-    from frequency import load_scenario
-    from frequency.ground.halfspace import Soil
-
     sc = load_scenario(args.scenario, args.overrides)
     if sc.ground is None:
         raise GroundFrfInputError(f"scenario {sc.name} has no [ground] section")
-    mat = sc.ground.layers[0] if sc.ground.layers else sc.ground
-    soil = Soil(mat.shear_wave_speed, mat.density, poisson_ratio=mat.poisson_ratio,
-                compression_wave_speed=mat.compression_wave_speed)
-    where = "[[ground.layers]][0]" if sc.ground.layers else "[ground]"
-    notes = []
-    if sc.ground.layers:
-        notes.append(f"scenario {sc.name} has layers: density and Poisson ratio of the top "
-                     "layer used for the half-space fit")
-    return float(soil.density), float(soil.nu), f"scenario {sc.name} {where}", notes
+    return fit_assumptions(sc.ground, sc.name)
 
 
 def run(args: argparse.Namespace) -> int:
     """Estimate, fit and write; prints the fitted properties."""
-    from frequency.ground import files
     from frequency.ground.experimental import (
-        check_density,
         check_distances,
-        check_poisson_ratio,
         estimate_soil,
         frf_estimates,
         soil_moduli,
@@ -134,10 +140,8 @@ def run(args: argparse.Namespace) -> int:
     from frequency.ground.records import read_record
 
     check_distances(*args.distances)
-    rho, nu, source, notes = _soil_assumptions(args)
-    check_density(rho)
-    if nu is not None:
-        check_poisson_ratio(nu)
+    fit, source, notes = _soil_assumptions(args)
+    rho, nu = fit.density, fit.poisson_ratio
     out = ensure_out_dir(args.out)
     col = _column(args.column)
     x = read_record(args.near, fs=args.fs, column=col, scale=args.scale)
@@ -150,50 +154,17 @@ def run(args: argparse.Namespace) -> int:
             args.estimator, args.noise_ratio, args.resolution, args.window, args.overlap,
             args.kr_min, args.level)
     notes += res.warnings
-    cs, ray, att, gr = res.spectra, res.rayleigh, res.bornitz, res.green
-    est = frf_estimates(cs)
+    cs, att, gr = res.spectra, res.bornitz, res.green
     moduli = soil_moduli(gr, rho)
-    soil: dict[str, object] = dict(moduli)
-    soil["assumptions_source"] = source
-
-    u2 = f"({args.unit})^2/Hz"
-    written = [files.write_csv(out / "frf.csv", {
-        "f_hz": cs.f_hz,
-        f"S_xx [{u2}]": cs.sxx,
-        f"S_yy [{u2}]": cs.syy,
-        "H2_paper_Syy_over_Sxx [-]": est.h2_paper,
-        "H1_re [-]": est.h1.real, "H1_im [-]": est.h1.imag,
-        "H2_re [-]": est.h2.real, "H2_im [-]": est.h2.imag,
-        "coherence [-]": est.coherence,
-        "rel_std [-]": est.rel_std,
-    })]
-    written.append(files.write_csv(out / "phase_velocity.csv", {
-        "f_hz": ray.phase_velocity_f_hz, "phase_velocity [m/s]": ray.phase_velocity}))
-    summary = {
-        "records": {"near": x.name, "far": y.name, "fs_hz": x.fs, "samples": x.data.size,
-                    "duration_s": x.duration, "unit": args.unit},
-        "distances_m": list(dist),
-        "welch": {"window": cs.window, "nperseg": cs.nperseg, "overlap": args.overlap,
-                  "averages": cs.n_averages, "resolution_hz": x.fs / cs.nperseg,
-                  "far_record_advanced_samples": cs.shift},
-        "units": {"speed": "m/s", "damping_ratio": "-", "n": "-", "f": "Hz",
-                  "shear_modulus": "Pa", "density": "kg/m^3", "alpha_per_hz": "1/(m Hz)"},
-        "estimate": gr.summary(),
-        "rayleigh_phase_fit": ray.summary(),
-        "bornitz_far_field_fit": None if att is None else att.summary(),
-        "soil": soil,
-        "damping_convention": "damping ratio zeta: mu* = mu (1 + 2 i zeta); loss factor 2 zeta",
-        "warnings": notes,
-    }
-    written.append(files.write_json(out / "summary.json", summary))
+    written = res.write(out, x, y, dist, args.unit, args.overlap, rho, source, notes)
     if not args.no_figures:
-        from frequency.ground import plotting as gp
+        from frequency.ground import plotting as gp  # matplotlib only when figures are drawn
 
         labels = (f"near {dist[0]:g} m", f"far {dist[1]:g} m")
         written += [
             gp.save(gp.records_figure(x, y, labels, args.unit), out / "records.png"),
-            gp.save(gp.record_psd_figure(cs, labels, u2), out / "psd.png"),
-            gp.save(gp.frf_figure(est, (gr.f_lo, gr.f_hi)), out / "frf.png"),
+            gp.save(gp.record_psd_figure(cs, labels, f"({args.unit})^2/Hz"), out / "psd.png"),
+            gp.save(gp.frf_figure(frf_estimates(cs), (gr.f_lo, gr.f_hi)), out / "frf.png"),
         ]
     for note in notes:
         print(f"warning: {note}", file=sys.stderr)
@@ -218,4 +189,4 @@ def run(args: argparse.Namespace) -> int:
               f"{att.n_std:.2g}, zeta = {att.damping_ratio:.4g} +- "
               f"{att.damping_ratio_std:.2g} (the paper's form; biased where k_R r is small)")
     print(f"written {len(written)} files to {out}/")
-    return 0
+    return EXIT_OK

@@ -60,12 +60,19 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy import signal
 
+from frequency.ground import files
 from frequency.ground.halfspace import Soil, normalized_green, rayleigh_speed_ratio
 from frequency.ground.records import Record, RecordError, check_pair
+from frequency.sections.ground import FitAssumptionsSection
+
+if TYPE_CHECKING:
+    from frequency.sections.ground import GroundSection
 
 __all__ = [
     "GroundWarning",
@@ -84,6 +91,7 @@ __all__ = [
     "MAX_RAYLEIGH_SPEED",
     "welch_kernel_moment",
     "soil_moduli",
+    "fit_assumptions",
     "CrossSpectra",
     "cross_spectra",
     "FrfEstimates",
@@ -1077,6 +1085,82 @@ class SoilEstimate:
     green: GreenRatioFit
     warnings: list[str]
 
+    def frf_table(self, unit: str) -> dict[str, np.ndarray]:
+        """Columns of ``frf.csv``: auto-spectra [``unit``^2/Hz], FRF estimators, coherence."""
+        cs, est = self.spectra, frf_estimates(self.spectra)
+        u2 = f"({unit})^2/Hz"
+        return {
+            "f_hz": cs.f_hz,
+            f"S_xx [{u2}]": cs.sxx,
+            f"S_yy [{u2}]": cs.syy,
+            "H2_paper_Syy_over_Sxx [-]": est.h2_paper,
+            "H1_re [-]": est.h1.real, "H1_im [-]": est.h1.imag,
+            "H2_re [-]": est.h2.real, "H2_im [-]": est.h2.imag,
+            "coherence [-]": est.coherence,
+            "rel_std [-]": est.rel_std,
+        }
+
+    def phase_velocity_table(self) -> dict[str, np.ndarray]:
+        """Columns of ``phase_velocity.csv``: phase velocity c(f) of the far-field fit [m/s]."""
+        ray = self.rayleigh
+        return {"f_hz": ray.phase_velocity_f_hz, "phase_velocity [m/s]": ray.phase_velocity}
+
+    def summary(self, x: Record, y: Record, distances: tuple[float, float], unit: str,
+                overlap: float, density: float, source: str,
+                notes: list[str]) -> dict[str, Any]:
+        """Content of ``summary.json``: records, Welch settings, the fits, soil moduli.
+
+        Parameters
+        ----------
+        x, y : Record
+            Near and far records.
+        distances : (float, float)
+            Distances of the records [m].
+        unit : str
+            Unit of the records.
+        overlap : float
+            Welch segment overlap [-].
+        density : float
+            Soil density assumed for the shear modulus [kg/m^3].
+        source : str
+            Where the density and Poisson ratio came from.
+        notes : list of str
+            Warnings.
+        """
+        cs, gr, att = self.spectra, self.green, self.bornitz
+        soil: dict[str, object] = dict(soil_moduli(gr, density))
+        soil["assumptions_source"] = source
+        return {
+            "records": {"near": x.name, "far": y.name, "fs_hz": x.fs, "samples": x.data.size,
+                        "duration_s": x.duration, "unit": unit},
+            "distances_m": list(distances),
+            "welch": {"window": cs.window, "nperseg": cs.nperseg, "overlap": overlap,
+                      "averages": cs.n_averages, "resolution_hz": x.fs / cs.nperseg,
+                      "far_record_advanced_samples": cs.shift},
+            "units": {"speed": "m/s", "damping_ratio": "-", "n": "-", "f": "Hz",
+                      "shear_modulus": "Pa", "density": "kg/m^3", "alpha_per_hz": "1/(m Hz)"},
+            "estimate": gr.summary(),
+            "rayleigh_phase_fit": self.rayleigh.summary(),
+            "bornitz_far_field_fit": None if att is None else att.summary(),
+            "soil": soil,
+            "damping_convention": "damping ratio zeta: mu* = mu (1 + 2 i zeta); loss factor "
+                                  "2 zeta",
+            "warnings": notes,
+        }
+
+    def write(self, out: Path, x: Record, y: Record, distances: tuple[float, float],
+              unit: str, overlap: float, density: float, source: str,
+              notes: list[str]) -> list[Path]:
+        """Write ``frf.csv``, ``phase_velocity.csv`` and ``summary.json`` into ``out``.
+
+        Parameters are those of :meth:`summary`; returns the paths.
+        """
+        return [files.write_csv(out / "frf.csv", self.frf_table(unit)),
+                files.write_csv(out / "phase_velocity.csv", self.phase_velocity_table()),
+                files.write_json(out / "summary.json",
+                                 self.summary(x, y, distances, unit, overlap, density, source,
+                                              notes))]
+
 
 def estimate_soil(
     x: Record,
@@ -1260,3 +1344,27 @@ def check_density(density: float) -> None:
     """Require a finite density > 0 [kg/m^3]; FitInputError else."""
     if not (np.isfinite(density) and density > 0):
         raise FitInputError(f"soil density must be finite and > 0 [kg/m^3], got {density}")
+
+
+def fit_assumptions(ground: GroundSection, scenario_name: str
+                    ) -> tuple[FitAssumptionsSection, str, list[str]]:
+    """Density and Poisson ratio of a scenario's ``[ground]`` soil for the half-space fit.
+
+    The top layer's when ``[[ground.layers]]`` are given (with a note); the Poisson ratio from
+    the compression-wave speed when that is given (:class:`Soil`).
+
+    Returns
+    -------
+    FitAssumptionsSection, str, list of str
+        The assumptions, where they came from and notes.
+    """
+    mat = ground.layers[0] if ground.layers else ground
+    soil = Soil(mat.shear_wave_speed, mat.density, poisson_ratio=mat.poisson_ratio,
+                compression_wave_speed=mat.compression_wave_speed)
+    where = "[[ground.layers]][0]" if ground.layers else "[ground]"
+    notes = []
+    if ground.layers:
+        notes.append(f"scenario {scenario_name} has layers: density and Poisson ratio of the top "
+                     "layer used for the half-space fit")
+    return (FitAssumptionsSection(density=float(soil.density), poisson_ratio=float(soil.nu)),
+            f"scenario {scenario_name} {where}", notes)

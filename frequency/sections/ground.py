@@ -71,6 +71,27 @@ class SoilProperties(BaseModel):
         return self
 
 
+class FitAssumptionsSection(BaseModel):
+    """Soil properties the ``railmbs ground-frf`` half-space fit assumes.
+
+    Without a scenario the command builds it from its options (``--density``, ``--poisson``);
+    with one, from the scenario's ``[ground]`` soil (the top layer when layers are given).
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
+
+    density: float = Field(
+        1850.0, gt=0,
+        description="soil density for G = rho c_s^2; default a medium-dense sandy loam "
+        "(docs/ground.md, section 5) [kg/m^3]",
+    )
+    poisson_ratio: float | None = Field(
+        None, gt=-1, lt=0.5,
+        description="Poisson ratio of the half-space model; None: fitted with c_R, zeta and "
+        "n [-]",
+    )
+
+
 class LayerSection(SoilProperties):
     """A horizontal soil layer over the half-space (or over the next layer)."""
 
