@@ -67,7 +67,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from frequency import bay as _bay
+from frequency import contact as _contact
+from frequency import roughness as _rough
 from frequency import sleeper as _sleeper
+from frequency import vehicle as _vehicle
 
 if TYPE_CHECKING:
     from frequency.scenario import Rail, Scenario, Track
@@ -420,8 +423,6 @@ def moving_track_frf(scenario: Scenario, f_hz: ArrayLike, speed: float | None = 
     foundation : ContinuousFoundation, optional
         Precomputed support.
     """
-    from frequency import vehicle as _vehicle
-
     v = scenario.speed_ms if speed is None else float(speed)
     omega = 2.0 * np.pi * np.asarray(f_hz, dtype=float)
     if beam_positions is None:
@@ -496,9 +497,6 @@ def coupled_frf(scenario: Scenario, f_hz: ArrayLike, speed: float | None = None,
     dict
         name -> (nf, p, p) complex FRF, output at wheel i per unit roughness at wheel j [unit/m].
     """
-    from frequency import contact as _contact
-    from frequency import vehicle as _vehicle
-
     omega = 2.0 * np.pi * np.asarray(f_hz, dtype=float)
     vm = _vehicle.train_matrices(scenario)
     loads = _vehicle.contact_static_loads(scenario, vm)
@@ -549,9 +547,6 @@ def load_motion_effect(scenario: Scenario, f_hz: ArrayLike | None = None,
         Per speed [m/s]: per quantity ``sigma_ratio`` (moving/standing, leading wheel),
         ``max_frf_change`` (largest |H_v/H_0 - 1| over frequency) and ``f_max_change_hz``.
     """
-    from frequency import roughness as _rough
-    from frequency import vehicle as _vehicle
-
     if f_hz is None:
         f_hz = np.linspace(1.0, min(500.0, scenario.frequency.max_hz), 400)
     f_hz = np.asarray(f_hz, dtype=float)

@@ -15,7 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from frequency.scenario import ScenarioError, apply_overrides, scenario_from_dict
+from frequency.model import solve
+from frequency.results import SCHEMA_VERSION, code_version
+from frequency.scenario import ScenarioError, apply_overrides, parse_value, scenario_from_dict
 
 __all__ = ["sweep_cases", "run_sweep", "parse_param", "sweep_summary"]
 
@@ -37,8 +39,6 @@ def parse_param(text: str) -> tuple[str, list[Any]]:
         if count < 1:
             raise ScenarioError(f"--param {text!r}: count = {count} must be >= 1")
         return path, np.linspace(start, stop, count).tolist()
-    from frequency.scenario import parse_value
-
     values = [parse_value(v.strip()) for v in spec.split(",") if v.strip()]
     if not values:
         raise ScenarioError(f"--param {text!r}: no values after '='")
@@ -102,8 +102,6 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
     """
     import xarray as xr
     from tqdm import tqdm
-
-    from frequency.model import solve
 
     base = scenario_from_dict(data)
     params = parameters if parameters is not None else dict(base.sweep.parameters)
@@ -172,8 +170,6 @@ def sweep_summary(scenario_name: str, mode: str, assignments: list[dict[str, Any
         ``schema_version``, ``code_version``, ``scenario``, ``mode`` and ``cases`` (each with
         ``assignment``, ``warnings``, ``sigma_quadrature``, ``sigma_Q_N`` per wheel).
     """
-    from frequency.results import SCHEMA_VERSION, code_version
-
     cases = []
     for i, (assign, r) in enumerate(zip(assignments, results)):
         cases.append({

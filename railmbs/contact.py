@@ -45,6 +45,8 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
+from railmbs.rail_fe import local_compliance
+
 if TYPE_CHECKING:
     from railmbs.plan import PassagePlan
     from railmbs.track_assembly import TrackModel
@@ -98,7 +100,7 @@ class MovingContact:
     """
 
     def __init__(self, plan: PassagePlan, track: TrackModel, wheel_dofs: np.ndarray,
-                 n_vehicle: int, local: bool = True) -> None:
+                 n_vehicle: int, local: bool = True, exu: Any = None) -> None:
         self.x0 = np.asarray(plan.x0, dtype=float)
         self.speed = float(plan.speed)
         self.moving = False  # False: static solve (speed 0, r at t = 0)
@@ -120,10 +122,8 @@ class MovingContact:
         self.calls_force = 0
         self.calls_jac = 0
         self.jac_span = 0.0  # look-ahead of the averaged Jacobian [m], set by the simulation
-        self._exu: Any = None  # the exudyn module, set by railmbs.model (imported lazily)
+        self._exu: Any = exu  # the exudyn module (railmbs.model imports it; None: no Jacobian)
         # local compliance of the element under the load, tabulated in xi (linear interpolation)
-        from railmbs.rail_fe import local_compliance
-
         self.n_ctab = 1024
         rail = getattr(plan, "rail", None)  # without section properties: no local part
         self.c_tab = (local_compliance(rail, self.le, np.linspace(0.0, 1.0, self.n_ctab + 1))

@@ -204,8 +204,7 @@ def build_model(scenario: Scenario, plan: PassagePlan, floor: bool = False) -> B
                     nodes={"vehicle": n_veh, "rail": rail_nodes[0], "sleeper": n_sl},
                     n_vehicle=N, q_guess=q0, rail_node_numbers=rail_nodes)
     if not floor:
-        mc = MovingContact(plan, track, vm.wheel_dofs, N, local=plan.local_compliance)
-        mc._exu = exu
+        mc = MovingContact(plan, track, vm.wheel_dofs, N, local=plan.local_compliance, exu=exu)
         bm.contact = mc
         nc = mc.n
         bm.contact_object = mbs.AddObject(ObjectGenericODE2(

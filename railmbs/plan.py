@@ -24,7 +24,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from frequency import contact as fcontact
 from frequency.defects import dipped_joint_profile, validate_defect, wheel_flat_profile
+from frequency.roughness import generate_profile
+from frequency.sections.simulation import Defect
+from frequency.vehicle import static_wheel_loads, train_matrices
+from railmbs.rail_fe import bending_wavelength, element_length, rail_properties
 
 if TYPE_CHECKING:
     from frequency.scenario import Scenario
@@ -138,8 +143,6 @@ def _defects(scenario: Scenario, defects: Sequence[dict[str, Any] | WheelFlat | 
              ) -> list[WheelFlat | DippedJoint]:
     from pydantic import TypeAdapter, ValidationError
 
-    from frequency.sections.simulation import Defect
-
     items = list(scenario.simulation.defects) if defects is None else list(defects)
     ta = TypeAdapter(Defect)
     out = []
@@ -179,11 +182,6 @@ def make_plan(scenario: Scenario, seed: int | np.random.SeedSequence | None = No
         Step too coarse for the contact or f_max, track shorter than the vehicle plus the run,
         impossible defects.
     """
-    from frequency import contact as fcontact
-    from frequency.roughness import generate_profile
-    from frequency.vehicle import static_wheel_loads, train_matrices
-    from railmbs.rail_fe import bending_wavelength, rail_properties
-
     sim = scenario.simulation
     if seed is None:
         seed = sim.seed
@@ -363,8 +361,6 @@ def _element_length(scenario: Scenario, props: RailProperties, f_max: float,
     wavelength is refused (:class:`PlanError`); coarser than the rule, or altered to fit the
     spacing, it is used with a warning naming the setting and the length used.
     """
-    from railmbs.rail_fe import bending_wavelength, element_length
-
     sim = scenario.simulation
     lam = bending_wavelength(props.EI, props.m, f_max)
     le_rule = element_length(props, f_max, sim.elements_per_wavelength)

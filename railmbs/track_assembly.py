@@ -38,6 +38,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import scipy.sparse as sp
 
+from frequency.sleeper import ritz_matrices
 from railmbs.rail_fe import (RailProperties, assemble_rail, hermite, hermite_curvature,
                              shear_parameter)
 
@@ -146,8 +147,6 @@ def static_foundation_stiffness(scenario: Scenario) -> float:
     k_eff = k1 / (1 + k1 d W2(0)) with k1 the railpad stiffness per metre and W2(0) the static
     sleeper receptance per rail-seat force.
     """
-    from frequency.sleeper import ritz_matrices
-
     tr = scenario.track
     d = tr.sleeper.spacing
     k_seat, _ = tr.railpad.per_seat(d)
@@ -186,8 +185,6 @@ def build_track(
     sleeper_shift : float, optional
         Coordinate of the first sleeper modulo the spacing [m] (discrete support).
     """
-    from frequency.sleeper import ritz_matrices
-
     tr = scenario.track
     d = float(tr.sleeper.spacing)
     rz = ritz_matrices(tr)

@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+import frequency
 from validation import statistics as st
 from validation.ensemble import EnsembleStore, run_ensembles
 from validation.passages import PassageFunction, td_passage
@@ -52,8 +53,6 @@ def without_roughness(scenario: Scenario) -> Scenario:
 
 
 def _fd_sigma_q(scenario: Scenario, n_window: int, dt: float) -> float:
-    import frequency
-
     res = frequency.solve(scenario)
     w = st.mean_removal_weight(res.f_hz, n_window, dt)
     return float(np.sqrt(np.trapezoid(res.quantity("Q").psd[:, 0] * w, res.f_hz)))

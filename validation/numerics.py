@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from railmbs.plan import make_plan
 from validation import compare as cmp
 from validation.ensemble import EnsembleStore, run_ensembles
 from validation.passages import PassageFunction, td_passage
@@ -32,8 +33,6 @@ __all__ = ["variants", "run_numerics"]
 def variants(scenario: Scenario, contact: str = "linear"
              ) -> dict[str, tuple[Scenario, dict[str, float]]]:
     """Baseline and refined copies of ``scenario`` (``[simulation]`` changed) by label."""
-    from railmbs.plan import make_plan
-
     plan = make_plan(scenario, seed=0, contact=contact)
     sim = scenario.simulation
     base = {"time_step": plan.h, "element_length": plan.le, "track_length": plan.track_length}

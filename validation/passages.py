@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
+from railmbs.simulate import simulate
 from validation.records import PassageRecord, from_time_result
 
 if TYPE_CHECKING:
@@ -40,7 +41,5 @@ def td_passage(scenario: Scenario, index: int, seed: int, contact: str = "linear
     defects : list, optional
         Defect mappings (``None``: the scenario's).
     """
-    from railmbs.simulate import simulate
-
     res = simulate(scenario, seed=seed, contact=contact, defects=defects, progress=False)
     return from_time_result(res, index, seed)

@@ -31,6 +31,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+import frequency
+from frequency import moving_load as ml
+from frequency import quadrature as _quad
 from frequency import roughness as _rough
 from validation.records import WHEEL_QUANTITIES
 
@@ -64,8 +67,6 @@ def generator_variance_factor(pred: FDPrediction, kind: str, name: str, period: 
     exact; the response variance still differs from the integral where |u|^2 varies across a
     bin. The factor is sum_k P_k |u(v F_k)|^2 w / int S |u|^2 w df.
     """
-    from frequency import roughness as _rough
-
     n = int(2 ** np.ceil(np.log2(period / dx + 1)))
     dF = 1.0 / (n * dx)
     F = np.arange(1, n // 2 + 1) * dF
@@ -182,8 +183,6 @@ class FDPrediction:
     def _band_variance(self, kind: str, name: str,
                        weight: Callable[[np.ndarray], np.ndarray] | None = None) -> np.ndarray:
         """Variance per wheel by the frequency model's quadrature over the band [unit^2]."""
-        from frequency import quadrature as _quad
-
         scenario: Any = self.scenario
         rough = scenario.roughness
         band = _quad.roughness_band(rough, self.speed, float(self.f_hz[0]), float(self.f_hz[-1]))
@@ -265,9 +264,6 @@ def build_prediction(scenario: Scenario, dt: float, n_samples: int, f_top: float
         Frequencies on which the moving-load FRFs are computed, linearly interpolated onto the
         FFT grid (they are smooth on the scale of the grid) [-].
     """
-    import frequency
-    from frequency import moving_load as ml
-
     f_top = min(f_top or scenario.frequency.max_hz, 0.5 / dt)
     n_fft = fft_length(n_samples, dt, pad_time)
     df = 1.0 / (n_fft * dt)

@@ -69,6 +69,8 @@ __all__ = [
     "surface_green",
     "rayleigh_far_field",
     "GreenInterpolator",
+    "outgoing_sqrt",
+    "gauss_legendre",
 ]
 
 
@@ -193,7 +195,7 @@ def rayleigh_speed_ratio(nu: float) -> float:
     return float(np.sqrt(real.min()))
 
 
-def _nu(z: ArrayLike) -> np.ndarray:
+def outgoing_sqrt(z: ArrayLike) -> np.ndarray:
     """Square root with Re >= 0 and, on the cut, the outgoing branch +i sqrt(|z|) (exp(+i w t))."""
     z = np.asarray(z, dtype=complex)
     s = np.sqrt(z)
@@ -206,13 +208,13 @@ def _nu(z: ArrayLike) -> np.ndarray:
 def _rayleigh_f(xi: np.ndarray, hs2: complex, hp2: complex) -> np.ndarray:
     """Dimensionless Rayleigh function F(xi) = (2 xi^2 - hs2)^2 - 4 xi^2 nu_p nu_s [-]."""
     x2 = xi * xi
-    return (2 * x2 - hs2) ** 2 - 4 * x2 * _nu(x2 - hp2) * _nu(x2 - hs2)
+    return (2 * x2 - hs2) ** 2 - 4 * x2 * outgoing_sqrt(x2 - hp2) * outgoing_sqrt(x2 - hs2)
 
 
 def _rayleigh_df(xi: complex, hs2: complex, hp2: complex) -> complex:
     """Derivative dF/dxi [-]."""
     x2 = xi * xi
-    npp, nss = _nu(x2 - hp2), _nu(x2 - hs2)
+    npp, nss = outgoing_sqrt(x2 - hp2), outgoing_sqrt(x2 - hs2)
     return (
         8 * xi * (2 * x2 - hs2)
         - 8 * xi * npp * nss
@@ -266,7 +268,7 @@ class _Kernel:
     @cached_property
     def residue(self) -> complex:
         xr = self.xi_r
-        n = self.hs2**2 * _nu(np.array([xr * xr - self.hp2]))[0] * xr
+        n = self.hs2**2 * outgoing_sqrt(np.array([xr * xr - self.hp2]))[0] * xr
         return complex(2 * n / _rayleigh_df(xr, self.hs2, self.hp2))
 
     @cached_property
@@ -279,13 +281,14 @@ class _Kernel:
 
     def _k_large(self, xi: float) -> complex:
         u, h, q = xi * xi, self.hs2, self.hp2
-        npp, nss = _nu(np.array([u - q]))[0], _nu(np.array([u - h]))[0]
+        npp, nss = outgoing_sqrt(np.array([u - q]))[0], outgoing_sqrt(np.array([u - h]))[0]
         num = 16 * (q - h) * u**3 + (24 * h**2 - 16 * q * h) * u**2 - 8 * h**3 * u + h**4
         den = (2 * u - h) ** 2 + 4 * u * npp * nss
         return complex(h**2 * npp * xi * den / num)
 
     def k(self, xi: np.ndarray) -> np.ndarray:
-        return self.hs2**2 * _nu(xi * xi - self.hp2) * xi / _rayleigh_f(xi, self.hs2, self.hp2)
+        return (self.hs2**2 * outgoing_sqrt(xi * xi - self.hp2) * xi
+                / _rayleigh_f(xi, self.hs2, self.hp2))
 
     def remainder(self, xi: np.ndarray) -> np.ndarray:
         """K minus pole, static and 1/xi^2 parts: regular, O(xi^-4) [-]."""
@@ -306,7 +309,7 @@ class _Kernel:
 
 
 @lru_cache(maxsize=64)
-def _gauss(n: int) -> tuple[np.ndarray, np.ndarray]:
+def gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
     """Gauss-Legendre nodes and weights on (-1, 1), cached (numpy's leggauss is O(n^3))."""
     return np.polynomial.legendre.leggauss(n)
 
@@ -317,7 +320,7 @@ def _panel_nodes(a: float, b: float, n: int, cosine: bool) -> tuple[np.ndarray, 
     With ``cosine`` the map xi = a + (b - a)(1 - cos t)/2, t in (0, pi), is applied first.
     """
     m = int(np.ceil(n / 48))
-    x, w = _gauss(int(np.ceil(n / m)))
+    x, w = gauss_legendre(int(np.ceil(n / m)))
     edges = np.linspace(0.0, 1.0, m + 1)
     lo, hi = edges[:-1, None], edges[1:, None]
     u = (lo + (hi - lo) * (x + 1) / 2).ravel()        # in (0, 1)

@@ -48,7 +48,13 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import special
 
-from frequency.ground.halfspace import Soil, _gauss, _nu, surface_green
+from frequency.ground.halfspace import (
+    GreenInterpolator,
+    Soil,
+    gauss_legendre,
+    outgoing_sqrt,
+    surface_green,
+)
 
 __all__ = ["Layer", "surface_kernel", "layered_surface_green", "LayeredGreenTable"]
 
@@ -89,7 +95,7 @@ def _waves(k: np.ndarray, soil: Soil, omega: float, scale: float) -> tuple[np.nd
     k -> inf and would lose (k / k_s)^2 digits). Stress rows are divided by ``scale`` [Pa].
     """
     mu, ks2, kp2 = _moduli(soil, omega)
-    nup, nus = _nu(k * k - kp2), _nu(k * k - ks2)
+    nup, nus = outgoing_sqrt(k * k - kp2), outgoing_sqrt(k * k - ks2)
     m = mu / scale
     t = m * (2 * k * k - ks2)
     ap, as_ = kp2 / (k + nup), ks2 / (k + nus)
@@ -171,7 +177,7 @@ def surface_kernel(k: ArrayLike, layers: list[Layer], halfspace: Soil, omega: fl
 def _path(x1: float, delta: float, x_max: float, panel: float, n_gl: int = 16
           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Nodes k and weights dk on the lifted path 0 -> x1 (sine bump) -> x_max (real)."""
-    g, w = _gauss(n_gl)
+    g, w = gauss_legendre(n_gl)
     edges = np.unique(np.concatenate([np.linspace(0, x1, max(2, int(np.ceil(x1 / panel)) + 1)),
                                       np.arange(x1, x_max + panel, panel)]))
     lo, hi = edges[:-1, None], edges[1:, None]
@@ -265,7 +271,7 @@ def _real_axis_nodes(omega: float, layers: list[Layer], halfspace: Soil, r_max: 
     sub = np.arange(gaps.sum()) - np.repeat(np.cumsum(gaps) - gaps, gaps)  # 0..n-1 per gap
     edges = np.append(np.repeat(edges[:-1], gaps)
                       + sub * np.repeat(np.diff(edges) / gaps, gaps), edges[-1])
-    g, w = _gauss(12)
+    g, w = gauss_legendre(12)
     lo, hi = edges[:-1, None], edges[1:, None]
     return (lo + (hi - lo) * (g + 1) / 2).ravel(), ((hi - lo) / 2 * w).ravel()
 
@@ -390,8 +396,6 @@ class LayeredGreenTable:
 
     def __init__(self, layers: list[Layer], halfspace: Soil, f_hz: ArrayLike, r_min: float,
                  r_max: float, tol: float = 1e-6) -> None:
-        from frequency.ground.halfspace import GreenInterpolator
-
         if not layers:
             raise ValueError("LayeredGreenTable needs at least one layer")
         if not tol > 0:

@@ -53,8 +53,10 @@ from numpy.typing import ArrayLike
 from frequency import sleeper as _sleeper
 from frequency.ground import files
 from frequency.ground import source as _source
+from frequency.ground.building import Building, floor_psd
 from frequency.ground.footprint import footprint_green
 from frequency.ground.halfspace import GreenInterpolator, Soil
+from frequency.ground.layered import Layer, LayeredGreenTable
 from frequency.ground.levels import (
     A_REF,
     V_REF,
@@ -510,8 +512,6 @@ def predict(res: Any, ground: Any, sleeper_length: float | None = None) -> Groun
     table_info: dict[str, Any] = {}
     table: Callable[..., np.ndarray]  # green(f_hz, r) [m/N]
     if layers:
-        from frequency.ground.layered import Layer, LayeredGreenTable
-
         stack = [Layer(lay.thickness, soil_from_section(lay)) for lay in layers]
         k_max = 2 * np.pi * f[-1] / min([lay.soil.shear_wave_speed for lay in stack]
                                         + [soil.shear_wave_speed])
@@ -578,8 +578,6 @@ def predict(res: Any, ground: Any, sleeper_length: float | None = None) -> Groun
     }
     floors = None
     if ground.building is not None:
-        from frequency.ground.building import Building, floor_psd
-
         b = Building(**ground.building.model_dump())
         floors = floor_psd(b, f, psd_v)
         info["building_chain_frequencies_hz"] = b.chain_frequencies().tolist()
