@@ -1,7 +1,10 @@
 """Entry point of the ``railmbs`` console script.
 
 Sub-commands are registered in :data:`COMMANDS` as ``name -> module``; each module provides
-``add_parser(subparsers)`` (building its argparse sub-parser) and ``run(args) -> int``.
+``add_parser(subparsers)`` (building its argparse sub-parser) and ``run(args) -> int``, which
+parses, calls the library and prints. Every start builds every sub-parser, so a command module
+imports the project (numpy, scipy, pydantic, matplotlib) inside ``run``: ``railmbs -h`` stays
+at about 0.2 s instead of 1.5 s. Exit codes: :mod:`railmbs_cli.common` (``EXIT_*``).
 """
 from __future__ import annotations
 

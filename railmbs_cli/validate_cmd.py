@@ -17,6 +17,7 @@ from railmbs_cli.common import (
 )
 
 if TYPE_CHECKING:
+    from validation.linearity import LinearityStudy
     from validation.summary import CaseSummary
 
 
@@ -87,7 +88,8 @@ def run(args: argparse.Namespace) -> int:
     if args.study == "linearity":
         s = pipeline.validate_linearity(sc, out, speeds=args.speeds, scales=args.scales,
                                         passages=args.passages, flat=not args.no_flat, **kw)
-        _print_linearity(s.linearity or {}, s.wall_s)
+        if s.linearity is not None:
+            _print_linearity(s.linearity, s.wall_s)
         print(f"written to {out}/")
         return EXIT_OK
     support = args.support or ("both" if args.scenario is None else "scenario")
@@ -97,11 +99,11 @@ def run(args: argparse.Namespace) -> int:
                           numerics=args.study in ("numerics", "all"), **kw)
     for c in s.cases.values():
         _print_case(c)
-    for label, v in (s.numerics or {}).get("variants", {}).items():
-        if "quantities" in v:
-            q = v["quantities"]["Q"]
-            print(f"  numerics {label:<20} rms diff Q {100 * q['rms_difference']:.2f} %, "
-                  f"sigma ratio {q['sigma_ratio']:.4f}")
+    for label, v in (s.numerics.variants if s.numerics is not None else {}).items():
+        if v.quantities is not None:
+            q = v.quantities["Q"]
+            print(f"  numerics {label:<20} rms diff Q {100 * q.rms_difference:.2f} %, "
+                  f"sigma ratio {q.sigma_ratio:.4f}")
     print(f"wall time {s.wall_s:.0f} s; written to {out}/")
     acc = s.acceptance
     if acc is None:
@@ -117,13 +119,13 @@ def run(args: argparse.Namespace) -> int:
     return {"PASS": EXIT_OK, "FAIL": EXIT_FAIL}.get(acc.verdict, EXIT_UNRESOLVED)
 
 
-def _print_linearity(lin: dict[str, Any], wall_s: float) -> None:
+def _print_linearity(lin: LinearityStudy, wall_s: float) -> None:
     """The linearity study's validity per speed."""
-    print(f"linearity study: {len(lin['speeds'])} speeds x {len(lin['scales'])} factors, "
-          f"{lin['passages']} paired passages each, {wall_s:.0f} s")
-    for i, v in enumerate(lin["speeds"]):
-        ok = [f"x{x:g}" for x, good in zip(lin["scales"], lin["valid"][i]) if good]
-        print(f"  {v:g} m/s: linear within {100 * lin['tolerance']:g} % for "
+    print(f"linearity study: {len(lin.speeds)} speeds x {len(lin.scales)} factors, "
+          f"{lin.passages} paired passages each, {wall_s:.0f} s")
+    for i, v in enumerate(lin.speeds):
+        ok = [f"x{x:g}" for x in lin.valid_scales(i)]
+        print(f"  {v:g} m/s: linear within {100 * lin.tolerance:g} % for "
               f"{', '.join(ok) or 'none'}")
 
 

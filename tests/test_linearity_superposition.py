@@ -29,12 +29,12 @@ def test_hertz_linear_difference_shrinks_with_amplitude(tmp_path):
     with make_executor("serial", None, None) as (ex, _):
         lin = run_linearity(sc, tmp_path, executor=ex, progress=False, speeds=[10.0],
                             scales=[0.25, 1.0], passages=1, flat=False)
-    dev = np.abs(np.array(lin["hertz_over_linear"][0]) - 1.0)
+    dev = np.abs(np.array(lin.grids["hertz_over_linear"][0]) - 1.0)
     # measured 8.1e-6 at x0.25, 5.2e-5 at x1 (before: +3.4e-2 at x0.25): the share of sigma_Q
     # grows with the amplitude, as a second-order difference in Q must
     assert dev[0] < 0.003 and dev[1] < 0.003
     assert dev[0] < dev[1]
     # the roughness-free passage: 34.8 N rms (the v/l_e line) until issue 11 removed it (element's
     # local compliance at the contact, 20 elements per wavelength): measured 0.13 N
-    assert lin["node_passing_sigma"][0] < 0.5
-    assert abs(lin["linear_over_fd"][0][0] - lin["linear_over_fd"][0][1]) < 1e-6
+    assert lin.node_passing_sigma[0] < 0.5
+    assert abs(lin.grids["linear_over_fd"][0][0] - lin.grids["linear_over_fd"][0][1]) < 1e-6

@@ -142,5 +142,5 @@ def test_numerics_study_runs_every_variant(tmp_path):
         var["baseline"][0].simulation.time_step / 2)
     out = numerics.run_numerics(sc, tmp_path, executor=None, passage_fn=standin_passage,
                                 passages=1, progress=False)
-    assert set(out["variants"]) == set(var)
-    assert all(v["quantities"]["Q"]["rms_difference"] < 0.02 for v in out["variants"].values())
+    assert set(out.variants) == set(var)
+    assert all(v.quantities["Q"].rms_difference < 0.02 for v in out.variants.values())

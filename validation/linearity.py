@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Sequence
+from dataclasses import dataclass
 from concurrent.futures import Executor
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -32,7 +33,71 @@ from validation.passages import PassageFunction, td_passage
 if TYPE_CHECKING:
     from frequency.scenario import Scenario
 
-__all__ = ["run_linearity", "scenario_at"]
+__all__ = ["LinearityStudy", "run_linearity", "scenario_at"]
+
+#: per (speed, factor) results of the study, in the order of ``validation.json``
+GRIDS = ("sigma_linear", "sigma_hertz", "hertz_over_linear", "linear_over_fd", "loss_fraction",
+         "loss_gaussian", "skewness", "peak_factor", "sigma_fd")
+
+
+@dataclass
+class LinearityStudy:
+    """Result of :func:`run_linearity`.
+
+    Attributes
+    ----------
+    speeds : list of float
+        Speeds [m/s].
+    scales : list of float
+        Roughness amplitude factors [-].
+    passages : int
+        Paired passages per point [-].
+    valid : list of list of bool
+        Per speed and factor: |sigma_Hertz / sigma_linear - 1| <= ``tolerance``.
+    tolerance : float
+        Validity tolerance [-].
+    grids : dict
+        Name (:data:`GRIDS`) -> per speed and factor values (sigma [N], ratios [-], loss
+        fractions [-], skewness [-], peak factor [-]); NaN where a point failed.
+    node_passing_sigma : list of float
+        sigma of Q of the roughness-free passage per speed [N].
+    failed : dict
+        ``ensemble/index`` -> error of the failed passages.
+    wall_s : float
+        Wall time [s].
+    wheel_flat : dict or None
+        Wheel-flat runs (``length_m``, ``rows``).
+    executor : str or None
+        Executor label.
+    """
+
+    speeds: list[float]
+    scales: list[float]
+    passages: int
+    valid: list[list[bool]]
+    tolerance: float
+    grids: dict[str, list[list[float]]]
+    node_passing_sigma: list[float]
+    failed: dict[str, str]
+    wall_s: float
+    wheel_flat: dict[str, Any] | None = None
+    executor: str | None = None
+
+    def valid_scales(self, i: int) -> list[float]:
+        """Factors within the tolerance at speed ``speeds[i]`` [-]."""
+        return [x for x, good in zip(self.scales, self.valid[i]) if good]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready mapping (the ``linearity`` entry of ``validation.json``)."""
+        out: dict[str, Any] = dict(self.grids)
+        out.update({"speeds": self.speeds, "scales": self.scales, "passages": self.passages,
+                    "valid": self.valid, "node_passing_sigma": self.node_passing_sigma,
+                    "tolerance": self.tolerance, "failed": self.failed, "wall_s": self.wall_s})
+        if self.wheel_flat is not None:
+            out["wheel_flat"] = self.wheel_flat
+        if self.executor is not None:
+            out["executor"] = self.executor
+        return out
 
 
 def scenario_at(scenario: Scenario, speed: float | None = None, scale: float | None = None
@@ -68,8 +133,8 @@ def _store(outdir: str | Path, key: str, sc: Scenario, contact: str,
 def run_linearity(scenario: Scenario, outdir: str | Path, executor: Executor | None = None,
                   passage_fn: PassageFunction = td_passage, progress: bool = True,
                   speeds: Sequence[float] | None = None, scales: Sequence[float] | None = None,
-                  passages: int | None = None, flat: bool = True) -> dict[str, Any]:
-    """Run the linearity study and return its summary (JSON-ready).
+                  passages: int | None = None, flat: bool = True) -> LinearityStudy:
+    """Run the linearity study and return its result.
 
     Parameters
     ----------
@@ -119,9 +184,7 @@ def run_linearity(scenario: Scenario, outdir: str | Path, executor: Executor | N
                               vs.seed, _store(outdir, key, sv, law, flat_def, engine))
     runs = run_ensembles(specs, executor, progress=progress, desc="linearity passages")
     shape = (len(speeds), len(scales))
-    res = {k: np.full(shape, np.nan) for k in ("sigma_linear", "sigma_hertz", "hertz_over_linear",
-                                               "linear_over_fd", "loss_fraction", "loss_gaussian",
-                                               "skewness", "peak_factor", "sigma_fd")}
+    res = {k: np.full(shape, np.nan) for k in GRIDS}
     node_sigma = [np.nan] * len(speeds)
     failed: dict[str, str] = {}
     rows: list[dict[str, float]] = []
@@ -172,11 +235,10 @@ def run_linearity(scenario: Scenario, outdir: str | Path, executor: Executor | N
                              "loss_hertz": float(np.mean(qa <= 0.0)),
                              "sigma_ratio": float(a.dynamic("Q").std() / b.dynamic("Q").std())})
     valid = np.abs(res["hertz_over_linear"] - 1.0) <= vs.validity_tolerance
-    out: dict[str, Any] = {k: np.where(np.isfinite(a), a, np.nan).tolist() for k, a in res.items()}
-    out.update({"speeds": speeds, "scales": scales, "passages": n, "valid": valid.tolist(),
-                "node_passing_sigma": node_sigma,
-                "tolerance": vs.validity_tolerance, "failed": failed,
-                "wall_s": max((r.wall for r in runs.values()), default=0.0)})
-    if flat:
-        out["wheel_flat"] = {"length_m": vs.wheel_flat_length, "rows": rows}
-    return out
+    return LinearityStudy(
+        speeds=speeds, scales=scales, passages=n, valid=valid.tolist(),
+        tolerance=vs.validity_tolerance,
+        grids={k: np.where(np.isfinite(a), a, np.nan).tolist() for k, a in res.items()},
+        node_passing_sigma=node_sigma, failed=failed,
+        wall_s=max((r.wall for r in runs.values()), default=0.0),
+        wheel_flat={"length_m": vs.wheel_flat_length, "rows": rows} if flat else None)

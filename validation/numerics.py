@@ -9,8 +9,10 @@ baseline comes from; one that changes nothing is converged.
 """
 from __future__ import annotations
 
+import dataclasses
 import functools
 from collections.abc import Sequence
+from dataclasses import dataclass, field
 from concurrent.futures import Executor
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -27,7 +29,71 @@ from validation.records import WHEEL_QUANTITIES
 if TYPE_CHECKING:
     from frequency.scenario import Scenario
 
-__all__ = ["variants", "run_numerics"]
+__all__ = ["VariantComparison", "NumericsVariant", "NumericsStudy", "variants", "run_numerics"]
+
+
+@dataclass(frozen=True)
+class VariantComparison:
+    """Same-realisation comparison of one quantity of a variant with its prediction.
+
+    Attributes
+    ----------
+    rms_difference, rms_difference_no_lines : float
+        Normalised rms difference with and without the passing lines [-].
+    sigma_ratio : float
+        sigma_TD / sigma_FD of passage 0 [-].
+    """
+
+    rms_difference: float
+    rms_difference_no_lines: float | None
+    sigma_ratio: float
+
+
+@dataclass
+class NumericsVariant:
+    """One variant of the study: what changed and, if any passage ran, the comparisons.
+
+    Attributes
+    ----------
+    changes : dict
+        ``[simulation]`` keys changed.
+    failed : dict
+        Passage index -> error.
+    wall_per_passage_s, element_length_m, time_step_s : float or None
+        Mean wall time of a passage [s], rail element length [m], time step [s].
+    quantities : dict or None
+        Quantity -> :class:`VariantComparison` (None when every passage failed).
+    """
+
+    changes: dict[str, Any]
+    failed: dict[int, str]
+    wall_per_passage_s: float | None = None
+    element_length_m: float | None = None
+    time_step_s: float | None = None
+    quantities: dict[str, VariantComparison] | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready mapping of the variant."""
+        if self.quantities is None:
+            return {"changes": self.changes, "failed": self.failed}
+        return {"changes": self.changes, "failed": self.failed,
+                "wall_per_passage_s": self.wall_per_passage_s,
+                "element_length_m": self.element_length_m, "time_step_s": self.time_step_s,
+                "quantities": {n: dataclasses.asdict(q) for n, q in self.quantities.items()}}
+
+
+@dataclass
+class NumericsStudy:
+    """Result of :func:`run_numerics`: the prediction kind compared against and the variants."""
+
+    reference: str
+    passages: int
+    variants: dict[str, NumericsVariant] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready mapping (the ``numerics`` entry of ``validation.json``)."""
+        return {"reference": self.reference, "passages": self.passages,
+                "variants": {k: v.to_dict() for k, v in self.variants.items()}}
 
 
 def variants(scenario: Scenario, contact: str = "linear"
@@ -55,15 +121,14 @@ def variants(scenario: Scenario, contact: str = "linear"
 def run_numerics(scenario: Scenario, outdir: str | Path, executor: Executor | None = None,
                  passage_fn: PassageFunction = td_passage, passages: int = 3,
                  progress: bool = True, names: Sequence[str] = tuple(WHEEL_QUANTITIES)
-                 ) -> dict[str, Any]:
+                 ) -> NumericsStudy:
     """Run the variants and compare each with its frequency-domain prediction.
 
     Returns
     -------
-    dict
-        ``variants``: label -> ``changes``, ``wall_per_passage_s`` and per quantity the rms
-        difference (with and without the passing lines) and the same-realisation sigma ratio;
-        ``reference`` (prediction kind) and ``passages``.
+    NumericsStudy
+        Per variant the changes, the wall time per passage and per quantity the rms difference
+        (with and without the passing lines) and the same-realisation sigma ratio.
     """
     vs = scenario.validation
     contact = vs.contact
@@ -79,11 +144,11 @@ def run_numerics(scenario: Scenario, outdir: str | Path, executor: Executor | No
                         passages, vs.seed, store)
     runs = run_ensembles(specs, executor, progress=progress, desc="numerics passages")
     ref = "moving" if scenario.track.support == "continuous" else "standing"
-    out: dict[str, Any] = {"reference": ref, "passages": passages, "variants": {}}
+    out = NumericsStudy(ref, passages)
     for label, (sc, ch) in var.items():
         recs = runs[label].records
         if not recs:
-            out["variants"][label] = {"changes": ch, "failed": runs[label].failed}
+            out.variants[label] = NumericsVariant(ch, runs[label].failed)
             continue
         pred = build_prediction(sc, recs[0].dt, recs[0].t.size, pad_time=vs.pad_time,
                                 moving=ref == "moving")
@@ -91,13 +156,11 @@ def run_numerics(scenario: Scenario, outdir: str | Path, executor: Executor | No
         lines = cmp.discretisation_lines(sc, pred.speed, le, pred.f_hz[-1])
         det = cmp.deterministic(recs, pred, ref, list(names), lines_hz=lines)
         walls = [w for r in recs if (w := r.info.get("wall_passage"))]
-        out["variants"][label] = {
-            "changes": ch, "failed": runs[label].failed,
-            "wall_per_passage_s": float(np.mean(walls)) if walls else None,
-            "element_length_m": le, "time_step_s": recs[0].dt,
-            "quantities": {n: {"rms_difference": d["rms_difference"],
-                               "rms_difference_no_lines": d["rms_difference_no_lines"],
-                               "sigma_ratio": d["sigma_td"][0] / d["sigma_fd"][0]}
-                           for n, d in det.items()},
-        }
+        out.variants[label] = NumericsVariant(
+            ch, runs[label].failed,
+            wall_per_passage_s=float(np.mean(walls)) if walls else None,
+            element_length_m=le, time_step_s=recs[0].dt,
+            quantities={n: VariantComparison(d["rms_difference"], d["rms_difference_no_lines"],
+                                             d["sigma_td"][0] / d["sigma_fd"][0])
+                        for n, d in det.items()})
     return out

@@ -126,7 +126,7 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
         if linearity:
             lin = lin_study.run_linearity(scenario, out, executor=ex, passage_fn=passage_fn,
                                           progress=progress)
-            lin["executor"] = label
+            lin.executor = label
         num = None
         if numerics:
             num = num_study.run_numerics(_with_support(scenario, "continuous")
@@ -137,7 +137,9 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
         cases=results, acceptance=policy.acceptance(verdicts, rule) if verdicts else None,
         acceptance_case=scenario.name == ACCEPTANCE_SCENARIO, warnings=warnings,
         wall_s=time.perf_counter() - t0, created_utc=_now_utc(), numerics=num, linearity=lin)
-    lin_figs = report.write_linearity_figures(lin, out) if lin is not None and figures else []
+    lin_figs = []
+    if lin is not None and figures:
+        lin_figs = report.write_linearity_figures(lin.to_dict(), out)
     for w in warnings:
         print(f"warning: {w}", file=sys.stderr)
     report.write(result.to_dict(), {n: c.to_dict() for n, c in raw.items()}, out,
@@ -173,12 +175,12 @@ def validate_linearity(scenario: Scenario | None = None,
         lin = lin_study.run_linearity(scenario, out, executor=ex, passage_fn=passage_fn,
                                       progress=progress, speeds=speeds, scales=scales,
                                       passages=passages, flat=flat)
-    lin["executor"] = label
+    lin.executor = label
     result = ValidationResult(
         scenario=_scenario_info(scenario, scenario_path), software=software_versions(),
         cases={}, acceptance=None, acceptance_case=scenario.name == ACCEPTANCE_SCENARIO,
         warnings=None, wall_s=0.0, created_utc=_now_utc(), linearity=lin)
-    figs = report.write_linearity_figures(lin, out) if figures else []
+    figs = report.write_linearity_figures(lin.to_dict(), out) if figures else []
     result.wall_s = time.perf_counter() - t0
     report.write(result.to_dict(), {}, out, figures=False, linearity_figs=figs)
     result.write_json(out / "validation.json")

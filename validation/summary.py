@@ -19,6 +19,8 @@ from validation.records import WHEEL_QUANTITIES
 
 if TYPE_CHECKING:
     from validation.cases import CaseRun, EnsembleStats
+    from validation.linearity import LinearityStudy
+    from validation.numerics import NumericsStudy
     from validation.sizing import Sizing
 
 __all__ = ["BandSigma", "QuantitySummary", "CaseSummary", "ValidationResult", "summarise_case"]
@@ -396,8 +398,10 @@ class ValidationResult:
         Wall time of the run [s].
     created_utc : str
         ISO 8601 time stamp.
-    numerics, linearity : dict or None
-        Summaries of the numerical sensitivity and linearity studies (JSON-ready).
+    numerics : NumericsStudy or None
+        The numerical sensitivity study.
+    linearity : LinearityStudy or None
+        The linearity study.
     """
 
     scenario: dict[str, Any]
@@ -408,8 +412,8 @@ class ValidationResult:
     warnings: list[str] | None
     wall_s: float
     created_utc: str
-    numerics: dict[str, Any] | None = None
-    linearity: dict[str, Any] | None = None
+    numerics: NumericsStudy | None = None
+    linearity: LinearityStudy | None = None
 
     def acceptance_dict(self) -> dict[str, Any]:
         """The ``acceptance`` entry of ``validation.json``."""
@@ -429,9 +433,9 @@ class ValidationResult:
             out["warnings"] = self.warnings
         out.update({"wall_s": self.wall_s, "created_utc": self.created_utc})
         if self.numerics is not None:
-            out["numerics"] = self.numerics
+            out["numerics"] = self.numerics.to_dict()
         if self.linearity is not None:
-            out["linearity"] = self.linearity
+            out["linearity"] = self.linearity.to_dict()
         return out
 
     def write_json(self, path: Path) -> Path:
