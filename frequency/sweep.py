@@ -19,6 +19,8 @@ import numpy as np
 from frequency import outputs
 from frequency.quantities import wheel_coordinate
 from frequency.scenario import ScenarioError, apply_overrides, key_unit, scenario_from_dict
+from frequency.model import solve
+from frequency.scenario import parse_value
 
 __all__ = ["sweep_cases", "run_sweep", "parse_param", "sweep_summary", "sweep_table",
            "write_sweep"]
@@ -41,8 +43,6 @@ def parse_param(text: str) -> tuple[str, list[Any]]:
         if count < 1:
             raise ScenarioError(f"--param {text!r}: count = {count} must be >= 1")
         return path, np.linspace(start, stop, count).tolist()
-    from frequency.scenario import parse_value
-
     values = [parse_value(v.strip()) for v in spec.split(",") if v.strip()]
     if not values:
         raise ScenarioError(f"--param {text!r}: no values after '='")
@@ -109,8 +109,6 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
     """
     import xarray as xr
     from tqdm import tqdm
-
-    from frequency.model import solve
 
     base = scenario_from_dict(data)
     params = parameters if parameters is not None else dict(base.sweep.parameters)

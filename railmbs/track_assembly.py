@@ -39,6 +39,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from frequency import foundation as _foundation
+from frequency.sleeper import ritz_matrices
 from railmbs.rail_fe import (RailProperties, assemble_rail, hermite, hermite_curvature,
                              shear_parameter)
 
@@ -178,8 +179,6 @@ def build_track(
     sleeper_shift : float, optional
         Coordinate of the first sleeper modulo the spacing [m] (discrete support).
     """
-    from frequency.sleeper import ritz_matrices
-
     tr = scenario.track
     d = float(tr.sleeper.spacing)
     rz = ritz_matrices(tr)

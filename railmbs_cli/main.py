@@ -1,7 +1,10 @@
 """Entry point of the ``railmbs`` console script.
 
 Sub-commands are registered in :data:`COMMANDS` as ``name -> module``; each module provides
-``add_parser(subparsers)`` (building its argparse sub-parser) and ``run(args) -> int``.
+``add_parser(subparsers)`` (building its argparse sub-parser) and ``run(args) -> int``, which
+parses, calls the library and prints. Every start builds every sub-parser, so a command module
+imports the project (numpy, scipy, pydantic, matplotlib) inside ``run``: ``railmbs -h`` stays
+at about 0.2 s instead of 1.5 s. Exit codes: :mod:`railmbs_cli.common` (``EXIT_*``).
 """
 from __future__ import annotations
 
@@ -10,6 +13,8 @@ import importlib
 import signal
 import sys
 from types import FrameType, ModuleType
+
+from railmbs_cli.common import EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_OK, EXIT_TERMINATED
 
 #: sub-command name -> module implementing it (imported only when needed)
 COMMANDS: dict[str, str] = {
@@ -48,10 +53,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-#: exit codes of every sub-command (also in the README and ``railmbs -h``)
-EXIT_OK, EXIT_FAIL, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 130, 143
-
-
 class Terminated(KeyboardInterrupt):
     """SIGTERM received: unwinds like Ctrl-C (workers ended, nothing half-written)."""
 
@@ -88,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
     # the provenance of every file written: the command as typed
     set_command_line(["railmbs", *(sys.argv[1:] if argv is None else argv)])
     try:
-        return int(args.func(args) or 0)
+        return int(args.func(args) or EXIT_OK)
     except BrokenPipeError:  # output piped into `head` and closed: not an error of the run
         sys.stderr.close()
         return EXIT_OK

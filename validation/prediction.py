@@ -32,6 +32,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from frequency import coupling as _coupling
+import frequency
+from frequency import moving_load as ml
 from frequency import roughness as _rough
 from validation.records import WHEEL_QUANTITIES
 
@@ -253,9 +255,6 @@ def build_prediction(scenario: Scenario, dt: float, n_samples: int, f_top: float
         Frequencies on which the moving-load FRFs are computed, linearly interpolated onto the
         FFT grid (they are smooth on the scale of the grid) [-].
     """
-    import frequency
-    from frequency import moving_load as ml
-
     f_top = min(f_top or scenario.frequency.max_hz, 0.5 / dt)
     n_fft = fft_length(n_samples, dt, pad_time)
     df = 1.0 / (n_fft * dt)

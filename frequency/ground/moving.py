@@ -95,7 +95,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import special
 
-from frequency.ground.halfspace import Soil, _gauss
+from frequency.ground.halfspace import Soil, gauss_legendre
 
 if TYPE_CHECKING:
     from frequency.scenario import Track
@@ -190,7 +190,7 @@ def _strip_static(kk: np.ndarray, y: np.ndarray, b: float) -> np.ndarray:
 
 
 def _panels(edges: np.ndarray, order: int) -> tuple[np.ndarray, np.ndarray]:
-    x, w = _gauss(order)
+    x, w = gauss_legendre(order)
     lo, hi = edges[:-1, None], edges[1:, None]
     return (lo + (hi - lo) * (x + 1) / 2).ravel(), ((hi - lo) / 2 * w).ravel()
 

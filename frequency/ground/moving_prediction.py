@@ -27,6 +27,8 @@ from typing import Any
 import numpy as np
 
 from frequency.ground import moving as _mv
+from frequency.ground.source import rail_factor
+from frequency.ground.track_to_ground import analysis_band, soil_from_section
 from frequency.ground.levels import (
     V_REF,
     band_powers,
@@ -91,6 +93,14 @@ class MovingPrediction:
         """One-third-octave velocity levels per part, (nb, ny) [dB re 1e-9 m/s]."""
         return {p: level_db(np.sqrt(self.band_ms[p]), V_REF) for p in PARTS}
 
+    def third_octave_table(self) -> dict[str, np.ndarray]:
+        """Columns of ``moving_third_octave.csv``: bands and the levels per part and distance."""
+        cols = {"f_nominal [Hz]": self.bands["nominal"], "f_centre [Hz]": self.bands["centre"]}
+        for part, lev in self.levels().items():
+            for j, dist in enumerate(self.distances):
+                cols[f"Lv_{part}_{dist:g}m [dB re 1e-9 m/s]"] = lev[:, j]
+        return cols
+
     def summary(self) -> dict[str, Any]:
         """JSON-ready summary (units in the keys)."""
         lv = self.levels()
@@ -136,15 +146,12 @@ def predict_moving(res: Any, ground: Any, track: Any, seed: int = 0,
     accuracy : float
         Node density of the wavenumber integrals [-].
     """
-    from frequency.ground.source import rail_factor
-    from frequency.ground.track_to_ground import _analysis_band, soil_from_section
-
     soil = soil_from_section(ground)
     tr = _mv.smeared_track(track)
     y = np.asarray(ground.distances, dtype=float)
     v = float(res.speed)
     a = np.asarray(res.wheel_positions, dtype=float)
-    band, notes = _analysis_band(res, ground)
+    band, notes = analysis_band(res, ground)
     f_all = np.asarray(res.f_hz, dtype=float)
     fq = f_all[band]
     duration = (a.max() - a.min() + 2 * float(ground.passage_margin)) / v
