@@ -1,0 +1,702 @@
+"""Vehicle moving over the periodic (discretely supported) track: harmonic balance (Hill).
+
+The wheels of a vehicle or train run at speed v over the rail on identical supports every d
+(:class:`frequency.periodic.PeriodicTrack`), coupled to the rail by the constant linear contact
+stiffness k_lin of :func:`frequency.contact.linear_stiffnesses` (the time domain's linear contact
+F = Q0 + k_lin (p - p0)). The system is time-periodic with period d/v, so a roughness component
+at Omega excites the sidebands Omega_n = Omega + n w_s, w_s = 2 pi v/d, and the static wheel loads
+moving over the sleepers excite the lines n w_s (the deterministic part).
+
+Hill system
+-----------
+Wheel k at x_k + v t (x_k along the track, positive in the direction of travel, measured from a
+sleeper; x_k = x_1 - a_k) carries the dynamic contact force sum_m q_{k,m} exp(i Omega_m t). The
+rail deflection at wheel j, harmonic n, is sum_{k,m} A_{(j,n),(k,m)}(Omega) q_{k,m} with
+A_{(j,n),(k,m)} = alpha_{jk,n-m}(Omega_m) (:func:`frequency.periodic.wheel_harmonics`). With the
+wavenumber kappa of the fixed-frame frequency w_f = Omega + kappa v and beta_n = kappa - 2 pi n/d,
+the Fourier-transform solution of :mod:`frequency.periodic` is separable:
+
+    A = 1/(2 pi) int dkappa [ delta_nm e^{-i beta_n (x_j - x_k)} G(beta_n)
+                              - C(kappa) e^{-i beta_n x_j} G(beta_n) e^{i beta_m x_k} G(beta_m) ],
+
+G(k) = 1/D(k, w_f) the free rail (:func:`frequency.bay.beam_stiffness`), C = K_s/(d + K_s S)
+(:func:`frequency.bay.periodic_flexibility`, K_s the rail-seat impedance), all at w_f. So the
+whole (2N+1) p square operator is one product U diag(c) W^T per frequency over the quadrature
+nodes of :func:`frequency.periodic.quadrature`. The contact equation q/k_lin = z - v1 + r with
+z = -alpha_w q (:func:`frequency.vehicle.wheel_receptance`) gives the Hill system
+
+    [ blockdiag_n(alpha_w(Omega_n) + diag(1/k_lin)) + A(Omega) ] q = r,
+
+truncated to n = -N..N (the products include every rail harmonic |n - m| <= 2N exactly).
+
+Quantities under the moving wheel
+---------------------------------
+As the time domain defines them (``docs/time_domain.md``): ``v1`` the rail deflection, ``M1`` the
+bending moment (G -> E I beta^2 G), ``Q1``, ``v2``, ``Q2``, ``a2`` linear between the two
+sleepers around the wheel. The railpad force at sleeper s is R_s = K_s w(s d); interpolated
+under the wheel with the hat function of the bay, whose Fourier transform is
+d sinc^2(beta d/2), the under-wheel value is the v1 row with e^{-i beta_n x_j} G(beta_n)
+replaced by d sinc^2(beta_n d/2) e^{-i beta_n x_j}, times the sleeper transfer at w_f (1, W2,
+Q2/Q1, -w_f^2 W2: ``a2`` is the interpolated acceleration of the two sleepers, not the second
+derivative of the interpolated v2). ``Q`` is the contact force, ``z`` = -alpha_w Q the wheel,
+``a1`` = -w^2 v1 and ``az`` = -w^2 z the second derivatives of the under-wheel records.
+
+Cyclostationary output
+----------------------
+The roughness r_k(w) = exp(-i w a_k/v) r(w) (eq. 2.12's coherence). An output at w receives the
+roughness at w + m w_s through column m of the inverse Hill matrix at the base w; those
+components are uncorrelated, so the period-averaged one-sided PSD is
+
+    S_X(f) = sum_m |T_X^(0) H^-1 (e_m x rho_m)|^2 S_r(|f + m v/d|),
+
+with T_X^(0) the row block n = 0 of the output operator. sigma^2 = int S_X df over the band of
+:func:`frequency.model.sigma_quadrature`. The deterministic part is the base Omega = 0 with
+q_0 = the static wheel loads (the vehicles are statically determinate: the mean contact forces
+are the static loads whatever the rail does) and the harmonics n != 0 solved from the rows n != 0;
+every quantity has the lines X_n at n v/d, amplitude 2 |X_n| (n >= 1) and mean X_0.
+
+Truncation N: :func:`converged_nharm` raises N by 1 until the PSDs of Q and v1 at check
+frequencies change by less than ``tol`` of their peak (continuous part), or the lines up to the
+harmonic asked for change by less than ``tol`` of the largest line (deterministic part).
+
+References
+----------
+.. [1] Sheng, X., Jones, C. J. C. & Thompson, D. J. (2005). Responses of infinite periodic
+       structures to moving or stationary harmonic loads. J. Sound Vib. 282, 125-149.
+.. [2] Nordborg, A. (2002). Wheel/rail noise generation due to nonlinear effects and parametric
+       excitation. J. Acoust. Soc. Am. 111, 1772-1781 (moving wheel on the periodic track).
+.. [3] Richards, J. A. (1983). Analysis of Periodically Time-Varying Systems. Springer
+       (harmonic balance, Hill's method; cyclostationary spectra).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from frequency import bay as _bay
+from frequency import contact as _contact
+from frequency import periodic as _per
+from frequency import quadrature as _quad
+from frequency import roughness as _rough
+from frequency import vehicle as _vehicle
+from frequency.results import QUANTITY_INFO
+
+__all__ = [
+    "MovingSystem", "moving_system", "hill_operator", "LineResult", "lines",
+    "ContinuousResult", "continuous", "converged_nharm", "MovingPeriodicResult", "solve_moving",
+    "OUTPUTS",
+]
+
+#: quantities of the moving periodic model (names and units of :data:`QUANTITY_INFO`)
+OUTPUTS = ("Q", "v1", "M1", "Q1", "v2", "Q2", "a2", "z", "a1", "az")
+_SUPPORT = ("Q1", "v2", "Q2", "a2")
+_RAIL = ("v1", "M1")
+
+
+@dataclass(frozen=True)
+class MovingSystem:
+    """Vehicle (or train) on the periodic track at speed v.
+
+    Attributes
+    ----------
+    track : PeriodicTrack
+        The discretely supported rail.
+    vehicle : VehicleMatrices
+        Vehicle or train matrices (:func:`frequency.vehicle.train_matrices`).
+    speed : float
+        Train speed v [m/s] (> 0).
+    positions : ndarray (p,)
+        Wheel positions x_k along the track at t = 0 [m], from a sleeper, leading wheel first.
+    k_lin : ndarray (p,)
+        Linear contact stiffness per wheel [N/m].
+    static_loads : ndarray (p,)
+        Static wheel loads [N].
+    """
+
+    track: _per.PeriodicTrack
+    vehicle: Any
+    speed: float
+    positions: np.ndarray
+    k_lin: np.ndarray
+    static_loads: np.ndarray
+
+    @property
+    def passing(self) -> float:
+        """Sleeper-passing angular frequency w_s = 2 pi v/d [rad/s]."""
+        return 2.0 * np.pi * self.speed / self.track.spacing
+
+    @property
+    def behind(self) -> np.ndarray:
+        """Distance a_k of each wheel behind the leading wheel [m]."""
+        return self.positions[0] - self.positions
+
+
+def moving_system(scenario: Any, speed: float | None = None,
+                  sleeper_modes: int | None = None) -> MovingSystem:
+    """The scenario's vehicles on its discrete support (``track.discrete.wheel_offset``).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Validated scenario (any ``track.support``: the discrete support data are used).
+    speed : float, optional
+        Speed [m/s] (default the scenario's).
+    sleeper_modes : int, optional
+        Sine terms of a Ritz sleeper (:func:`frequency.periodic.periodic_track`).
+    """
+    vm = _vehicle.train_matrices(scenario)
+    loads = _vehicle.contact_static_loads(scenario, vm)
+    k_lin = _contact.linear_stiffnesses(scenario.contact, loads)
+    v = float(scenario.speed_ms if speed is None else speed)
+    if not v > 0.0:
+        raise ValueError(f"speed = {v} m/s: the moving periodic model needs a speed > 0 m/s")
+    x = scenario.track.discrete.wheel_offset - vm.wheel_positions
+    return MovingSystem(_per.periodic_track(scenario.track, sleeper_modes), vm, v, x, k_lin,
+                        _vehicle.static_wheel_loads(vm))
+
+
+# ------------------------------------------------------------------------------ operators
+def _sinc2(x: np.ndarray) -> np.ndarray:
+    """(sin x / x)^2."""
+    return np.sinc(x / np.pi) ** 2
+
+
+def _tail_v1(pt: _per.PeriodicTrack, speed: float, kend: float) -> float:
+    """Free-rail tail beyond the cut-off at zero offset, 1/(3 pi EIe K^3) [m/N] (as periodic)."""
+    b = pt.beam
+    return 1.0 / (3.0 * np.pi * (b.EI - b.rhoI * speed**2) * kend**3)
+
+
+def _tail_m1(pt: _per.PeriodicTrack, speed: float, kend: float) -> float:
+    b = pt.beam
+    return b.EI / (np.pi * (b.EI - b.rhoI * speed**2) * kend)
+
+
+def _support_transfer(pt: _per.PeriodicTrack, name: str, om: np.ndarray) -> np.ndarray | float:
+    if name == "Q1":
+        return 1.0
+    if name == "v2":
+        return pt.foundation.sleeper.W2(om)
+    if name == "Q2":
+        return pt.foundation.sleeper.ground(om)
+    return -(om**2) * pt.foundation.sleeper.W2(om)  # a2: acceleration of the sleepers
+
+
+def hill_operator(sy: MovingSystem, omega: np.ndarray, nharm: int,
+                  outputs: tuple[str, ...] = (), rows: str = "centre",
+                  panel: float | None = None, nodes: tuple[np.ndarray, np.ndarray, float]
+                  | None = None) -> dict[str, np.ndarray]:
+    """Rail operator A(Omega) and the output operators of the wheels' force harmonics.
+
+    Parameters
+    ----------
+    sy : MovingSystem
+        The moving system.
+    omega : array_like (nb,)
+        Base frequencies Omega [rad/s] (any sign).
+    nharm : int
+        Truncation N: harmonics n, m = -N..N.
+    outputs : tuple of str
+        Any of ``M1``, ``Q1``, ``v2``, ``Q2``, ``a2`` besides the rail deflection ``v1`` (always).
+    rows : ``"centre"`` or ``"all"``
+        Output operators for the row block n = 0 only (continuous part) or for every n.
+    panel : float, optional
+        Fine wavenumber panel [rad/m] of :func:`frequency.periodic.quadrature`.
+    nodes : tuple, optional
+        Nodes, weights and cut-off of a quadrature (default: built for the largest frequency).
+
+    Returns
+    -------
+    dict
+        ``v1``: A, shape (nb, M, M), M = (2N+1) p, index n-major ((n + N) p + j); every output
+        X: (nb, M or p, M) [unit/N] per force harmonic q_{k,m}.
+    """
+    om = np.atleast_1d(np.asarray(omega, dtype=float))
+    pt, v, x = sy.track, sy.speed, sy.positions
+    d, b = pt.spacing, pt.beam
+    n = np.arange(-nharm, nharm + 1)
+    nh, p = n.size, x.size
+    M = nh * p
+    if nodes is None:
+        nodes = _per.quadrature(pt, float(np.max(np.abs(om))) + nharm * sy.passing, v, nharm,
+                                panel)
+    kap, wk, kend = nodes
+    nk = kap.size
+    beta = kap[None, :] - 2.0 * np.pi * n[:, None] / d  # (nh, nk)
+    E = np.exp(-1j * beta[:, None, :] * x[None, :, None])  # (nh, p, nk): e^{-i beta_n x_j}
+    Ec = np.conj(E)
+    wq = wk / (2.0 * np.pi)
+    cen = rows == "centre"
+    out: dict[str, list[np.ndarray]] = {name: [] for name in ("v1",) + tuple(outputs)}
+    chunk = max(1, int(2e6 // (nk * nh)))
+    hat = d * _sinc2(0.5 * d * beta)  # (nh, nk)
+    for s0 in range(0, om.size, chunk):
+        omf = om[s0:s0 + chunk, None] + kap[None, :] * v  # (nc, nk)
+        nc = omf.shape[0]
+        K = pt.seat_impedance(omf)
+        S = _bay.periodic_flexibility(b, omf, kap[None, :], d)
+        Cw = K / (d + K * S) * wq  # (nc, nk)
+        G = 1.0 / _bay.beam_stiffness(b, beta[None], omf[:, None, :])  # (nc, nh, nk)
+        Wt = (G[:, :, None, :] * Ec[None]).reshape(nc, M, nk)  # e^{i beta_m x_k} G(beta_m)
+        Ut = (G[:, :, None, :] * E[None]).reshape(nc, M, nk)
+        CW = Wt * Cw[:, None, :]
+        for name in out:
+            if name in _RAIL:
+                tau = 1.0 if name == "v1" else b.EI * beta**2  # (nh, nk)
+                U = Ut if name == "v1" else (G * tau[None] * 1.0)[:, :, None, :] * E[None]
+                U = U.reshape(nc, M, nk)
+                if cen and name != "v1":
+                    U = U[:, nharm * p:(nharm + 1) * p]
+                a = -np.matmul(U, np.swapaxes(CW, 1, 2))
+                # free rail: diagonal in n
+                blocks = range(nh) if (name == "v1" or not cen) else [nharm]
+                for i in blocks:
+                    free = np.matmul((G[:, i] * tau_row(tau, i) * wq)[:, None, :] * E[None, i],
+                                     np.swapaxes(Ec[None, i], 1, 2))  # (nc, p, p)
+                    r0 = 0 if (cen and name != "v1") else i * p
+                    a[:, r0:r0 + p, i * p:(i + 1) * p] += free
+                out[name].append(a)
+            else:
+                tr = _support_transfer(pt, name, omf)
+                hU = (hat[:, None, :] * E).reshape(M, nk)
+                if cen:
+                    hU = hU[nharm * p:(nharm + 1) * p]
+                Z = CW * (tr * d / d if np.ndim(tr) == 0 else tr[:, None, :])
+                out[name].append(np.matmul(hU[None], np.swapaxes(Z, 1, 2)))
+    res = {name: np.concatenate(parts, axis=0) for name, parts in out.items()}
+    # analytic tails of the free rail at zero offset (diagonal elements of the diagonal blocks)
+    for name, tail in (("v1", _tail_v1(pt, v, kend)), ("M1", _tail_m1(pt, v, kend))):
+        if name in res:
+            a = res[name]
+            if a.shape[1] == M:
+                idx = np.arange(M)
+                a[:, idx, idx] += tail
+            else:
+                idx = np.arange(p)
+                a[:, idx, nharm * p + idx] += tail
+    return res
+
+
+def tau_row(tau: np.ndarray | float, i: int) -> np.ndarray | float:
+    """Row i of a per-harmonic weight (or the scalar itself)."""
+    return tau if np.ndim(tau) == 0 else np.asarray(tau)[i]
+
+
+def _wheel_blocks(sy: MovingSystem, omega_n: np.ndarray) -> np.ndarray:
+    """alpha_w(Omega_n) + diag(1/k_lin), shape omega_n.shape + (p, p) [m/N].
+
+    The free vehicle is singular at 0 Hz: sideband frequencies within 1e-9 w_s of 0 are moved
+    to that distance (the wheel then carries no force at that sideband).
+    """
+    w = np.asarray(omega_n, dtype=float)
+    tiny = 1e-9 * max(sy.passing, 1.0)
+    w = np.where(np.abs(w) < tiny, np.where(w < 0, -tiny, tiny), w)
+    aw = _vehicle.wheel_receptance(sy.vehicle, w.ravel())
+    aw = aw + np.diag(1.0 / sy.k_lin)[None]
+    return aw.reshape(w.shape + aw.shape[1:])
+
+
+def _hill(sy: MovingSystem, A: np.ndarray, omega: np.ndarray, nharm: int) -> np.ndarray:
+    """Hill matrix blockdiag(alpha_w(Omega_n) + 1/k) + A, shape (nb, M, M)."""
+    n = np.arange(-nharm, nharm + 1)
+    p = sy.positions.size
+    Wn = omega[:, None] + n[None, :] * sy.passing
+    Y = _wheel_blocks(sy, Wn)  # (nb, nh, p, p)
+    H = A.copy()
+    for i in range(n.size):
+        H[:, i * p:(i + 1) * p, i * p:(i + 1) * p] += Y[:, i]
+    return H
+
+
+# ------------------------------------------------------------------------- deterministic
+@dataclass(frozen=True)
+class LineResult:
+    """Lines of the static wheel loads moving over the sleepers (smooth rail).
+
+    Attributes
+    ----------
+    n : ndarray (2N+1,)
+        Harmonic numbers; harmonic n is at n v/d [Hz].
+    harmonics : dict
+        name -> complex X_n, shape (2N+1, p) [unit]: X(t) = sum_n X_n exp(i n w_s t) under
+        wheel j (forces include the static part, ``Q`` the contact force); ``z`` and ``az``
+        without the mean (the free vehicle's mean position is not defined by the track).
+    nharm : int
+        Truncation N.
+    nodes : int
+        Wavenumber quadrature nodes.
+    """
+
+    n: np.ndarray
+    harmonics: dict[str, np.ndarray]
+    nharm: int
+    nodes: int
+
+    def amplitudes(self, name: str, upto: int | None = None) -> np.ndarray:
+        """Line amplitudes 2 |X_n|, n = 1..upto (default N), shape (upto, p) [unit]."""
+        N = self.nharm
+        upto = N if upto is None else min(int(upto), N)
+        return 2.0 * np.abs(self.harmonics[name][N + 1:N + 1 + upto])
+
+    def mean(self, name: str) -> np.ndarray:
+        """Mean X_0 over a sleeper period, (p,) [unit]."""
+        return np.real(self.harmonics[name][self.nharm])
+
+
+def lines(sy: MovingSystem, nharm: int, outputs: tuple[str, ...] = OUTPUTS,
+          panel: float | None = None) -> LineResult:
+    """Deterministic part: every quantity's lines at n v/d under every wheel.
+
+    The force harmonics q_{k,n}, n != 0, solve the rows n != 0 of the Hill system at Omega = 0
+    with q_{k,0} = the static wheel loads on the right-hand side.
+    """
+    N = int(nharm)
+    p = sy.positions.size
+    nh = 2 * N + 1
+    sup = tuple(o for o in outputs if o in _SUPPORT + ("M1",))
+    ops = hill_operator(sy, np.array([0.0]), N, sup, rows="all", panel=panel)
+    nodes = _per.quadrature(pt=sy.track, omega_max=N * sy.passing, speed=sy.speed, nharm=N,
+                            panel=panel)[0].size
+    A = ops["v1"]
+    H = _hill(sy, A, np.array([0.0]), N)[0]
+    c0 = slice(N * p, (N + 1) * p)
+    keep = np.r_[0:N * p, (N + 1) * p:nh * p]
+    q = np.zeros(nh * p, dtype=complex)
+    q[c0] = sy.static_loads
+    rhs = -H[np.ix_(keep, np.arange(N * p, (N + 1) * p))] @ sy.static_loads
+    q[keep] = np.linalg.solve(H[np.ix_(keep, keep)], rhs)
+    n = np.arange(-N, N + 1)
+    wn = n * sy.passing
+    har: dict[str, np.ndarray] = {}
+    v1 = (A[0] @ q).reshape(nh, p)
+    Q = q.reshape(nh, p)
+    aw = _wheel_blocks(sy, wn)  # (nh, p, p) incl. 1/k
+    z = -np.einsum("nij,nj->ni", aw - np.diag(1.0 / sy.k_lin)[None], Q)
+    z[N] = np.nan
+    for name in outputs:
+        if name == "Q":
+            har[name] = Q
+        elif name == "v1":
+            har[name] = v1
+        elif name == "a1":
+            har[name] = -(wn**2)[:, None] * v1
+        elif name == "z":
+            har[name] = z
+        elif name == "az":
+            har[name] = -(wn**2)[:, None] * np.where(np.isnan(z), 0.0, z)
+        else:
+            har[name] = (ops[name][0] @ q).reshape(nh, p)
+    for name in ("z",):
+        if name in har:
+            har[name] = har[name].copy()
+            har[name][N] = 0.0
+    return LineResult(n=n, harmonics=har, nharm=N, nodes=nodes)
+
+
+# ---------------------------------------------------------------------------- continuous
+@dataclass(frozen=True)
+class ContinuousResult:
+    """Period-averaged response to the roughness (continuous part).
+
+    Attributes
+    ----------
+    f_hz : ndarray (nf,)
+        Output frequencies [Hz].
+    psd : dict
+        name -> one-sided PSD averaged over a sleeper period, (nf, p) [unit^2/Hz].
+    frf : dict
+        name -> response at f to the roughness at f + m v/d, (nf, p, 2N+1) [unit/m] (column N:
+        the direct FRF from the common roughness with the coherence of eq. 2.12).
+    nharm : int
+        Truncation N.
+    """
+
+    f_hz: np.ndarray
+    psd: dict[str, np.ndarray]
+    frf: dict[str, np.ndarray]
+    nharm: int
+
+
+def _responses(sy: MovingSystem, f_hz: np.ndarray, nharm: int, outputs: tuple[str, ...],
+               panel: float | None, chunk: int = 32) -> dict[str, np.ndarray]:
+    """u_X(f; m): output at f per unit roughness at f + m v/d, (nf, p, 2N+1)."""
+    f = np.atleast_1d(np.asarray(f_hz, dtype=float))
+    om = 2.0 * np.pi * f
+    N = int(nharm)
+    n = np.arange(-N, N + 1)
+    p = sy.positions.size
+    nh = n.size
+    a = sy.behind
+    extra = tuple(o for o in outputs if o in _SUPPORT + ("M1",))
+    nodes = _per.quadrature(sy.track, float(np.max(np.abs(om))) + N * sy.passing, sy.speed,
+                            N, panel)
+    res: dict[str, list[np.ndarray]] = {o: [] for o in outputs}
+    c0 = slice(N * p, (N + 1) * p)
+    for s0 in range(0, f.size, chunk):
+        w = om[s0:s0 + chunk]
+        ops = hill_operator(sy, w, N, extra, rows="centre", nodes=nodes)
+        A = ops["v1"]
+        H = _hill(sy, A, w, N)
+        Wm = w[:, None] + n[None, :] * sy.passing  # (nc, nh)
+        rho = np.exp(-1j * Wm[:, :, None] * a[None, None, :] / sy.speed)  # (nc, nh, p)
+        R = np.zeros((w.size, nh * p, nh), dtype=complex)
+        for i in range(nh):
+            R[:, i * p:(i + 1) * p, i] = rho[:, i]
+        X = np.linalg.solve(H, R)  # (nc, M, nh)
+        Q = X[:, c0]
+        v1 = np.matmul(A[:, c0], X)
+        aw = _vehicle.wheel_receptance(sy.vehicle, np.where(w == 0, 1e-9, w))
+        for o in outputs:
+            if o == "Q":
+                u = Q
+            elif o == "v1":
+                u = v1
+            elif o == "a1":
+                u = -(w**2)[:, None, None] * v1
+            elif o in ("z", "az"):
+                u = -np.matmul(aw, Q)
+                if o == "az":
+                    u = -(w**2)[:, None, None] * u
+            else:
+                u = np.matmul(ops[o], X)
+            res[o].append(u)
+    return {o: np.concatenate(v, axis=0) for o, v in res.items()}
+
+
+def _psd(sy: MovingSystem, roughness: Any, f: np.ndarray, u: dict[str, np.ndarray],
+         nharm: int) -> dict[str, np.ndarray]:
+    n = np.arange(-nharm, nharm + 1)
+    fin = np.abs(f[:, None] + n[None, :] * sy.speed / sy.track.spacing)  # (nf, nh)
+    Sr = _rough.temporal_psd(roughness, fin.ravel(), sy.speed).reshape(fin.shape)
+    return {o: np.einsum("fpm,fm->fp", np.abs(x) ** 2, Sr) for o, x in u.items()}
+
+
+def continuous(sy: MovingSystem, roughness: Any, f_hz: np.ndarray, nharm: int,
+               outputs: tuple[str, ...] = OUTPUTS, panel: float | None = None
+               ) -> ContinuousResult:
+    """Period-averaged PSDs of every quantity under every wheel (continuous part).
+
+    Parameters
+    ----------
+    sy : MovingSystem
+        The moving system.
+    roughness : Roughness
+        Scenario roughness (one-sided spatial PSD, :func:`frequency.roughness.temporal_psd`).
+    f_hz : array_like (nf,)
+        Output frequencies [Hz] (> 0).
+    nharm : int
+        Truncation N.
+    outputs : tuple of str
+        Quantities (:data:`OUTPUTS`).
+    panel : float, optional
+        Fine wavenumber panel [rad/m].
+    """
+    f = np.atleast_1d(np.asarray(f_hz, dtype=float))
+    u = _responses(sy, f, nharm, outputs, panel)
+    return ContinuousResult(f_hz=f, psd=_psd(sy, roughness, f, u, nharm), frf=u, nharm=nharm)
+
+
+def converged_nharm(sy: MovingSystem, check: np.ndarray | None = None, tol: float = 1e-3,
+                    start: int = 1, max_nharm: int = 12, lines_upto: int | None = None,
+                    panel: float | None = None) -> tuple[int, float]:
+    """Smallest truncation N whose result changes by less than ``tol`` going to N + 1.
+
+    Parameters
+    ----------
+    sy : MovingSystem
+        The moving system.
+    check : array_like, optional
+        Check frequencies [Hz] of the continuous part: the response |u_Q|, |u_v1| to the roughness
+        at each sideband, relative to its peak over the check frequencies.
+    lines_upto : int, optional
+        Instead, the lines of Q and v1 up to this harmonic, relative to the largest line.
+    tol : float
+        Relative change accepted [-].
+    start, max_nharm : int
+        First and largest N tried.
+
+    Returns
+    -------
+    (N, change)
+        The truncation and the last change measured (> tol if ``max_nharm`` was reached).
+    """
+    def measure(N: int) -> np.ndarray:
+        if lines_upto is not None:
+            r = lines(sy, N, ("Q", "v1"), panel)
+            k = min(lines_upto, N)
+            return np.concatenate([r.harmonics[o][r.nharm + 1:r.nharm + 1 + k].ravel()
+                                   / np.max(np.abs(r.harmonics[o][r.nharm + 1:]))
+                                   for o in ("Q", "v1")]) if k else np.zeros(1)
+        u = _responses(sy, np.asarray(check, dtype=float), N, ("Q", "v1"), panel)
+        # compare the sidebands m = -N..N common to both truncations (padded to max_nharm)
+        out = []
+        for o in ("Q", "v1"):
+            x = u[o]
+            pad = np.zeros(x.shape[:2] + (2 * max_nharm + 3,), dtype=complex)
+            c = max_nharm + 1
+            pad[..., c - N:c + N + 1] = x
+            out.append((pad / np.max(np.abs(x))).ravel())
+        return np.concatenate(out)
+
+    N = max(int(start), 1 if lines_upto is None else int(lines_upto))
+    prev = measure(N)
+    change = np.inf
+    while N < max_nharm:
+        cur = measure(N + 1)
+        if prev.size == cur.size:
+            change = float(np.max(np.abs(cur - prev)))
+        else:
+            m = min(prev.size, cur.size)
+            change = float(np.max(np.abs(cur[:m] - prev[:m])))
+        if change < tol:
+            return N, change
+        N, prev = N + 1, cur
+    return N, change
+
+
+# ---------------------------------------------------------------------------- top level
+@dataclass(frozen=True)
+class MovingPeriodicResult:
+    """The moving periodic model of a scenario: continuous part and lines apart.
+
+    Attributes
+    ----------
+    f_hz : ndarray (nf,)
+        Output grid [Hz].
+    speed : float
+        v [m/s].
+    wheel_positions : ndarray (p,)
+        a_k behind the leading wheel [m].
+    positions : ndarray (p,)
+        x_k along the track from a sleeper at t = 0 [m].
+    continuous : ContinuousResult
+        Period-averaged PSDs.
+    sigma : dict
+        name -> sigma of the continuous part over the band [unit], (p,).
+    lines : LineResult
+        Sleeper-passing lines of every quantity.
+    nharm : int
+        Truncation of the continuous part.
+    nharm_lines : int
+        Truncation of the lines.
+    quadrature : dict
+        Wavenumber quadrature (nodes, panel, cut-off) and the sigma quadrature (band, points,
+        converged).
+    warnings : list of str
+        Truncations or quadratures not converged.
+    solve_seconds : float
+        Wall time [s].
+    """
+
+    f_hz: np.ndarray
+    speed: float
+    wheel_positions: np.ndarray
+    positions: np.ndarray
+    continuous: ContinuousResult
+    sigma: dict[str, np.ndarray]
+    lines: LineResult
+    nharm: int
+    nharm_lines: int
+    quadrature: dict[str, Any]
+    warnings: list[str] = field(default_factory=list)
+    solve_seconds: float = 0.0
+
+    def psd(self, name: str) -> np.ndarray:
+        """Period-averaged one-sided PSD of the continuous part, (nf, p) [unit^2/Hz]."""
+        return self.continuous.psd[name]
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready digest: N, quadrature, sigmas and the first lines of every quantity."""
+        out: dict[str, Any] = {
+            "model": "moving_periodic", "speed_ms": self.speed, "nharm": self.nharm,
+            "nharm_lines": self.nharm_lines, "quadrature": self.quadrature,
+            "warnings": list(self.warnings), "solve_seconds": self.solve_seconds,
+            "sigma": {k: v.tolist() for k, v in self.sigma.items()},
+            "units": {k: QUANTITY_INFO[k][0] for k in self.sigma},
+        }
+        up = min(6, self.lines.nharm)
+        out["lines"] = {k: self.lines.amplitudes(k, up).T.tolist() for k in self.lines.harmonics}
+        out["line_hz"] = [float(k * self.speed / self.track_spacing()) for k in range(1, up + 1)]
+        return out
+
+    def track_spacing(self) -> float:
+        """Sleeper spacing d [m]."""
+        return float(self.quadrature["spacing_m"])
+
+
+def solve_moving(scenario: Any, nharm: int | None = None, nharm_lines: int | None = None,
+                 f_hz: np.ndarray | None = None, outputs: tuple[str, ...] = OUTPUTS,
+                 tol: float = 1e-3, panel: float | None = None,
+                 sigma_rtol: float = 1e-3, speed: float | None = None) -> MovingPeriodicResult:
+    """Solve the moving periodic model of a scenario on its discrete support.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Validated scenario.
+    nharm, nharm_lines : int, optional
+        Truncations of the continuous part and of the lines (default: :func:`converged_nharm`
+        to ``tol``; the lines to their 6th harmonic).
+    f_hz : array_like, optional
+        Output grid [Hz] (default :func:`frequency.model.frequency_axis`).
+    outputs : tuple of str
+        Quantities.
+    tol : float
+        Truncation tolerance [-].
+    panel : float, optional
+        Fine wavenumber panel [rad/m] (default of :func:`frequency.periodic.quadrature`).
+    sigma_rtol : float
+        Relative tolerance of the sigma quadrature [-].
+    speed : float, optional
+        Speed [m/s] (default the scenario's).
+    """
+    from frequency import model as _model
+
+    t0 = time.perf_counter()
+    sy = moving_system(scenario, speed)
+    f = _model.frequency_axis(scenario) if f_hz is None else np.asarray(f_hz, dtype=float)
+    warnings: list[str] = []
+    lo, hi = _model.frequency_range(scenario)
+    if nharm is None:
+        check = np.geomspace(max(lo, 1.0), hi, 12)
+        nharm, ch = converged_nharm(sy, check, tol, panel=panel)
+        if ch > tol:
+            warnings.append(f"continuous part: truncation N = {nharm} changes the response by "
+                            f"{ch:.1e} (> {tol:g})")
+    if nharm_lines is None:
+        nharm_lines, ch = converged_nharm(sy, tol=tol, lines_upto=6, max_nharm=16, panel=panel)
+        if ch > tol:
+            warnings.append(f"lines: truncation N = {nharm_lines} changes the lines by {ch:.1e}")
+    cont = continuous(sy, scenario.roughness, f, nharm, outputs, panel)
+    band = _quad.roughness_band(scenario.roughness, sy.speed, lo, hi)
+    names = list(outputs)
+    p = sy.positions.size
+
+    def evaluate(fq: np.ndarray) -> np.ndarray:
+        u = _responses(sy, fq, nharm, outputs, panel)
+        ps = _psd(sy, scenario.roughness, fq, u, nharm)
+        return np.concatenate([ps[o] for o in names], axis=1)
+
+    integ = _quad.integrate_band(evaluate, band.lo_hz, band.hi_hz, len(names) * p,
+                                 rtol=sigma_rtol, max_points=20000)
+    if not integ.converged:
+        warnings.append("sigma quadrature not converged to the tolerance")
+    var = integ.value.reshape(len(names), p)
+    sigma = {o: np.sqrt(var[k]) for k, o in enumerate(names)}
+    ln = lines(sy, nharm_lines, outputs, panel)
+    kap, _, kend = _per.quadrature(sy.track, 2 * np.pi * float(np.max(f)) + nharm * sy.passing,
+                                   sy.speed, nharm, panel)
+    quad = {"wavenumber_nodes": int(kap.size), "cutoff_rad_m": kend,
+            "panel_rad_m": panel if panel is not None else
+            _per._default_panel(sy.track, np.array([2 * np.pi * float(np.max(f))]), sy.speed,
+                                nharm),
+            "gauss_order": 8, "sigma_band_hz": [band.lo_hz, band.hi_hz],
+            "sigma_points": integ.points, "sigma_converged": bool(integ.converged),
+            "sigma_rtol": sigma_rtol, "spacing_m": sy.track.spacing, "tolerance_nharm": tol}
+    return MovingPeriodicResult(f_hz=f, speed=sy.speed, wheel_positions=sy.behind,
+                                positions=sy.positions, continuous=cont, sigma=sigma, lines=ln,
+                                nharm=int(nharm), nharm_lines=int(nharm_lines), quadrature=quad,
+                                warnings=warnings, solve_seconds=time.perf_counter() - t0)
