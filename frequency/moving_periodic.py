@@ -233,39 +233,37 @@ def hill_operator(sy: MovingSystem, omega: np.ndarray, nharm: int,
     out: dict[str, list[np.ndarray]] = {name: [] for name in ("v1",) + tuple(outputs)}
     chunk = max(1, int(2e6 // (nk * nh)))
     hat = d * _sinc2(0.5 * d * beta)  # (nh, nk)
+    cblk = slice(nharm * p, (nharm + 1) * p)  # row block n = 0
     for s0 in range(0, om.size, chunk):
         omf = om[s0:s0 + chunk, None] + kap[None, :] * v  # (nc, nk)
         nc = omf.shape[0]
         K = pt.seat_impedance(omf)
         S = _bay.periodic_flexibility(b, omf, kap[None, :], d)
-        Cw = K / (d + K * S) * wq  # (nc, nk)
+        Cw = K / (d + K * S) * wq  # (nc, nk): C(kappa) with the quadrature weight
         G = 1.0 / _bay.beam_stiffness(b, beta[None], omf[:, None, :])  # (nc, nh, nk)
-        Wt = (G[:, :, None, :] * Ec[None]).reshape(nc, M, nk)  # e^{i beta_m x_k} G(beta_m)
-        Ut = (G[:, :, None, :] * E[None]).reshape(nc, M, nk)
-        CW = Wt * Cw[:, None, :]
+        # columns (k, m): C e^{i beta_m x_k} G(beta_m)
+        CW = np.swapaxes((G[:, :, None, :] * Ec[None]).reshape(nc, M, nk) * Cw[:, None, :], 1, 2)
         for name in out:
             if name in _RAIL:
-                tau = 1.0 if name == "v1" else b.EI * beta**2  # (nh, nk)
-                U = Ut if name == "v1" else (G * tau[None] * 1.0)[:, :, None, :] * E[None]
-                U = U.reshape(nc, M, nk)
-                if cen and name != "v1":
-                    U = U[:, nharm * p:(nharm + 1) * p]
-                a = -np.matmul(U, np.swapaxes(CW, 1, 2))
-                # free rail: diagonal in n
-                blocks = range(nh) if (name == "v1" or not cen) else [nharm]
-                for i in blocks:
-                    free = np.matmul((G[:, i] * tau_row(tau, i) * wq)[:, None, :] * E[None, i],
+                tau = np.ones_like(beta) if name == "v1" else b.EI * beta**2  # (nh, nk)
+                Gt = G * tau[None]
+                U = (Gt[:, :, None, :] * E[None]).reshape(nc, M, nk)
+                full = name == "v1" or not cen
+                if not full:
+                    U = U[:, cblk]
+                a = -np.matmul(U, CW)
+                for i in (range(nh) if full else [nharm]):  # free rail: diagonal in n
+                    free = np.matmul((Gt[:, i] * wq)[:, None, :] * E[None, i],
                                      np.swapaxes(Ec[None, i], 1, 2))  # (nc, p, p)
-                    r0 = 0 if (cen and name != "v1") else i * p
+                    r0 = i * p if full else 0
                     a[:, r0:r0 + p, i * p:(i + 1) * p] += free
                 out[name].append(a)
             else:
-                tr = _support_transfer(pt, name, omf)
                 hU = (hat[:, None, :] * E).reshape(M, nk)
                 if cen:
-                    hU = hU[nharm * p:(nharm + 1) * p]
-                Z = CW * (tr * d / d if np.ndim(tr) == 0 else tr[:, None, :])
-                out[name].append(np.matmul(hU[None], np.swapaxes(Z, 1, 2)))
+                    hU = hU[cblk]
+                tr = np.broadcast_to(_support_transfer(pt, name, omf), omf.shape)
+                out[name].append(np.matmul(hU[None], CW * tr[:, :, None]))
     res = {name: np.concatenate(parts, axis=0) for name, parts in out.items()}
     # analytic tails of the free rail at zero offset (diagonal elements of the diagonal blocks)
     for name, tail in (("v1", _tail_v1(pt, v, kend)), ("M1", _tail_m1(pt, v, kend))):
@@ -278,11 +276,6 @@ def hill_operator(sy: MovingSystem, omega: np.ndarray, nharm: int,
                 idx = np.arange(p)
                 a[:, idx, nharm * p + idx] += tail
     return res
-
-
-def tau_row(tau: np.ndarray | float, i: int) -> np.ndarray | float:
-    """Row i of a per-harmonic weight (or the scalar itself)."""
-    return tau if np.ndim(tau) == 0 else np.asarray(tau)[i]
 
 
 def _wheel_blocks(sy: MovingSystem, omega_n: np.ndarray) -> np.ndarray:
@@ -512,7 +505,7 @@ def converged_nharm(sy: MovingSystem, check: np.ndarray | None = None, tol: floa
         Check frequencies [Hz] of the continuous part: the response |u_Q|, |u_v1| to the roughness
         at each sideband, relative to its peak over the check frequencies.
     lines_upto : int, optional
-        Instead, the lines of Q and v1 up to this harmonic, relative to the largest line.
+        Instead, the lines of Q and v1 up to this harmonic, each relative to itself.
     tol : float
         Relative change accepted [-].
     start, max_nharm : int
@@ -527,9 +520,12 @@ def converged_nharm(sy: MovingSystem, check: np.ndarray | None = None, tol: floa
         if lines_upto is not None:
             r = lines(sy, N, ("Q", "v1"), panel)
             k = min(lines_upto, N)
-            return np.concatenate([r.harmonics[o][r.nharm + 1:r.nharm + 1 + k].ravel()
-                                   / np.max(np.abs(r.harmonics[o][r.nharm + 1:]))
-                                   for o in ("Q", "v1")]) if k else np.zeros(1)
+            parts = []
+            for o in ("Q", "v1"):
+                x = r.harmonics[o][r.nharm + 1:r.nharm + 1 + k]
+                # each line relative to itself (floor 1e-6 of the largest)
+                parts.append((x / np.maximum(np.abs(x), 1e-6 * np.max(np.abs(x)))).ravel())
+            return np.concatenate(parts)
         u = _responses(sy, np.asarray(check, dtype=float), N, ("Q", "v1"), panel)
         # compare the sidebands m = -N..N common to both truncations (padded to max_nharm)
         out = []
