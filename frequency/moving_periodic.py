@@ -85,9 +85,9 @@ from frequency import vehicle as _vehicle
 from frequency.results import QUANTITY_INFO
 
 __all__ = [
-    "MovingSystem", "moving_system", "hill_operator", "LineResult", "lines",
-    "ContinuousResult", "continuous", "converged_nharm", "MovingPeriodicResult", "solve_moving",
-    "OUTPUTS",
+    "MovingSystem", "moving_system", "wavenumber_nodes", "TransferTable", "hill_operator",
+    "LineResult", "lines", "ContinuousResult", "continuous", "converged_nharm",
+    "MovingPeriodicResult", "solve_moving", "OUTPUTS",
 ]
 
 #: quantities of the moving periodic model (names and units of :data:`QUANTITY_INFO`)
@@ -175,20 +175,94 @@ def _tail_m1(pt: _per.PeriodicTrack, speed: float, kend: float) -> float:
     return b.EI / (np.pi * (b.EI - b.rhoI * speed**2) * kend)
 
 
-def _support_transfer(pt: _per.PeriodicTrack, name: str, om: np.ndarray) -> np.ndarray | float:
-    if name == "Q1":
-        return 1.0
-    if name == "v2":
-        return pt.foundation.sleeper.W2(om)
-    if name == "Q2":
-        return pt.foundation.sleeper.ground(om)
-    return -(om**2) * pt.foundation.sleeper.W2(om)  # a2: acceleration of the sleepers
+#: fine panel of :func:`wavenumber_nodes` relative to the characteristic wavenumber k_c [-]
+PANEL_PER_KC = 0.1
+#: geometric tail panels per side of :func:`wavenumber_nodes` [-]
+TAIL_PANELS = 24
+
+
+def wavenumber_nodes(sy: MovingSystem, omega_max: float, nharm: int, panel: float | None = None,
+          order: int = 8) -> tuple[np.ndarray, np.ndarray, float]:
+    """Composite Gauss-Legendre nodes in kappa for the operators of this module.
+
+    The layout of :func:`frequency.periodic.quadrature` (fine panels up to
+    K1 = 6 k_c + 2 pi N/d, geometric panels to 40 K1, analytic tail beyond) with a fine panel
+    of 0.1 k_c (the integrands here are smooth away from the damped Bloch-wave poles: against
+    0.02 k_c the responses change by <= 2e-5 for the E 699 case, 0.25 k_c gives 2e-3) and
+    ``TAIL_PANELS`` geometric panels per side. Returns nodes, weights and the cut-off [rad/m].
+    """
+    kc, K1 = _per._scales(sy.track, omega_max, sy.speed, nharm)
+    h = panel if panel is not None else PANEL_PER_KC * kc
+    fine = np.linspace(-K1, K1, int(np.ceil(2 * K1 / h)) + 1)
+    tail = np.geomspace(K1, 40.0 * K1, TAIL_PANELS + 1)[1:]
+    e = np.concatenate([-tail[::-1], fine, tail])
+    xg, wg = np.polynomial.legendre.leggauss(order)
+    a, c = e[:-1, None], e[1:, None]
+    return ((0.5 * (c - a) * xg + 0.5 * (a + c)).ravel(), (0.5 * (c - a) * wg).ravel(),
+            float(e[-1]))
+
+
+class TransferTable:
+    """Rail-seat impedance K_s, W2 and Q2/Q1 of the sleeper tabulated for fast evaluation.
+
+    The operators need these fixed-frame transfers at every node and base frequency
+    (w_f = Omega + kappa v, 10^6-10^7 values); the exact modal sums
+    (:class:`frequency.moving_load.ModalSleeper`) cost a division per sleeper pole and value.
+    Here they are evaluated exactly on a uniform grid over [-w_max, w_max] with a step of a
+    tenth of the smallest modal damping |Re lambda| (cubic spline; relative error measured
+    against the exact sums at the grid mid-points, :attr:`error`).
+
+    Parameters
+    ----------
+    track : PeriodicTrack
+        The periodic track.
+    omega_max : float
+        Largest |w_f| tabulated [rad/s]; beyond it the exact sums are used.
+    max_points : int
+        Most grid points (the step grows beyond it).
+    """
+
+    def __init__(self, track: _per.PeriodicTrack, omega_max: float,
+                 max_points: int = 2_000_000) -> None:
+        from scipy.interpolate import CubicSpline
+
+        self.track = track
+        lam = track.foundation.sleeper.lam
+        step = 0.1 * float(np.min(np.abs(lam.real))) if lam.size else omega_max / 1e3
+        wm = float(omega_max)
+        step = max(step, 2.0 * wm / max_points)
+        npts = int(np.ceil(2.0 * wm / step)) + 1
+        self.w0, self.step = -wm, 2.0 * wm / (npts - 1)
+        self.wmax = wm
+        grid = np.linspace(-wm, wm, npts)
+        vals = self._exact(grid)
+        sp = CubicSpline(grid, vals, axis=0)
+        self._c = np.ascontiguousarray(np.moveaxis(sp.c, 0, -1))  # (n-1, 3, 4)
+        mid = 0.5 * (grid[:-1] + grid[1:])
+        ex = self._exact(mid)
+        self.error = float(np.max(np.abs(self(mid) - ex) / np.max(np.abs(ex), axis=0)))
+
+    def _exact(self, w: np.ndarray) -> np.ndarray:
+        sl = self.track.foundation.sleeper
+        return np.stack([self.track.seat_impedance(w), sl.W2(w), sl.ground(w)], axis=-1)
+
+    def __call__(self, w: np.ndarray) -> np.ndarray:
+        """K_s, W2, Q2/Q1 at ``w`` [rad/s], shape w.shape + (3,)."""
+        w = np.asarray(w, dtype=float)
+        i = np.clip(((w - self.w0) / self.step).astype(np.int64), 0, self._c.shape[0] - 1)
+        t = (w - (self.w0 + i * self.step))[..., None]
+        c = self._c[i]
+        out = ((c[..., 0] * t + c[..., 1]) * t + c[..., 2]) * t + c[..., 3]
+        far = np.abs(w) > self.wmax
+        if np.any(far):
+            out[far] = self._exact(w[far])
+        return out
 
 
 def hill_operator(sy: MovingSystem, omega: np.ndarray, nharm: int,
                   outputs: tuple[str, ...] = (), rows: str = "centre",
                   panel: float | None = None, nodes: tuple[np.ndarray, np.ndarray, float]
-                  | None = None) -> dict[str, np.ndarray]:
+                  | None = None, table: TransferTable | None = None) -> dict[str, np.ndarray]:
     """Rail operator A(Omega) and the output operators of the wheels' force harmonics.
 
     Parameters
@@ -207,6 +281,8 @@ def hill_operator(sy: MovingSystem, omega: np.ndarray, nharm: int,
         Fine wavenumber panel [rad/m] of :func:`frequency.periodic.quadrature`.
     nodes : tuple, optional
         Nodes, weights and cut-off of a quadrature (default: built for the largest frequency).
+    table : TransferTable, optional
+        Tabulated sleeper transfers (default: the exact modal sums).
 
     Returns
     -------
@@ -221,8 +297,8 @@ def hill_operator(sy: MovingSystem, omega: np.ndarray, nharm: int,
     nh, p = n.size, x.size
     M = nh * p
     if nodes is None:
-        nodes = _per.quadrature(pt, float(np.max(np.abs(om))) + nharm * sy.passing, v, nharm,
-                                panel)
+        nodes = wavenumber_nodes(sy, float(np.max(np.abs(om))) + nharm * sy.passing, nharm,
+                                   panel)
     kap, wk, kend = nodes
     nk = kap.size
     beta = kap[None, :] - 2.0 * np.pi * n[:, None] / d  # (nh, nk)
@@ -237,12 +313,23 @@ def hill_operator(sy: MovingSystem, omega: np.ndarray, nharm: int,
     for s0 in range(0, om.size, chunk):
         omf = om[s0:s0 + chunk, None] + kap[None, :] * v  # (nc, nk)
         nc = omf.shape[0]
-        K = pt.seat_impedance(omf)
+        W2: np.ndarray | None
+        Gr: np.ndarray | None
+        if table is not None:
+            tab = table(omf)
+            K, W2, Gr = tab[..., 0], tab[..., 1], tab[..., 2]
+        else:
+            K = pt.seat_impedance(omf)
+            W2 = pt.foundation.sleeper.W2(omf) if {"v2", "a2"} & set(out) else None
+            Gr = pt.foundation.sleeper.ground(omf) if "Q2" in out else None
         S = _bay.periodic_flexibility(b, omf, kap[None, :], d)
         Cw = K / (d + K * S) * wq  # (nc, nk): C(kappa) with the quadrature weight
         G = 1.0 / _bay.beam_stiffness(b, beta[None], omf[:, None, :])  # (nc, nh, nk)
         # columns (k, m): C e^{i beta_m x_k} G(beta_m)
         CW = np.swapaxes((G[:, :, None, :] * Ec[None]).reshape(nc, M, nk) * Cw[:, None, :], 1, 2)
+        hU = (hat[:, None, :] * E).reshape(M, nk)
+        if cen:
+            hU = hU[cblk]
         for name in out:
             if name in _RAIL:
                 tau = np.ones_like(beta) if name == "v1" else b.EI * beta**2  # (nh, nk)
@@ -259,11 +346,10 @@ def hill_operator(sy: MovingSystem, omega: np.ndarray, nharm: int,
                     a[:, r0:r0 + p, i * p:(i + 1) * p] += free
                 out[name].append(a)
             else:
-                hU = (hat[:, None, :] * E).reshape(M, nk)
-                if cen:
-                    hU = hU[cblk]
-                tr = np.broadcast_to(_support_transfer(pt, name, omf), omf.shape)
-                out[name].append(np.matmul(hU[None], CW * tr[:, :, None]))
+                tr = {"Q1": None, "v2": W2, "Q2": Gr,
+                      "a2": None if W2 is None else -(omf**2) * W2}[name]
+                Zr = hU if tr is None else hU[None] * tr[:, None, :]  # transfer on the rows
+                out[name].append(np.matmul(Zr, CW))
     res = {name: np.concatenate(parts, axis=0) for name, parts in out.items()}
     # analytic tails of the free rail at zero offset (diagonal elements of the diagonal blocks)
     for name, tail in (("v1", _tail_v1(pt, v, kend)), ("M1", _tail_m1(pt, v, kend))):
@@ -351,8 +437,7 @@ def lines(sy: MovingSystem, nharm: int, outputs: tuple[str, ...] = OUTPUTS,
     nh = 2 * N + 1
     sup = tuple(o for o in outputs if o in _SUPPORT + ("M1",))
     ops = hill_operator(sy, np.array([0.0]), N, sup, rows="all", panel=panel)
-    nodes = _per.quadrature(pt=sy.track, omega_max=N * sy.passing, speed=sy.speed, nharm=N,
-                            panel=panel)[0].size
+    n_nodes = wavenumber_nodes(sy, N * sy.passing, N, panel)[0].size
     A = ops["v1"]
     H = _hill(sy, A, np.array([0.0]), N)[0]
     c0 = slice(N * p, (N + 1) * p)
@@ -386,7 +471,7 @@ def lines(sy: MovingSystem, nharm: int, outputs: tuple[str, ...] = OUTPUTS,
         if name in har:
             har[name] = har[name].copy()
             har[name][N] = 0.0
-    return LineResult(n=n, harmonics=har, nharm=N, nodes=nodes)
+    return LineResult(n=n, harmonics=har, nharm=N, nodes=n_nodes)
 
 
 # ---------------------------------------------------------------------------- continuous
@@ -414,8 +499,12 @@ class ContinuousResult:
 
 
 def _responses(sy: MovingSystem, f_hz: np.ndarray, nharm: int, outputs: tuple[str, ...],
-               panel: float | None, chunk: int = 32) -> dict[str, np.ndarray]:
-    """u_X(f; m): output at f per unit roughness at f + m v/d, (nf, p, 2N+1)."""
+               panel: float | None, chunk: int = 32, table: TransferTable | None = None
+               ) -> dict[str, np.ndarray]:
+    """u_X(f; m): output at f per unit roughness at f + m v/d, (nf, p, 2N+1).
+
+    More than 16 frequencies: the sleeper transfers from a :class:`TransferTable`.
+    """
     f = np.atleast_1d(np.asarray(f_hz, dtype=float))
     om = 2.0 * np.pi * f
     N = int(nharm)
@@ -424,13 +513,14 @@ def _responses(sy: MovingSystem, f_hz: np.ndarray, nharm: int, outputs: tuple[st
     nh = n.size
     a = sy.behind
     extra = tuple(o for o in outputs if o in _SUPPORT + ("M1",))
-    nodes = _per.quadrature(sy.track, float(np.max(np.abs(om))) + N * sy.passing, sy.speed,
-                            N, panel)
+    kn = wavenumber_nodes(sy, float(np.max(np.abs(om))) + N * sy.passing, N, panel)
+    if table is None and f.size > 16:
+        table = TransferTable(sy.track, float(np.max(np.abs(om))) + kn[2] * sy.speed)
     res: dict[str, list[np.ndarray]] = {o: [] for o in outputs}
     c0 = slice(N * p, (N + 1) * p)
     for s0 in range(0, f.size, chunk):
         w = om[s0:s0 + chunk]
-        ops = hill_operator(sy, w, N, extra, rows="centre", nodes=nodes)
+        ops = hill_operator(sy, w, N, extra, rows="centre", nodes=kn, table=table)
         A = ops["v1"]
         H = _hill(sy, A, w, N)
         Wm = w[:, None] + n[None, :] * sy.passing  # (nc, nh)
@@ -683,13 +773,13 @@ def solve_moving(scenario: Any, nharm: int | None = None, nharm_lines: int | Non
     var = integ.value.reshape(len(names), p)
     sigma = {o: np.sqrt(var[k]) for k, o in enumerate(names)}
     ln = lines(sy, nharm_lines, outputs, panel)
-    kap, _, kend = _per.quadrature(sy.track, 2 * np.pi * float(np.max(f)) + nharm * sy.passing,
-                                   sy.speed, nharm, panel)
+    om_max = 2 * np.pi * float(np.max(f)) + nharm * sy.passing
+    kap, _, kend = wavenumber_nodes(sy, om_max, nharm, panel)
+    kc, _ = _per._scales(sy.track, om_max, sy.speed, nharm)
     quad = {"wavenumber_nodes": int(kap.size), "cutoff_rad_m": kend,
-            "panel_rad_m": panel if panel is not None else
-            _per._default_panel(sy.track, np.array([2 * np.pi * float(np.max(f))]), sy.speed,
-                                nharm),
-            "gauss_order": 8, "sigma_band_hz": [band.lo_hz, band.hi_hz],
+            "panel_rad_m": panel if panel is not None else PANEL_PER_KC * kc,
+            "tail_panels_per_side": TAIL_PANELS, "gauss_order": 8,
+            "sigma_band_hz": [band.lo_hz, band.hi_hz],
             "sigma_points": integ.points, "sigma_converged": bool(integ.converged),
             "sigma_rtol": sigma_rtol, "spacing_m": sy.track.spacing, "tolerance_nharm": tol}
     return MovingPeriodicResult(f_hz=f, speed=sy.speed, wheel_positions=sy.behind,
