@@ -558,8 +558,8 @@ def _psd(sy: MovingSystem, roughness: Any, f: np.ndarray, u: dict[str, np.ndarra
 
 
 def continuous(sy: MovingSystem, roughness: Any, f_hz: np.ndarray, nharm: int,
-               outputs: tuple[str, ...] = OUTPUTS, panel: float | None = None
-               ) -> ContinuousResult:
+               outputs: tuple[str, ...] = OUTPUTS, panel: float | None = None,
+               table: TransferTable | None = None) -> ContinuousResult:
     """Period-averaged PSDs of every quantity under every wheel (continuous part).
 
     Parameters
@@ -576,9 +576,11 @@ def continuous(sy: MovingSystem, roughness: Any, f_hz: np.ndarray, nharm: int,
         Quantities (:data:`OUTPUTS`).
     panel : float, optional
         Fine wavenumber panel [rad/m].
+    table : TransferTable, optional
+        Tabulated sleeper transfers (default: built when more than 16 frequencies).
     """
     f = np.atleast_1d(np.asarray(f_hz, dtype=float))
-    u = _responses(sy, f, nharm, outputs, panel)
+    u = _responses(sy, f, nharm, outputs, panel, table=table)
     return ContinuousResult(f_hz=f, psd=_psd(sy, roughness, f, u, nharm), frf=u, nharm=nharm)
 
 
@@ -708,6 +710,27 @@ class MovingPeriodicResult:
         out["line_hz"] = [float(k * self.speed / self.track_spacing()) for k in range(1, up + 1)]
         return out
 
+    def write(self, outdir: Any) -> list[Any]:
+        """Write ``moving_periodic.json`` (:meth:`summary`) and ``moving_periodic_psd.csv``.
+
+        The CSV holds f [Hz] and the period-averaged PSD of every quantity under every wheel,
+        columns ``<name>_w<j>`` [unit^2/Hz].
+        """
+        import json
+        from pathlib import Path
+
+        out = Path(outdir)
+        out.mkdir(parents=True, exist_ok=True)
+        js = out / "moving_periodic.json"
+        js.write_text(json.dumps(self.summary(), indent=2))
+        names = list(self.continuous.psd)
+        p = self.positions.size
+        cols = ["f_hz"] + [f"{n}_w{j + 1}" for n in names for j in range(p)]
+        data = np.column_stack([self.f_hz] + [self.continuous.psd[n] for n in names])
+        csv = out / "moving_periodic_psd.csv"
+        np.savetxt(csv, data, delimiter=",", header=",".join(cols), comments="", fmt="%.8e")
+        return [js, csv]
+
     def track_spacing(self) -> float:
         """Sleeper spacing d [m]."""
         return float(self.quadrature["spacing_m"])
@@ -756,13 +779,16 @@ def solve_moving(scenario: Any, nharm: int | None = None, nharm_lines: int | Non
         nharm_lines, ch = converged_nharm(sy, tol=tol, lines_upto=6, max_nharm=16, panel=panel)
         if ch > tol:
             warnings.append(f"lines: truncation N = {nharm_lines} changes the lines by {ch:.1e}")
-    cont = continuous(sy, scenario.roughness, f, nharm, outputs, panel)
     band = _quad.roughness_band(scenario.roughness, sy.speed, lo, hi)
+    om_top = 2 * np.pi * max(float(np.max(f)), band.hi_hz) + nharm * sy.passing
+    table = TransferTable(sy.track, om_top + wavenumber_nodes(sy, om_top, nharm, panel)[2]
+                          * sy.speed)
+    cont = continuous(sy, scenario.roughness, f, nharm, outputs, panel, table)
     names = list(outputs)
     p = sy.positions.size
 
     def evaluate(fq: np.ndarray) -> np.ndarray:
-        u = _responses(sy, fq, nharm, outputs, panel)
+        u = _responses(sy, fq, nharm, outputs, panel, table=table)
         ps = _psd(sy, scenario.roughness, fq, u, nharm)
         return np.concatenate([ps[o] for o in names], axis=1)
 

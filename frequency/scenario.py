@@ -440,6 +440,12 @@ class Discrete(_Section):
         description="position of the first wheel after the nearest sleeper [m] "
         "(0: above a sleeper, spacing/2: mid-span); in [0, spacing)",
     )
+    moving: bool = Field(
+        False,
+        description="also solve the vehicles moving over the sleepers (harmonic balance, "
+        "frequency.moving_periodic): `railmbs frf` writes moving_periodic.json and "
+        "moving_periodic_psd.csv beside the standing-load results",
+    )
 
 
 class Track(_Section):

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import Any
 
 from railmbs_cli.common import Subparsers, add_scenario_args, out_dir
 
@@ -46,5 +47,25 @@ def run(args: argparse.Namespace) -> int:
         print(f"sigmas: converged quadrature over {quad.band_hz[0]:.4g}..{quad.band_hz[1]:.4g} "
               f"Hz, {quad.points} points, estimated error < {quad.max_sigma_relative_error:.1g} "
               f"(independent of the {res.f_hz.size}-point output grid)")
+    if sc.track.support == "discrete" and sc.track.discrete.moving:
+        _moving(sc, out)
     print(f"written to {out}/")
     return 0
+
+
+def _moving(sc: Any, out: Any) -> None:
+    """``track.discrete.moving``: vehicles moving over the sleepers (frequency.moving_periodic)."""
+    from frequency.moving_periodic import solve_moving
+
+    mres = solve_moving(sc)
+    for w in mres.warnings:
+        print(f"railmbs frf: warning: moving periodic model: {w}", file=sys.stderr)
+    mres.write(out)
+    print(f"moving over the sleepers (harmonic balance, N = {mres.nharm}, lines N = "
+          f"{mres.nharm_lines}, {mres.solve_seconds:.1f} s): continuous part sigma / first "
+          f"sleeper-passing lines at {sc.speed_ms / sc.track.sleeper.spacing:.4g} Hz x n")
+    up = min(4, mres.lines.nharm)
+    for name in mres.sigma:
+        lines = mres.lines.amplitudes(name, up)[:, 0]
+        print(f"{name:<10} sigma " + " ".join(f"{v:11.4g}" for v in mres.sigma[name])
+              + "  lines(w1) " + " ".join(f"{v:.4g}" for v in lines))
