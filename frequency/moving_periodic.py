@@ -87,7 +87,7 @@ from frequency.results import QUANTITY_INFO
 __all__ = [
     "MovingSystem", "moving_system", "wavenumber_nodes", "TransferTable", "hill_operator",
     "LineResult", "lines", "ContinuousResult", "continuous", "converged_nharm",
-    "MovingPeriodicResult", "solve_moving", "OUTPUTS",
+    "MovingPeriodicResult", "solve_moving", "sideband_response", "OUTPUTS",
 ]
 
 #: quantities of the moving periodic model (names and units of :data:`QUANTITY_INFO`)
@@ -547,6 +547,38 @@ def _responses(sy: MovingSystem, f_hz: np.ndarray, nharm: int, outputs: tuple[st
                 u = np.matmul(ops[o], X)
             res[o].append(u)
     return {o: np.concatenate(v, axis=0) for o, v in res.items()}
+
+
+def sideband_response(sy: MovingSystem, omega: np.ndarray, nharm: int,
+                      outputs: tuple[str, ...] = ("Q", "v1"), panel: float | None = None
+                      ) -> dict[str, np.ndarray]:
+    """Response at every sideband to the roughness exp(i Omega t) at the leading wheel.
+
+    Wheel k sees exp(i Omega (t - a_k/v)) (eq. 2.12); the wheels stand at ``sy.positions`` at
+    t = 0. A real roughness A sin(Omega t) gives X(t) = Im(A exp(i Omega t) sum_n X_n
+    exp(i n w_s t)) on top of the lines of :func:`lines`.
+
+    Returns
+    -------
+    dict
+        name -> X_n, shape (nb, 2N+1, p) [unit/m], harmonic n at Omega + n w_s, for ``Q``,
+        ``v1``, ``M1``, ``Q1``, ``v2``, ``Q2``, ``a2``.
+    """
+    om = np.atleast_1d(np.asarray(omega, dtype=float))
+    N = int(nharm)
+    p = sy.positions.size
+    nh = 2 * N + 1
+    extra = tuple(o for o in outputs if o in _SUPPORT + ("M1",))
+    ops = hill_operator(sy, om, N, extra, rows="all", panel=panel)
+    H = _hill(sy, ops["v1"], om, N)
+    rhs = np.zeros((om.size, nh * p), dtype=complex)
+    rhs[:, N * p:(N + 1) * p] = np.exp(-1j * om[:, None] * sy.behind[None, :] / sy.speed)
+    q = np.linalg.solve(H, rhs[..., None])[..., 0]
+    out = {}
+    for o in outputs:
+        x = q if o == "Q" else np.einsum("bij,bj->bi", ops[o], q)
+        out[o] = x.reshape(om.size, nh, p)
+    return out
 
 
 def _psd(sy: MovingSystem, roughness: Any, f: np.ndarray, u: dict[str, np.ndarray],

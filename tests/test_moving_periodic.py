@@ -157,3 +157,40 @@ def test_time_domain_lines_converged_mesh(v, eval_len, settle):
                    "simulation.time_step=2e-5")
     np.testing.assert_allclose(td, model_lines, rtol=0.03)
     np.testing.assert_allclose(td, model_lines, rtol=3e-3)  # what was measured, with margin
+
+
+def test_sinusoidal_roughness_sidebands_match_time_domain():
+    """One wheel, roughness 10 um at 0.35 m, 20 m/s (57.1 Hz): carrier and sidebands n = -2..2.
+
+    Against the Exudyn passage (default mesh, linear contact, 6 m settle) fitted jointly with
+    the sleeper-passing lines: Q, Q1, M1 complex amplitudes (phase included: the wheel starts
+    over a sleeper in both). Measured: carrier 8e-4; sidebands -1, +1 5e-3, 8e-4 (Q); Q1 and M1
+    at -2..2 within 2 %. Sidebands below 1e-4 of the carrier are not compared (Q at n = -2,
+    9.5 Hz, is 3e-6 of it and lost in the start transient of the vehicle).
+    """
+    pytest.importorskip("exudyn")
+    from railmbs.simulate import simulate
+    from td_helpers import one_axle
+
+    v, lam, amp = 20.0, 0.35, 1e-5
+    sc = one_axle('simulation.roughness_source="sine"', f"simulation.sine_wavelength={lam}",
+                  f"simulation.sine_amplitude={amp}", f"speed={v}",
+                  "simulation.settle_length=6.0", support="discrete", eval_len=6.0)
+    res = simulate(sc, contact="linear", progress=False)
+    w = res.window
+    t = res.t[w]
+    Om, ws = 2 * np.pi * v / lam, 2 * np.pi * v / D
+    freqs = np.concatenate([np.arange(1, 9) * ws, Om + np.arange(-3, 4) * ws])
+    B = np.column_stack([np.ones_like(t)] + [f(x * t) for x in freqs for f in (np.cos, np.sin)])
+    sy = mp.moving_system(_discrete(), v)
+    X = mp.sideband_response(sy, np.array([Om]), 4, ("Q", "Q1", "M1"))
+    for name in ("Q", "Q1", "M1"):
+        c = np.linalg.lstsq(B, res.wheel[name][w, 0], rcond=None)[0][17:]
+        td = c[0::2] + 1j * c[1::2]  # cos + i sin coefficients of Omega + n w_s, n = -3..3
+        m = amp * X[name][0, 1:8, 0]
+        ref = np.imag(m) + 1j * np.real(m)  # Im(m e^{i W t}) = Im m cos + Re m sin
+        err = np.abs(td - ref) / np.abs(ref)
+        assert err[3] < 3e-3, (name, err)
+        big = np.abs(ref) > 1e-4 * np.abs(ref[3])  # Q at -2: 9.5 Hz, 3e-6 of the carrier
+        big[[0, 6]] = False
+        assert big.sum() >= 3 and np.all(err[big] < 0.03), (name, err)
