@@ -194,3 +194,52 @@ def test_sinusoidal_roughness_sidebands_match_time_domain():
         big = np.abs(ref) > 1e-4 * np.abs(ref[3])  # Q at -2: 9.5 Hz, 3e-6 of the carrier
         big[[0, 6]] = False
         assert big.sum() >= 3 and np.all(err[big] < 0.03), (name, err)
+
+
+def test_frf_scenario_switch_writes_the_moving_model(tmp_path, capsys):
+    """`railmbs frf` with track.discrete.moving: moving_periodic.json and _psd.csv, N stated."""
+    import json
+
+    from railmbs_cli.main import main
+
+    out = tmp_path / "frf"
+    rc = main(["frf", "one_axle_uic60", "-o", str(out), "--no-figures",
+               "--set", 'track.support="discrete"', "--set", "track.discrete.moving=true",
+               "--set", "frequency.max_hz=80", "--set", "frequency.count=16"])
+    assert rc == 0
+    js = json.loads((out / "moving_periodic.json").read_text())
+    assert js["model"] == "moving_periodic" and js["nharm"] >= 1
+    assert js["quadrature"]["wavenumber_nodes"] > 100 and js["quadrature"]["sigma_converged"]
+    # the lines do not depend on the output grid: the 20 m/s lines of the test above
+    np.testing.assert_allclose(js["lines"]["Q"][0][:2], [147.2216, 29.3381], rtol=3e-3)
+    psd = np.loadtxt(out / "moving_periodic_psd.csv", delimiter=",", skiprows=1)
+    assert psd.shape == (16, 1 + len(js["sigma"]))
+    assert "moving over the sleepers" in capsys.readouterr().out
+    # without the switch nothing is written
+    rc = main(["frf", "one_axle_uic60", "-o", str(tmp_path / "b"), "--no-figures",
+               "--set", 'track.support="discrete"', "--set", "frequency.count=16"])
+    assert rc == 0 and not (tmp_path / "b" / "moving_periodic.json").exists()
+
+
+@pytest.mark.slow
+def test_two_axle_lines_converged_time_domain():
+    """Two-axle UIC60 (wheels 9 m apart, both mid-span), 20 m/s, converged TD, lines n = 1..4.
+
+    Measured: Q -2e-4, 7e-4, -4.6e-3, 9.3e-3 (both wheels); Q1, M1, v2, Q2, a2 <= 1e-4.
+    """
+    pytest.importorskip("exudyn")
+    from railmbs.results import passing_lines
+    from railmbs.simulate import simulate
+
+    v = 20.0
+    sc = load_scenario("two_axle_uic60", [
+        'track.support="discrete"', 'simulation.roughness_source="none"', "speed_kmh=72.0",
+        "simulation.evaluation_length=6.0", "simulation.settle_length=6.0",
+        "simulation.end_zone_length=4.0", "simulation.end_margin=3.0",
+        "simulation.element_length=0.05", "simulation.time_step=2e-5"])
+    res = simulate(sc, contact="linear", progress=False)
+    w = res.window
+    r = mp.lines(mp.moving_system(sc, v), 8)
+    for name, tol in (("Q", 0.03), ("Q1", 1e-3), ("M1", 1e-3), ("Q2", 1e-3), ("a2", 1e-3)):
+        td = passing_lines(res.t[w], res.wheel[name][w], v / D, 4)
+        np.testing.assert_allclose(td, r.amplitudes(name, 4), rtol=tol, err_msg=name)
