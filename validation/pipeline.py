@@ -251,6 +251,9 @@ def run_case(name: str, scenario: Scenario, outdir: Path, *, contact: str = "lin
                                             lines_hz=lines)
     if scenario.track.support == "discrete":
         out["sleeper_passing"] = cmp.sleeper_passing(recs, pred, ref, names, d, segment=seg)
+        if recs[0].info.get("contact") == "linear":  # lines against the moving periodic model
+            from validation.discrete import compare_lines
+            out["discrete_lines"] = compare_lines(recs, scenario, names)
     n_win = int(np.count_nonzero(recs[0].window))
     weight = functools.partial(st.mean_removal_weight, n=n_win, dt=recs[0].dt)
     length = pred.speed * recs[0].t[-1] + float(pred.wheel_positions[-1]) + 2.0
@@ -385,6 +388,8 @@ def case_summary(case: dict, rule: policy.Rule | None = None,
             n: q[n]["sigma_fd_standing_infinite"] / q[n]["sigma_fd_standing"] - 1.0 for n in q}
     if "sleeper_passing" in case:
         out["sleeper_passing"] = case["sleeper_passing"]
+    if "discrete_lines" in case:
+        out["discrete_lines"] = case["discrete_lines"]
     td_wall = [r.info.get("wall_passage") for r in case["records"] if r.info.get("wall_passage")]
     if td_wall:
         out["wall_per_passage_s"] = float(np.mean(td_wall))
