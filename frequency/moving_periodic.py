@@ -499,12 +499,15 @@ class ContinuousResult:
 
 
 def _responses(sy: MovingSystem, f_hz: np.ndarray, nharm: int, outputs: tuple[str, ...],
-               panel: float | None, chunk: int = 32, table: TransferTable | None = None
-               ) -> dict[str, np.ndarray]:
+               panel: float | None, chunk: int = 32, table: TransferTable | None = None,
+               coherence_speed: float | None = None) -> dict[str, np.ndarray]:
     """u_X(f; m): output at f per unit roughness at f + m v/d, (nf, p, 2N+1).
 
     More than 16 frequencies: the sleeper transfers from a :class:`TransferTable`.
+    ``coherence_speed``: speed of the roughness coherence exp(-i w a_k / c) (default v; a
+    standing model at c uses a vanishing v and c).
     """
+    coh = sy.speed if coherence_speed is None else float(coherence_speed)
     f = np.atleast_1d(np.asarray(f_hz, dtype=float))
     om = 2.0 * np.pi * f
     N = int(nharm)
@@ -524,7 +527,7 @@ def _responses(sy: MovingSystem, f_hz: np.ndarray, nharm: int, outputs: tuple[st
         A = ops["v1"]
         H = _hill(sy, A, w, N)
         Wm = w[:, None] + n[None, :] * sy.passing  # (nc, nh)
-        rho = np.exp(-1j * Wm[:, :, None] * a[None, None, :] / sy.speed)  # (nc, nh, p)
+        rho = np.exp(-1j * Wm[:, :, None] * a[None, None, :] / coh)  # (nc, nh, p)
         R = np.zeros((w.size, nh * p, nh), dtype=complex)
         for i in range(nh):
             R[:, i * p:(i + 1) * p, i] = rho[:, i]
@@ -582,10 +585,15 @@ def sideband_response(sy: MovingSystem, omega: np.ndarray, nharm: int,
 
 
 def _psd(sy: MovingSystem, roughness: Any, f: np.ndarray, u: dict[str, np.ndarray],
-         nharm: int) -> dict[str, np.ndarray]:
+         nharm: int, roughness_speed: float | None = None) -> dict[str, np.ndarray]:
+    """Period-averaged PSDs sum_m |u_X(f; m)|^2 S_r(|f + m v/d|) [unit^2/Hz].
+
+    ``roughness_speed``: speed c of the temporal roughness PSD (default v).
+    """
+    c = sy.speed if roughness_speed is None else float(roughness_speed)
     n = np.arange(-nharm, nharm + 1)
     fin = np.abs(f[:, None] + n[None, :] * sy.speed / sy.track.spacing)  # (nf, nh)
-    Sr = _rough.temporal_psd(roughness, fin.ravel(), sy.speed).reshape(fin.shape)
+    Sr = _rough.temporal_psd(roughness, fin.ravel(), c).reshape(fin.shape)
     return {o: np.einsum("fpm,fm->fp", np.abs(x) ** 2, Sr) for o, x in u.items()}
 
 

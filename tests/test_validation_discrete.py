@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from frequency import load_scenario
 from frequency import moving_periodic as mp
@@ -54,3 +55,23 @@ def test_compare_lines_on_records_with_known_lines():
     assert sum(q["judged"]) >= 3 and abs(q["ratio"][0] - 1) < 1e-3
     bad = compare_lines(_records(sc, np.array([1.0, 1.0, 1.1, 1.0])), sc, ["Q", "Q1"])
     assert bad["quantities"]["Q"]["status"] == "fail" and bad["status"] == "fail"
+
+
+@pytest.mark.slow
+def test_standing_error_vanishes_slowly_and_grows_with_speed():
+    """Bay-averaged standing PSD = moving model as v -> 0; the error grows with the speed.
+
+    Measured (one-axle UIC60, discrete, 0.5-500 Hz): bay average at 1 m/s within 1e-4 (a2
+    1.5e-3); at 20 / 40 m/s +0.2 % / +0.8 % (Q1), a2 -0.5 % / -1.4 %; over a sleeper M1 -12 %,
+    Q1 +8 %, mid-span M1 +7 %, Q1 -4 % at every speed.
+    """
+    from validation.discrete_standing import standing_error
+
+    sc = load_scenario("one_axle_uic60", ['track.support="discrete"'])
+    r = standing_error(sc, [1.0, 40.0], names=("Q", "Q1", "M1"))
+    slow, fast = r["cases"]["1"], r["cases"]["40"]
+    for n in ("Q", "Q1", "M1"):
+        assert abs(slow[n]["error_bay_average"]) < 1e-3, (n, slow[n])
+        assert abs(fast[n]["error_bay_average"]) > 3 * abs(slow[n]["error_bay_average"])
+    assert slow["M1"]["error_sleeper"] < -0.05 and slow["M1"]["error_midspan"] > 0.03
+    assert slow["Q1"]["error_sleeper"] > 0.03 and slow["Q1"]["error_midspan"] < -0.02
