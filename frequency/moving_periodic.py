@@ -451,9 +451,10 @@ def lines(sy: MovingSystem, nharm: int, outputs: tuple[str, ...] = OUTPUTS,
     har: dict[str, np.ndarray] = {}
     v1 = (A[0] @ q).reshape(nh, p)
     Q = q.reshape(nh, p)
-    aw = _wheel_blocks(sy, wn)  # (nh, p, p) incl. 1/k
-    z = -np.einsum("nij,nj->ni", aw - np.diag(1.0 / sy.k_lin)[None], Q)
-    z[N] = np.nan
+    # wheel displacement z_n = -alpha_w(n w_s) Q_n, n != 0 (the mean is not defined: free vehicle)
+    z = np.zeros((nh, p), dtype=complex)
+    off = np.r_[0:N, N + 1:nh]
+    z[off] = -np.einsum("nij,nj->ni", _vehicle.wheel_receptance(sy.vehicle, wn[off]), Q[off])
     for name in outputs:
         if name == "Q":
             har[name] = Q
@@ -464,13 +465,9 @@ def lines(sy: MovingSystem, nharm: int, outputs: tuple[str, ...] = OUTPUTS,
         elif name == "z":
             har[name] = z
         elif name == "az":
-            har[name] = -(wn**2)[:, None] * np.where(np.isnan(z), 0.0, z)
+            har[name] = -(wn**2)[:, None] * z
         else:
             har[name] = (ops[name][0] @ q).reshape(nh, p)
-    for name in ("z",):
-        if name in har:
-            har[name] = har[name].copy()
-            har[name][N] = 0.0
     return LineResult(n=n, harmonics=har, nharm=N, nodes=n_nodes)
 
 
