@@ -278,7 +278,7 @@ def hill_operator(sy: MovingSystem, omega: np.ndarray, nharm: int,
     rows : ``"centre"`` or ``"all"``
         Output operators for the row block n = 0 only (continuous part) or for every n.
     panel : float, optional
-        Fine wavenumber panel [rad/m] of :func:`frequency.periodic.quadrature`.
+        Fine wavenumber panel [rad/m] of :func:`wavenumber_nodes`.
     nodes : tuple, optional
         Nodes, weights and cut-off of a quadrature (default: built for the largest frequency).
     table : TransferTable, optional
@@ -334,10 +334,11 @@ def hill_operator(sy: MovingSystem, omega: np.ndarray, nharm: int,
             if name in _RAIL:
                 tau = np.ones_like(beta) if name == "v1" else b.EI * beta**2  # (nh, nk)
                 Gt = G * tau[None]
-                U = (Gt[:, :, None, :] * E[None]).reshape(nc, M, nk)
                 full = name == "v1" or not cen
-                if not full:
-                    U = U[:, cblk]
+                if full:
+                    U = (Gt[:, :, None, :] * E[None]).reshape(nc, M, nk)
+                else:  # row block n = 0 only
+                    U = Gt[:, nharm, None, :] * E[None, nharm]
                 a = -np.matmul(U, CW)
                 for i in (range(nh) if full else [nharm]):  # free rail: diagonal in n
                     free = np.matmul((Gt[:, i] * wq)[:, None, :] * E[None, i],
