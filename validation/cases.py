@@ -26,6 +26,7 @@ from validation import statistics as st
 from validation.ensemble import EnsembleStore, run_ensemble
 from validation.passages import PassageFunction, td_passage
 from railmbs.plan import passage_profile_lines
+from validation.discrete import compare_lines
 from validation.prediction import FDPrediction, build_prediction, generator_variance_factor
 from validation.records import WHEEL_QUANTITIES, PassageRecord
 from validation.sizing import Sizing, size_ensemble
@@ -101,6 +102,9 @@ class CaseRun:
         :func:`validation.compare.statistical` result.
     sleeper_passing : dict or None
         :func:`validation.compare.sleeper_passing` (discrete support).
+    discrete_lines : dict or None
+        :func:`validation.discrete.compare_lines`: the sleeper-passing lines of the ensemble mean
+        against the moving periodic model (discrete support, linear contact).
     generator_factor : dict
         Quantity -> sigma factor of the roughness generator's finite profile [-].
     compare_wall_s : float
@@ -120,6 +124,7 @@ class CaseRun:
     det: dict[str, dict[str, Any]] = field(default_factory=dict)
     stat: dict[str, dict[str, Any]] = field(default_factory=dict)
     sleeper_passing: dict[str, Any] | None = None
+    discrete_lines: dict[str, Any] | None = None
     generator_factor: dict[str, float] = field(default_factory=dict)
     compare_wall_s: float = 0.0
 
@@ -143,6 +148,8 @@ class CaseRun:
                     "det": self.det, "stat": self.stat})
         if self.sleeper_passing is not None:
             out["sleeper_passing"] = self.sleeper_passing
+        if self.discrete_lines is not None:
+            out["discrete_lines"] = self.discrete_lines
         out.update({"generator_factor": self.generator_factor,
                     "compare_wall_s": self.compare_wall_s})
         return out
@@ -270,6 +277,8 @@ def _compare(case: CaseRun, names: list[str], pred: FDPrediction | None) -> None
     if scenario.track.support == "discrete":
         case.sleeper_passing = cmp.sleeper_passing(recs, pred, ref, names,
                                                    scenario.track.sleeper.spacing, segment=seg)
+        if recs[0].info.get("contact") == "linear":  # lines against the moving periodic model
+            case.discrete_lines = compare_lines(recs, scenario, names)
     n_win = int(np.count_nonzero(recs[0].window))
     weight = functools.partial(st.mean_removal_weight, n=n_win, dt=recs[0].dt)
     profile = passage_profile_lines(scenario, recs[0].dt)  # the lines the passages drew

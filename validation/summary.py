@@ -225,6 +225,8 @@ class CaseSummary:
         Quantity -> relative sigma change by the load's motion and by the finite track [-].
     sleeper_passing : dict or None
         :func:`validation.compare.sleeper_passing` (discrete support).
+    discrete_lines : dict or None
+        :func:`validation.discrete.compare_lines` (discrete support, linear contact).
     wall_per_passage_s : float or None
         Mean wall time of a passage [s].
     """
@@ -249,6 +251,7 @@ class CaseSummary:
     load_motion_effect: dict[str, float] | None = None
     finite_track_effect: dict[str, float] | None = None
     sleeper_passing: dict[str, Any] | None = None
+    discrete_lines: dict[str, Any] | None = None
     wall_per_passage_s: float | None = None
 
     @property
@@ -301,6 +304,8 @@ class CaseSummary:
             out["finite_track_effect"] = self.finite_track_effect
         if self.sleeper_passing is not None:
             out["sleeper_passing"] = self.sleeper_passing
+        if self.discrete_lines is not None:
+            out["discrete_lines"] = self.discrete_lines
         if self.wall_per_passage_s is not None:
             out["wall_per_passage_s"] = self.wall_per_passage_s
         return out
@@ -362,7 +367,7 @@ def summarise_case(case: CaseRun, rule: policy.Rule | None = None,
         record_total_s=rec0.duration * len(case.records),
         band_hz=case.stat[ref]["band_hz"], welch=case.stat[ref]["welch"],
         passing_lines_hz=case.lines_hz[:8], quantities=q,
-        sleeper_passing=case.sleeper_passing)
+        sleeper_passing=case.sleeper_passing, discrete_lines=case.discrete_lines)
     if "moving" in pred.kinds and not discrete:
         out.load_motion_effect = {
             n: e.sigma_fd / e.sigma_fd_by_kind["standing_infinite"] - 1.0 for n, e in q.items()}
