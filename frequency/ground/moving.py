@@ -95,6 +95,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import special
 
+from frequency.coupling import output_psd
 from frequency.ground.halfspace import Soil, gauss_legendre
 
 if TYPE_CHECKING:
@@ -556,7 +557,7 @@ def dynamic_passage_psd(tr: SmearedTrack, soil: Soil, f_force: ArrayLike, s_forc
                               accuracy)[inv.ravel()]                       # (nk, ny)
         e = np.exp(-1j * np.outer(k, a))                       # (nk, p)
         quad = np.real(np.einsum("ki,kij,kj->k", e, s, np.conj(e)))
-        out[i] = (dk * (quad[:, None] * np.abs(h) ** 2).sum(axis=0)) / v
+        out[i] = (dk * output_psd(quad, h).sum(axis=0)) / v     # S |H|^2 (eq. 2.10's form)
     return 2.0 * out / duration
 
 
