@@ -18,6 +18,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from frequency.formatting import display_unit, fmt_number  # noqa: E402
+
 if TYPE_CHECKING:
     import xarray as xr
 
@@ -34,31 +36,47 @@ def rail_receptance_figure(res: FrequencyResult, wheel: int = 0) -> Figure:
     r = res.receptance_rail[:, wheel, wheel]
     fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
     ax1.loglog(res.f_hz, np.abs(r))
-    ax1.set_ylabel("|v1/Q| [m/N]")
+    ax1.set_ylabel("receptance |v1/Q| [m/N]")
     ax1.set_title(f"Vertical track receptance, {res.scenario.name}, wheel {wheel + 1}")
     ax1.grid(True, which="both", alpha=0.3)
     ax2.semilogx(res.f_hz, np.degrees(np.angle(r)))
-    ax2.set_ylabel("phase [deg]")
-    ax2.set_xlabel("frequency [Hz]")
+    ax2.set_ylabel("phase of v1/Q [deg]")
+    ax2.set_xlabel("frequency f [Hz]")
     ax2.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
     return fig
 
 
+def psd_unit(unit: str) -> str:
+    """The unit of a one-sided PSD of a quantity in ``unit``: ``N^2/Hz``, ``(m/s^2)^2/Hz``."""
+    simple = unit.isalpha()
+    return f"{unit}^2/Hz" if simple else f"({unit})^2/Hz"
+
+
 def psd_figure(res: FrequencyResult, name: str, title: str | None = None) -> Figure:
-    """One-sided PSD of quantity ``name`` under every wheel [unit^2/Hz]."""
+    """One-sided PSD of quantity ``name`` under every wheel [unit^2/Hz], log-log.
+
+    The frequency axis spans the band where the PSD is non-zero (the roughness band within the
+    frequency range); the PSD axis the six decades below its peak.
+    """
     q = res.quantity(name)
     fig, ax = plt.subplots(figsize=(7, 4.5))
+    du, k = display_unit(q.unit)
     for i in range(res.n_wheels):
-        label = f"wheel {i + 1}: sigma = {q.sigma[i]:.3g} {q.unit}"
-        ax.semilogy(res.f_hz, q.psd[:, i], label=label)
+        label = f"wheel {i + 1}: sigma = {fmt_number(k * q.sigma[i], du)}"
+        shown = np.where(q.psd[:, i] > 0, q.psd[:, i], np.nan)  # no drop to zero off the band
+        ax.loglog(res.f_hz, shown, label=label)
     top = float(np.max(q.psd)) if np.max(q.psd) > 0 else 1.0
     ax.set_ylim(top * 1e-6, top * 3.0)  # six decades below the peak: the range that matters
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel(f"PSD of {name} [({q.unit})^2/Hz]")
+    live = np.flatnonzero(np.any(q.psd > top * 1e-12, axis=1))
+    if live.size:
+        lo, hi = res.f_hz[live[0]], res.f_hz[live[-1]]
+        ax.set_xlim(lo / 1.1, hi * 1.1)
+    ax.set_xlabel("frequency f [Hz]")
+    ax.set_ylabel(f"PSD of {name} [{psd_unit(q.unit)}]")
     ax.set_title(title or f"{q.description} ({res.scenario.name})")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize="small")
+    ax.legend(fontsize="small", loc="best")
     fig.tight_layout()
     return fig
 
@@ -79,29 +97,56 @@ def save_standard_figures(res: FrequencyResult, outdir: str | Path) -> list[Path
     return paths
 
 
+def _coord_label(ds: xr.Dataset, dim: str) -> str:
+    """``track.railpad.stiffness [N/m]`` of a sweep dimension (key path and unit)."""
+    attrs = ds[dim].attrs
+    unit = attrs.get("units", "")
+    return f"{attrs.get('key', dim)}" + (f" [{unit}]" if unit else "")
+
+
 def sweep_figure(ds: xr.Dataset, names: Sequence[str] = ("Q", "Q1", "Q2", "v1")) -> Figure:
-    """Sigma of some quantities (wheel 1) against the first swept key of a sweep Dataset."""
+    """Sigma of some quantities (wheel 1) against the first swept key of a sweep Dataset.
+
+    One curve per value of the other swept keys, labelled ``key = value unit``; the legend sits
+    to the right of the panels, off the data.
+    """
     dim = [d for d in ds["sigma_Q"].dims if d != "wheel"][0]
     names = [n for n in names if f"sigma_{n}" in ds]
-    fig, axes = plt.subplots(len(names), 1, sharex=True, figsize=(7, 2.2 * len(names)))
-    axes = np.atleast_1d(axes)
+    fig, axes = plt.subplots(len(names), 1, sharex=True, figsize=(8.5, 2.3 * len(names)),
+                             squeeze=False)
+    axes = axes[:, 0]
+    if dim == "case":  # zip mode: plot against the first swept key's values
+        keys = [c for c in ds.coords if c not in ("case", "wheel") and ds[c].dims == ("case",)]
+        x_dim = keys[0] if keys else "case"
+    else:
+        x_dim = dim
+    handles: list = []
     for ax, n in zip(axes, names):
         da = ds[f"sigma_{n}"].isel(wheel=0)
         other = [d for d in da.dims if d != dim]
         if other:
-            da = da.stack(rest=other)
-            for j in range(da.sizes["rest"]):
-                ax.plot(ds[dim].values, da.isel(rest=j).values, marker="o",
-                        label=str(da["rest"].values[j]))
-            ax.legend(fontsize="x-small")
+            labels = []
+            for idx in np.ndindex(*[da.sizes[d] for d in other]):
+                sel = dict(zip(other, idx))
+                labels.append(", ".join(
+                    f"{ds[d].attrs.get('key', d)} = {ds[d].values[i]:.4g}"
+                    + (f" {ds[d].attrs['units']}" if ds[d].attrs.get("units") else "")
+                    for d, i in sel.items()))
+                ax.plot(ds[x_dim].values, da.isel(sel).values, marker="o", label=labels[-1])
+            handles = ax.get_legend_handles_labels()[0]
         else:
-            ax.plot(ds[dim].values, da.values, marker="o")
-        ax.set_ylabel(f"sigma {n} [{da.attrs.get('units', '')}]")
+            ax.plot(ds[x_dim].values, da.values, marker="o")
+        unit = da.attrs.get("units", "")
+        ax.set_ylabel(f"sigma of {n} [{unit}]")
         ax.grid(True, alpha=0.3)
-    key = ds[dim].attrs.get("key", dim)
-    axes[-1].set_xlabel(key)
-    fig.suptitle(f"Sweep of {ds.attrs.get('scenario', '')}: wheel 1")
-    fig.tight_layout()
+    axes[-1].set_xlabel(_coord_label(ds, x_dim))
+    fig.suptitle(f"Sweep of {ds.attrs.get('scenario', '')}: standard deviations under wheel 1")
+    if handles:
+        fig.legend(handles, [h.get_label() for h in handles], loc="center left",
+                   bbox_to_anchor=(0.70, 0.5), fontsize="small", frameon=False)
+        fig.tight_layout(rect=(0, 0, 0.69, 1))
+    else:
+        fig.tight_layout()
     return fig
 
 

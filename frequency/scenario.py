@@ -704,6 +704,16 @@ def _field_unit(model: type[BaseModel], loc: tuple) -> str:
     return m.group(1) if m else ""
 
 
+def key_unit(path: str) -> str:
+    """SI unit of the scenario key ``path`` (``track.railpad.stiffness`` -> ``N/m``), or ''.
+
+    Read from the field's description, as the error messages do; list items are addressed by
+    index (``train.units.0.count``).
+    """
+    loc = tuple(int(p) if p.isdigit() else p for p in path.split("."))
+    return _field_unit(Scenario, loc)
+
+
 def _first_model(ann: Any) -> Any:
     import typing
 

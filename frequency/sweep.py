@@ -104,6 +104,9 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
     from tqdm import tqdm
 
     from frequency.model import solve
+    from frequency.scenario import key_unit
+    from frequency.formatting import plural
+    from frequency.status import status, tqdm_disable
 
     base = scenario_from_dict(data)
     params = parameters if parameters is not None else dict(base.sweep.parameters)
@@ -111,7 +114,9 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
         raise ScenarioError("nothing to sweep: give [sweep.parameters] or --param path=values")
     mode = mode or base.sweep.mode
     cases = sweep_cases(data, params, mode)
-    results = [solve(sc) for _, sc in tqdm(cases, desc="sweep", disable=not progress)]
+    status(f"sweep: solving {plural(len(cases), 'case')}", progress)
+    results = [solve(sc) for _, sc in tqdm(cases, desc="sweep", unit="case",
+                                           disable=tqdm_disable(progress))]
     p = results[0].n_wheels
     if any(r.n_wheels != p for r in results):
         raise ScenarioError("all sweep cases must have the same number of wheels")
@@ -121,12 +126,14 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
     if mode == "grid":
         dims = [k.replace(".", "__") for k in keys]
         shape = [len(params[k]) for k in keys]
-        coords = {d: (d, list(params[k]), {"key": k}) for d, k in zip(dims, keys)}
+        coords = {d: (d, list(params[k]), {"key": k, "units": key_unit(k)})
+                  for d, k in zip(dims, keys)}
     else:
         dims, shape = ["case"], [len(cases)]
         coords = {"case": np.arange(len(cases))}
         for k in keys:
-            coords[k.replace(".", "__")] = ("case", list(params[k]), {"key": k})
+            coords[k.replace(".", "__")] = ("case", list(params[k]),
+                                            {"key": k, "units": key_unit(k)})
     wheels = [f"w{i + 1}" for i in range(p)]
     coords["wheel"] = wheels
 

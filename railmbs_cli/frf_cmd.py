@@ -13,7 +13,8 @@ def add_parser(sub: Subparsers) -> None:
         "frf", help="frequency-domain train-track solution (eq. 2.6-2.12)",
         description="Solve the frequency-domain model: FRFs, PSDs and standard deviations of every "
         "track quantity under every wheel; writes summary.json, psd.csv, receptance.csv, "
-        "results.nc and PNG figures.",
+        "results.nc, PNG figures and report.html (self-contained, figures embedded) with "
+        "report.md.",
     )
     add_scenario_args(p, "frf")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
@@ -22,29 +23,28 @@ def add_parser(sub: Subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Solve and write the results; prints a table of sigmas."""
-    from frequency import load_scenario, solve
+    from frequency import frf_report, load_scenario, solve
+    from frequency.formatting import fmt_number, fmt_seconds, plural
+    from railmbs_cli.tables import frf_table
 
     sc = load_scenario(args.scenario, args.overrides)
     out = out_dir(args, sc.name, "frf")
     res = solve(sc)
     for w in res.warnings:
         print(f"railmbs frf: warning: {w}", file=sys.stderr)
-    res.write(out, figures=not args.no_figures)
-    print(f"scenario {sc.name}: {sc.track.support} support, {sc.speed_ms * 3.6:.1f} km/h, "
-          f"{res.n_wheels} wheels, modes rail {res.modes['rail']} sleeper {res.modes['sleeper']}, "
-          f"solved in {res.solve_seconds * 1e3:.0f} ms")
-    print(f"{'quantity':<10} {'unit':<6} " + " ".join(f"{'w' + str(i + 1):>11}"
-                                                 for i in range(res.n_wheels)))
-    for name in res.names:
-        q = res.quantity(name)
-        print(f"{name:<10} {q.unit:<6} " + " ".join(f"{v:11.4g}" for v in q.sigma))
-    d = res.design_forces()
-    print("design force Q_static + %g sigma_Q [kN]: " % d["k_sigma"]
-          + ", ".join(f"{v / 1e3:.1f}" for v in d["design_force_N"]))
+    written = res.write(out, figures=not args.no_figures)
+    written += frf_report.write(res, out, written, source=args.scenario or sc.name,
+                                overrides=args.overrides)
+    print(f"scenario {sc.name}: {sc.track.support} support, "
+          f"{fmt_number(sc.speed_ms * 3.6, 'km/h')}, {plural(res.n_wheels, 'wheel')}, "
+          f"modes rail {res.modes['rail']} sleeper {res.modes['sleeper']}, "
+          f"solved in {fmt_seconds(res.solve_seconds)}")
+    print(frf_table(res))
     quad = res.quadrature
     if quad is not None:
-        print(f"sigmas: converged quadrature over {quad.band_hz[0]:.4g}..{quad.band_hz[1]:.4g} "
-              f"Hz, {quad.points} points, estimated error < {quad.max_sigma_relative_error:.1g} "
-              f"(independent of the {res.f_hz.size}-point output grid)")
-    print(f"written to {out}/")
+        print(f"sigmas: converged quadrature over {fmt_number(quad.band_hz[0])}.."
+              f"{fmt_number(quad.band_hz[1], 'Hz')}, {quad.points} points, estimated error < "
+              f"{quad.max_sigma_relative_error:.1g} (independent of the {res.f_hz.size}-point "
+              "output grid)")
+    print(f"written to {out}/ (report.html: the report with its figures)")
     return 0

@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 
 from railmbs_cli.common import Subparsers, add_scenario_args, out_dir
 
@@ -26,9 +27,12 @@ def add_parser(sub: Subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the sweep and write its files."""
+    from frequency.formatting import fmt_seconds
     from frequency.scenario import apply_overrides, read_toml, resolve_scenario_path
     from frequency.sweep import parse_param, run_sweep
+    from railmbs_cli.tables import sweep_table
 
+    t0 = time.perf_counter()
     data = apply_overrides(read_toml(resolve_scenario_path(args.scenario)), args.overrides)
     params = dict(parse_param(t) for t in args.param) or None
     out = out_dir(args, str(data.get("name", "scenario")), "sweep")
@@ -44,9 +48,6 @@ def run(args: argparse.Namespace) -> int:
     from frequency import plotting
 
     plotting.save_sweep_figure(ds, out / "sweep_sigma.png")
-    keys = ds.attrs["keys"]
-    print(f"sweep of {keys} ({ds.attrs['mode']}): {ds['sigma_Q'].size // ds.sizes['wheel']} "
-          f"cases; sigma_Q [kN] of wheel 1:")
-    print((ds["sigma_Q"].isel(wheel=0) / 1e3).round(3).to_pandas().to_string())
-    print(f"written to {out}/")
+    print(sweep_table(ds))
+    print(f"wall time {fmt_seconds(time.perf_counter() - t0)}; written to {out}/")
     return 0

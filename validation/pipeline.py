@@ -33,6 +33,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from frequency.status import status
 from validation import compare as cmp
 from validation import policy
 from validation import statistics as st
@@ -206,6 +207,7 @@ def run_case(name: str, scenario: Scenario, outdir: Path, *, contact: str = "lin
         if window is None:
             pilot = store.done()
             if not pilot:
+                status(f"{name}: pilot passage for the ensemble size", progress)
                 run_ensemble(task, 1, vs.seed, store, kind="serial", progress=False)
             rec0 = store.load([0])[0]
             window = {"dt": rec0.dt, "n_samples": rec0.t.size,
@@ -232,6 +234,7 @@ def run_case(name: str, scenario: Scenario, outdir: Path, *, contact: str = "lin
         return out
     t1 = time.perf_counter()
     recs = ens.records
+    status(f"{name}: frequency-domain prediction on the records' time grid", progress)
     # moving-load FRFs also for the discrete support (smeared continuous track, informative)
     if pred is None:
         pred = build_prediction(scenario, recs[0].dt, recs[0].t.size, pad_time=vs.pad_time,
@@ -245,6 +248,7 @@ def run_case(name: str, scenario: Scenario, outdir: Path, *, contact: str = "lin
     out["lines_hz"] = lines
     seg = int(round(vs.segment_duration / recs[0].dt)) if vs.segment_duration else None
     out["det"], out["stat"] = {}, {}
+    status(f"{name}: comparing {len(recs)} passages with the prediction", progress)
     for kind in pred.kinds:
         out["det"][kind] = cmp.deterministic(recs, pred, kind, names, lines_hz=lines)
         out["stat"][kind] = cmp.statistical(recs, pred, kind, names, vs.confidence, seg,
@@ -252,6 +256,7 @@ def run_case(name: str, scenario: Scenario, outdir: Path, *, contact: str = "lin
     if scenario.track.support == "discrete":
         out["sleeper_passing"] = cmp.sleeper_passing(recs, pred, ref, names, d, segment=seg)
     n_win = int(np.count_nonzero(recs[0].window))
+    status(f"{name}: roughness-generator factor of each quantity", progress)
     weight = functools.partial(st.mean_removal_weight, n=n_win, dt=recs[0].dt)
     length = pred.speed * recs[0].t[-1] + float(pred.wheel_positions[-1]) + 2.0
     period = max(length, 4.0 * scenario.roughness.wavelength_max)
@@ -500,8 +505,8 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
         lin_figs = _linearity_figures(lin, out) if figures else []
     for w in warnings:
         print(f"warning: {w}", file=sys.stderr)
-    report.write(summary, raw, out, figures=figures, linearity_figs=lin_figs)
-    summary["wall_s"] = time.perf_counter() - t0
+    report.write(summary, raw, out, figures=figures, linearity_figs=lin_figs, started=t0,
+                 progress=progress)
     (out / "validation.json").write_text(json.dumps(summary, indent=2, default=_jsonable))
     return summary
 
@@ -624,6 +629,6 @@ def validate_linearity(scenario: Scenario | None = None,
     }
     figs = _linearity_figures(lin, out) if figures else []
     summary["wall_s"] = time.perf_counter() - t0
-    report.write(summary, {}, out, figures=False, linearity_figs=figs)
+    report.write(summary, {}, out, figures=False, linearity_figs=figs, progress=progress)
     (out / "validation.json").write_text(json.dumps(summary, indent=2, default=_jsonable))
     return summary

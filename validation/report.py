@@ -4,27 +4,28 @@
 """
 from __future__ import annotations
 
-import html
 import json
+import time
 from pathlib import Path
 from typing import TYPE_CHECKING
+
+from frequency.formatting import display_unit, fmt_number, fmt_range, fmt_seconds, plural
+from frequency.report_html import provenance_markdown, write_report
+from frequency.results import QUANTITY_INFO
+from frequency.status import status
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["write", "markdown", "to_html", "write_figures"]
+__all__ = ["write", "markdown", "write_figures", "verdict_line"]
 
 
 def _fmt(x: float | None, unit: str = "") -> str:
-    if x is None:
-        return "-"
     if isinstance(x, bool):
         return "yes" if x else "no"
-    if isinstance(x, (int,)):
+    if isinstance(x, int):
         return str(x)
-    ax = abs(x)
-    s = f"{x:.4g}" if (ax >= 1e-3 and ax < 1e5) or ax == 0 else f"{x:.3e}"
-    return s + (f" {unit}" if unit else "")
+    return fmt_number(x, unit)
 
 
 def write_figures(summary: dict, raw: dict, out: Path) -> dict:
@@ -47,6 +48,26 @@ def write_figures(summary: dict, raw: dict, out: Path) -> dict:
     return figs
 
 
+#: file-name prefix -> caption of the report's figures
+_CAPTIONS = {
+    "psd_": "Ensemble Welch PSD of the time domain (red) against the Welch PSD expected from "
+            "eq. 2.10 (blue line) and its confidence band (blue area); black crosses: "
+            "time-domain bins outside the band",
+    "time_": "Passage 0 under the leading wheel: time-domain record, the frequency-domain FRF "
+             "applied to the same roughness profile, and their difference",
+    "sigma_": "sigma TD / sigma FD per quantity with its confidence interval (blue), the "
+              "same-realisation ratio (green) and the tolerance band (grey)",
+    "validity_map": "Validity of linear theory: sigma_Q Hertz / linear - 1 over speed and "
+                    "roughness amplitude factor",
+    "linearity": "Contact-loss fraction (with the Gaussian prediction), skewness and peak "
+                 "factor of Q against the roughness amplitude factor",
+}
+
+
+def _caption(fname: str) -> str:
+    return next((c for k, c in _CAPTIONS.items() if fname.startswith(k)), fname)
+
+
 def _save(fig: Figure, path: Path) -> str:
     import matplotlib.pyplot as plt
 
@@ -61,13 +82,12 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs: list[str] 
     L = []
     sc = summary["scenario"]
     L.append(f"# Validation report: {sc['name']}\n")
-    L.append(f"Scenario `{sc.get('source')}`, speed {sc['speed_m_per_s']:.4g} m/s. Created "
-             f"{summary.get('created_utc')}, wall time {summary.get('wall_s', 0):.0f} s.\n")
     acc = summary.get("acceptance", {})
     if acc.get("evaluated"):
-        what = ("Acceptance (issue 4)" if acc.get("acceptance_case", True)
-                else "Acceptance rule of the issue-4 case applied to this scenario")
-        L.append(f"**{what}: {acc['verdict']}**\n")
+        L.append(f"**{verdict_line(summary)}**\n")
+    L.append(f"Scenario `{sc.get('source')}`, speed {sc['speed_m_per_s']:.4g} m/s. Created "
+             f"{summary.get('created_utc')}, wall time {fmt_seconds(summary.get('wall_s', 0))}.\n")
+    if acc.get("evaluated"):
         L.append(f"Rule: {acc['rule']['statement']}.\n")
         if acc["failed"]:
             L.append("- failed: " + ", ".join(acc["failed"]))
@@ -106,22 +126,27 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs: list[str] 
                      f"{s['expected_pass_probability']:.3f}.\n")
         q0 = next(iter(c["quantities"].values()))
         lvl = f"{100 * q0['ci_level']:.3g} %"
-        L.append(f"| quantity | sigma FD | sigma TD | {lvl} CI | TD/FD | same-real. TD/FD | "
-                 "rms diff | rms diff w/o lines | rms diff vs eq. 2.10 standing | PSD in band | "
-                 "tol rms/sigma | checks sigma/rms/psd | status | passages to resolve |")
-        L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+        L.append("Standard deviations (sigma) of the dynamic part under the leading wheel; "
+                 "'same-real.': the frequency-domain FRF applied to each passage's own roughness "
+                 "profile. " + "; ".join(f"**{n}**: {QUANTITY_INFO[n][1]}"
+                                         for n in c["quantities"] if n in QUANTITY_INFO) + ".\n")
+        L.append(f"| quantity | unit | sigma FD | sigma TD | {lvl} CI of sigma TD | TD/FD [-] | "
+                 "same-real. TD/FD [-] | rms diff [%] | rms diff w/o lines [%] | "
+                 "rms diff vs eq. 2.10 standing [%] | PSD bins in band [%] | "
+                 "tol rms / sigma [%] | checks sigma/rms/psd | status | passages to resolve |")
+        L.append("|---" * 15 + "|")
         for n, q in c["quantities"].items():
-            u = q["unit"]
+            du, k = display_unit(q["unit"])
             ch = q["checks"]
             L.append(
-                f"| {n}{' (band)' if q['sigma_measure'] == 'band' else ''} | "
-                f"{_fmt(q['sigma_fd'], u)} | {_fmt(q['sigma_td'], u)} | "
-                f"{_fmt(q['ci_low'])}-{_fmt(q['ci_high'])} | {q['ratio']:.4f} | "
-                f"{q['same_realisation_sigma_ratio']:.4f} | {100 * q['rms_difference']:.2f} % | "
+                f"| {n}{' (band)' if q['sigma_measure'] == 'band' else ''} | {du} | "
+                f"{_fmt(k * q['sigma_fd'])} | {_fmt(k * q['sigma_td'])} | "
+                f"{fmt_range(k * q['ci_low'], k * q['ci_high'])} | {q['ratio']:.4f} | "
+                f"{q['same_realisation_sigma_ratio']:.4f} | {100 * q['rms_difference']:.2f} | "
                 f"{_pct(q['rms_difference_no_lines'])} | "
                 f"{_pct(q.get('rms_difference_standing', q['rms_difference']))} | "
-                f"{100 * q['psd_fraction_in_band']:.0f} % | "
-                f"{100 * q['tolerance']['rms']:.0f} %/{100 * q['tolerance']['sigma']:.0f} % | "
+                f"{100 * q['psd_fraction_in_band']:.0f} | "
+                f"{100 * q['tolerance']['rms']:.0f} / {100 * q['tolerance']['sigma']:.0f} | "
                 f"{ch['sigma']}/{ch['rms']}/{ch['psd']} | {q['status']} | "
                 f"{_fmt(q['passages_to_resolve'])} |")
         for n, q in c["quantities"].items():
@@ -170,8 +195,9 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs: list[str] 
                  f"in sigma): {gf}")
         lines = c.get("passing_lines_hz") or []
         if lines:
+            shown = list(dict.fromkeys(f"{x:.4g}" for x in lines))[:6]
             L.append(f"- passing lines of the time-domain discretisation (rail nodes, sleepers): "
-                     f"{', '.join(f'{x:.4g}' for x in lines[:6])} Hz; the column 'rms diff w/o "
+                     f"{', '.join(shown)} Hz; the column 'rms diff w/o "
                      "lines' removes +-3 Hz around them from both records, and PSD bins within "
                      "+-3 Hz of them are not counted in 'PSD in band'")
         if "sleeper_passing" in c:
@@ -191,7 +217,7 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs: list[str] 
                  "accelerations); the fixed-sleeper records of the time-domain model (a "
                  "non-stationary passage record that eq. 2.10 does not describe) are not.\n")
         for fname in (figs or {}).get(name, []):
-            L.append(f"![{fname}]({fname})\n")
+            L.append(f"![{_caption(fname)}]({fname})\n")
     lin = summary.get("linearity")
     if lin:
         L.append("## Linearity study (Hertz vs linear contact)\n")
@@ -222,7 +248,7 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs: list[str] 
                          f"{100 * row['loss_hertz']:.2f} % | {row['sigma_ratio']:.3f} |")
             L.append("")
         for fname in linearity_figs or []:
-            L.append(f"![{fname}]({fname})\n")
+            L.append(f"![{_caption(fname)}]({fname})\n")
     num = summary.get("numerics")
     if num:
         L.append("## Numerical sensitivity (same passages, one setting refined at a time)\n")
@@ -241,11 +267,12 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs: list[str] 
                     L.append(f"| {label} | failed: {len(v['failed'])} |")
                     continue
                 cells = [f"{100 * q['rms_difference']:.2f} % "
-                         f"({_pct(q['rms_difference_no_lines'])})"
+                         f"({_pct(q['rms_difference_no_lines'])} %)"
                          for q in v["quantities"].values()]
                 L.append(f"| {label} | {v['time_step_s']:.3g} | {_fmt(v['element_length_m'])} | "
                          f"{_fmt(v['wall_per_passage_s'])} | " + " | ".join(cells) + " |")
             L.append("")
+    L += _provenance(summary)
     L.append("## Software\n")
     L.append("```\n" + json.dumps(summary.get("software", {}), indent=1) + "\n```\n")
     L.append("## Scenario validation settings\n")
@@ -253,81 +280,77 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs: list[str] 
     return "\n".join(L)
 
 
+def verdict_line(summary: dict) -> str:
+    """``acceptance of one_axle_uic60 (bundled acceptance case): PASS``, as the console says it.
+
+    For another scenario: ``acceptance rule applied to <name>: FAIL (failed: ...)``.
+    """
+    acc = summary["acceptance"]
+    name = summary["scenario"]["name"]
+    what = (f"acceptance of {name} (bundled acceptance case)" if acc.get("acceptance_case", True)
+            else f"acceptance rule applied to {name}")
+    extra = []
+    if acc.get("failed"):
+        extra.append("failed: " + ", ".join(acc["failed"]))
+    if acc.get("unresolved"):
+        extra.append("unresolved: " + ", ".join(acc["unresolved"]))
+    return f"{what}: {acc['verdict']}" + (f" ({'; '.join(extra)})" if extra else "")
+
+
+def _provenance(summary: dict) -> list[str]:
+    """Provenance section: code version, scenario and source, overrides, command line."""
+    from frequency.results import code_version
+
+    sc = summary["scenario"]
+    prov = summary.get("provenance") or {}
+    over = prov.get("overrides", sc.get("overrides"))
+    lines = provenance_markdown(
+        code_version=prov.get("code_version") or summary.get("code_version") or code_version(),
+        scenario=sc["name"], source=sc.get("source"), overrides=over or (),
+        argv=prov.get("argv"))
+    if over is None:
+        lines.insert(-1, "Overrides: as on the command line.")
+    if sc.get("scenario"):
+        lines += ["Resolved scenario (after the overrides):", "",
+                  "```", json.dumps(sc["scenario"], indent=1), "```", ""]
+    return lines
+
+
 def _pct(x: float | None) -> str:
-    return "-" if x is None else f"{100 * x:.2f} %"
-
-
-def to_html(md: str, title: str) -> str:
-    """Minimal self-contained HTML rendering of the report's markdown (tables, images, lists)."""
-    out = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}"
-           "</title><style>body{font-family:sans-serif;max-width:1200px;margin:auto}"
-           "table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:2px 6px;"
-           "font-size:90%}img{max-width:100%}pre{background:#f4f4f4;padding:6px}</style>"
-           "</head><body>"]
-    in_table = in_pre = in_list = False
-    for line in md.splitlines():
-        if line.startswith("```"):
-            out.append("</pre>" if in_pre else "<pre>")
-            in_pre = not in_pre
-            continue
-        if in_pre:
-            out.append(html.escape(line))
-            continue
-        if line.startswith("|"):
-            cells = [c.strip() for c in line.strip("|").split("|")]
-            if all(set(c) <= {"-"} for c in cells):
-                continue
-            if not in_table:
-                out.append("<table>")
-                in_table = True
-                out.append("<tr>" + "".join(f"<th>{_inline(c)}</th>" for c in cells) + "</tr>")
-            else:
-                out.append("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in cells) + "</tr>")
-            continue
-        if in_table:
-            out.append("</table>")
-            in_table = False
-        if line.lstrip().startswith("- "):
-            if not in_list:
-                out.append("<ul>")
-                in_list = True
-            out.append(f"<li>{_inline(line.lstrip()[2:])}</li>")
-            continue
-        if in_list:
-            out.append("</ul>")
-            in_list = False
-        if line.startswith("!["):
-            src = line[line.index("(") + 1:line.rindex(")")]
-            out.append(f"<p><img src='{html.escape(src)}' alt='{html.escape(src)}'></p>")
-        elif line.startswith("#"):
-            lvl = len(line) - len(line.lstrip("#"))
-            out.append(f"<h{lvl}>{_inline(line[lvl:].strip())}</h{lvl}>")
-        elif line.strip():
-            out.append(f"<p>{_inline(line)}</p>")
-    if in_table:
-        out.append("</table>")
-    if in_list:
-        out.append("</ul>")
-    out.append("</body></html>")
-    return "\n".join(out)
-
-
-def _inline(text: str) -> str:
-    import re
-
-    t = html.escape(text)
-    t = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", t)
-    t = re.sub(r"`(.+?)`", r"<code>\1</code>", t)
-    return t
+    """A fraction as a percentage number for the '[%]' columns."""
+    return "-" if x is None else f"{100 * x:.2f}"
 
 
 def write(summary: dict, raw: dict, out: Path, figures: bool = True,
-          linearity_figs: list[str] | None = None) -> list[Path]:
-    """Write the figures, ``report.md`` and ``report.html`` into ``out``."""
+          linearity_figs: list[str] | None = None, started: float | None = None,
+          progress: bool = True) -> list[Path]:
+    """Write the figures, ``report.md`` and the self-contained ``report.html`` into ``out``.
+
+    Parameters
+    ----------
+    summary : dict
+        Content of ``validation.json``; its ``wall_s`` is set here when ``started`` is given.
+    raw : dict
+        Cases as returned by :func:`validation.pipeline.run_case` (for the figures).
+    out : Path
+        Output folder.
+    figures : bool
+        Write the PNG figures (embedded in ``report.html`` as well).
+    linearity_figs : list of str, optional
+        File names of the linearity study's figures, already written into ``out``.
+    started : float, optional
+        ``time.perf_counter()`` at the start of the run: the run's one wall time, taken after
+        the figures and stated in the report, the console and ``validation.json`` alike.
+    progress : bool
+        Status lines on stderr.
+    """
     out = Path(out)
-    figs = write_figures(summary, raw, out) if figures else {}
+    figs = {}
+    if figures and raw:
+        status(f"writing the figures of {plural(len(raw), 'case')}", progress)
+        figs = write_figures(summary, raw, out)
+    if started is not None:
+        summary["wall_s"] = time.perf_counter() - started
+    status("writing report.md and report.html", progress)
     md = markdown(summary, figs, linearity_figs)
-    (out / "report.md").write_text(md)
-    (out / "report.html").write_text(to_html(md, f"railmbs validation: "
-                                             f"{summary['scenario']['name']}"))
-    return [out / "report.md", out / "report.html"]
+    return write_report(md, out, f"railmbs validation: {summary['scenario']['name']}")
