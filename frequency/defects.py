@@ -31,6 +31,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from frequency.formatting import plural
+
 if TYPE_CHECKING:
     from frequency.sections.simulation import DippedJoint, WheelFlat
 
@@ -167,7 +169,7 @@ def validate_defect(defect: WheelFlat | DippedJoint, wheel_radii: np.ndarray,
     if defect.kind == "wheel_flat":
         if defect.wheel > len(wheel_radii):
             raise DefectError(f"wheel flat on wheel {defect.wheel}, but the train has only "
-                              f"{len(wheel_radii)} wheels")
+                              f"{plural(len(wheel_radii), 'wheel')}")
         flat_depth(defect.length, float(wheel_radii[defect.wheel - 1]))
     elif run_length is not None and defect.position > run_length:
         raise DefectError(f"dipped joint at {defect.position:g} m lies beyond the run of "

@@ -19,6 +19,7 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from frequency.formatting import display_unit, fmt_number  # noqa: E402
+from frequency.sweep import coord_label  # noqa: E402
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -97,13 +98,6 @@ def save_standard_figures(res: FrequencyResult, outdir: str | Path) -> list[Path
     return paths
 
 
-def _coord_label(ds: xr.Dataset, dim: str) -> str:
-    """``track.railpad.stiffness [N/m]`` of a sweep dimension (key path and unit)."""
-    attrs = ds[dim].attrs
-    unit = attrs.get("units", "")
-    return f"{attrs.get('key', dim)}" + (f" [{unit}]" if unit else "")
-
-
 def sweep_figure(ds: xr.Dataset, names: Sequence[str] = ("Q", "Q1", "Q2", "v1")) -> Figure:
     """Sigma of some quantities (wheel 1) against the first swept key of a sweep Dataset.
 
@@ -139,7 +133,7 @@ def sweep_figure(ds: xr.Dataset, names: Sequence[str] = ("Q", "Q1", "Q2", "v1"))
         unit = da.attrs.get("units", "")
         ax.set_ylabel(f"sigma of {n} [{unit}]")
         ax.grid(True, alpha=0.3)
-    axes[-1].set_xlabel(_coord_label(ds, x_dim))
+    axes[-1].set_xlabel(coord_label(ds, x_dim))
     fig.suptitle(f"Sweep of {ds.attrs.get('scenario', '')}: standard deviations under wheel 1")
     if handles:
         fig.legend(handles, [h.get_label() for h in handles], loc="center left",

@@ -10,14 +10,14 @@ from __future__ import annotations
 
 import itertools
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Hashable
 from typing import Any
 
 import numpy as np
 
 from frequency.scenario import ScenarioError, apply_overrides, scenario_from_dict
 
-__all__ = ["sweep_cases", "run_sweep", "parse_param", "sweep_summary"]
+__all__ = ["sweep_cases", "run_sweep", "parse_param", "sweep_summary", "coord_label"]
 
 
 def parse_param(text: str) -> tuple[str, list[Any]]:
@@ -192,3 +192,10 @@ def sweep_summary(scenario_name: str, mode: str, assignments: list[dict[str, Any
         })
     return {"schema_version": SCHEMA_VERSION, "code_version": code_version(),
             "scenario": scenario_name, "mode": mode, "cases": cases}
+
+
+def coord_label(ds: Any, dim: Hashable) -> str:
+    """``track.railpad.stiffness_per_length [N/m^2]``: key path and unit of a sweep coordinate."""
+    attrs = ds[dim].attrs
+    unit = attrs.get("units", "")
+    return f"{attrs.get('key', dim)}" + (f" [{unit}]" if unit else "")

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from frequency.formatting import display_unit, fmt_number, fmt_range, fmt_seconds, plural
+from frequency.sweep import coord_label
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -122,13 +123,6 @@ def linearity_lines(summary: dict) -> str:
     return "\n".join(out)
 
 
-def _coord_label(ds: xr.Dataset, dim: str) -> str:
-    """``track.railpad.stiffness_per_length [N/m^2]`` for a sweep dimension."""
-    attrs = ds[dim].attrs
-    unit = attrs.get("units", "")
-    return f"{attrs.get('key', dim)}" + (f" [{unit}]" if unit else "")
-
-
 def _given(v: object) -> str:
     """A swept value as the user gave it (``60``, ``2.17e+08``, ``"rigid"``)."""
     return f"{v:g}" if isinstance(v, (int, float, np.number)) else str(v)
@@ -144,7 +138,7 @@ def sweep_table(ds: xr.Dataset) -> str:
             "sigma_Q of wheel 1 [kN]:")
     if dims == ["case"]:
         extra = [d for d in ds.coords if d not in ("case", "wheel") and ds[d].dims == ("case",)]
-        table_head = ["case"] + [_coord_label(ds, d) for d in extra] + ["sigma_Q [kN]"]
+        table_head = ["case"] + [coord_label(ds, d) for d in extra] + ["sigma_Q [kN]"]
         rows = [[str(i)] + [_given(ds[d].values[i]) for d in extra]
                 + [fmt_number(float(sig.values[i]))] for i in range(n_cases)]
         return "\n".join([head, _columns(table_head, rows, left=1)])
@@ -152,7 +146,7 @@ def sweep_table(ds: xr.Dataset) -> str:
     if len(dims) == 1:
         rows = [[_given(x), fmt_number(float(v))]
                 for x, v in zip(ds[first].values, sig.values)]
-        return "\n".join([head, _columns([_coord_label(ds, first), "sigma_Q [kN]"], rows,
+        return "\n".join([head, _columns([coord_label(ds, first), "sigma_Q [kN]"], rows,
                                          left=0)])
     second = dims[1]
     rest = dims[2:]
@@ -163,9 +157,9 @@ def sweep_table(ds: xr.Dataset) -> str:
         if rest:
             idx = np.unravel_index(r, [ds.sizes[d] for d in rest])
             lines.append("  at " + ", ".join(
-                f"{_coord_label(ds, d)} = {_given(ds[d].values[i])}"
+                f"{coord_label(ds, d)} = {_given(ds[d].values[i])}"
                 for d, i in zip(rest, idx)))
-        lines.append(f"rows: {_coord_label(ds, first)}; columns: {_coord_label(ds, second)}")
+        lines.append(f"rows: {coord_label(ds, first)}; columns: {coord_label(ds, second)}")
         table_head = [""] + [_given(v) for v in ds[second].values]
         rows = [[_given(x)] + [fmt_number(float(v)) for v in arr[i, :, r]]
                 for i, x in enumerate(ds[first].values)]

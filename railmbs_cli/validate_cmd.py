@@ -74,7 +74,9 @@ def _passage_fn(spec: str | None) -> Callable[..., Any]:
 def run(args: argparse.Namespace) -> int:
     """Run the validation; exit code 0 on PASS (or nothing to judge), 1 on FAIL, 3 UNRESOLVED."""
     import frequency
+    from railmbs_cli import tables
     from validation import pipeline
+    from validation.report import verdict_line
 
     name = args.scenario or pipeline.ACCEPTANCE_SCENARIO
     sc = frequency.load_scenario(name, args.overrides)
@@ -88,52 +90,18 @@ def run(args: argparse.Namespace) -> int:
     if args.study == "linearity":
         s = pipeline.validate_linearity(sc, out, speeds=args.speeds, scales=args.scales,
                                         passages=args.passages, flat=not args.no_flat, **kw)
-        lin = s["linearity"]
-        print(f"linearity study: {len(lin['speeds'])} speeds x {len(lin['scales'])} factors, "
-              f"{lin['passages']} paired passages each, {s['wall_s']:.0f} s")
-        for i, v in enumerate(lin["speeds"]):
-            ok = [f"x{x:g}" for x, good in zip(lin["scales"], lin["valid"][i]) if good]
-            print(f"  {v:g} m/s: linear within {100 * lin['tolerance']:g} % for "
-                  f"{', '.join(ok) or 'none'}")
-        print(f"written to {out}/")
+        print(tables.linearity_lines(s))
+        print(tables.wall_line(s["wall_s"], out))
         return 0
     support = args.support or ("both" if args.scenario is None else "scenario")
     s = pipeline.validate(sc, out, support=support, passages=args.passages,
                           discrete_passages=args.discrete_passages,
                           linearity=args.study == "all",
                           numerics=args.study in ("numerics", "all"), **kw)
-    for cname, c in s["cases"].items():
-        print(f"{cname} support ({c['reference']} load reference), {c['passages']} passages, "
-              f"{c['record_total_s']:.4g} s of record:")
-        lvl = f"{100 * next(iter(c['quantities'].values()))['ci_level']:.3g}% CI"
-        print(f"  {'qty':<4} {'sigma_FD':>11} {'sigma_TD':>11} {lvl:>23} {'ratio':>7} "
-              f"{'rms diff':>8} {'PSD in':>7}  status")
-        for n, q in c["quantities"].items():
-            print(f"  {n:<4} {q['sigma_fd']:11.4g} {q['sigma_td']:11.4g} "
-                  f"{q['ci_low']:11.4g}-{q['ci_high']:<11.4g} {q['ratio']:7.4f} "
-                  f"{100 * q['rms_difference']:7.2f}% {100 * q['psd_fraction_in_band']:6.0f}%  "
-                  f"{q['status']}")
-        if "load_motion_effect" in c:
-            print(f"  load-motion effect on sigma_Q: {100 * c['load_motion_effect']['Q']:+.2f} %")
-        if "sleeper_passing" in c:
-            sp = c["sleeper_passing"]
-            print(f"  sleeper passing {sp['f_pass_hz']:.4g} Hz: share of var(Q) "
-                  f"{100 * sp['quantities']['Q']['share']:.2f} %")
-    for label, v in s.get("numerics", {}).get("variants", {}).items():
-        if "quantities" in v:
-            q = v["quantities"]["Q"]
-            print(f"  numerics {label:<20} rms diff Q {100 * q['rms_difference']:.2f} %, "
-                  f"sigma ratio {q['sigma_ratio']:.4f}")
+    print(tables.validate_tables(s))
+    print(tables.wall_line(s["wall_s"], out))
     acc = s["acceptance"]
-    print(f"wall time {s['wall_s']:.0f} s; written to {out}/")
     if acc.get("evaluated"):
-        what = "acceptance" if acc.get("acceptance_case", True) else "acceptance rule"
-        extra = ""
-        if acc["failed"]:
-            extra += " failed: " + ", ".join(acc["failed"])
-        if acc["unresolved"]:
-            extra += " unresolved: " + ", ".join(
-                f"{k} (~{acc['resolve_passages'].get(k)} passages)" for k in acc["unresolved"])
-        print(f"{what}: {acc['verdict']}{extra}")
+        print(verdict_line(s))
         return {"PASS": 0, "FAIL": 1}.get(acc["verdict"], 3)
     return 0

@@ -60,7 +60,7 @@ def test_flat_longer_than_wheel_allows_is_a_clear_error():
     sc = one_axle()
     with pytest.raises(PlanError, match="wheel flat length 1 m is impossible"):
         make_plan(sc, defects=[{"kind": "wheel_flat", "length": 1.0}])
-    with pytest.raises(PlanError, match="only 1 wheels"):
+    with pytest.raises(PlanError, match="only 1 wheel$"):
         make_plan(sc, defects=[{"kind": "wheel_flat", "length": 0.05, "wheel": 3}])
     with pytest.raises(PlanError, match="beyond the run"):
         make_plan(sc, defects=[{"kind": "dipped_joint", "depth": 1e-3, "length": 1.0,

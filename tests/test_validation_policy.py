@@ -152,7 +152,8 @@ def test_biased_and_noisy_standin_fail_the_acceptance(tmp_path, cached):
     assert "continuous/z" in acc["unresolved"]
     assert any("continuous/z" in w for w in s["warnings"])
     md = (tmp_path / "report.md").read_text()
-    assert "Acceptance (issue 4): FAIL" in md and "continuous/z" in md
+    assert "**acceptance: FAIL" in md and "continuous/z" in md
+    assert "issue 4" not in md
 
 
 def test_few_passages_leave_the_verdict_unresolved(tmp_path, cached):

@@ -33,6 +33,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from frequency.formatting import plural
 from frequency.status import status
 from validation import compare as cmp
 from validation import policy
@@ -248,7 +249,7 @@ def run_case(name: str, scenario: Scenario, outdir: Path, *, contact: str = "lin
     out["lines_hz"] = lines
     seg = int(round(vs.segment_duration / recs[0].dt)) if vs.segment_duration else None
     out["det"], out["stat"] = {}, {}
-    status(f"{name}: comparing {len(recs)} passages with the prediction", progress)
+    status(f"{name}: comparing {plural(len(recs), 'passage')} with the prediction", progress)
     for kind in pred.kinds:
         out["det"][kind] = cmp.deterministic(recs, pred, kind, names, lines_hz=lines)
         out["stat"][kind] = cmp.statistical(recs, pred, kind, names, vs.confidence, seg,
@@ -461,6 +462,7 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
         for name, sc, n in cases:
             window = None
             if passage_fn is td_passage:
+                status(f"{name}: planning the passages (time step, track, window)", progress)
                 window = window_plan(sc, vs.contact)
             case = run_case(name, sc, out, contact=vs.contact, passages=n, executor=ex,
                             passage_fn=passage_fn, progress=progress, window=window, rule=rule)

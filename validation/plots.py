@@ -18,31 +18,40 @@ __all__ = ["psd_overlay", "time_overlay", "sigma_bars", "validity_map", "lineari
 
 _LABEL = {"Q": "Q [N]", "Q1": "Q1 [N]", "Q2": "Q2 [N]", "v1": "v1 [m]", "v2": "v2 [m]",
           "z": "z [m]", "M1": "M1 [N m]", "a2": "a2 [m/s^2]"}
+_PSD_UNIT = {"Q": "N^2/Hz", "Q1": "N^2/Hz", "Q2": "N^2/Hz", "v1": "m^2/Hz", "v2": "m^2/Hz",
+             "z": "m^2/Hz", "M1": "(N m)^2/Hz", "a2": "(m/s^2)^2/Hz"}
 
 
 def psd_overlay(stat: dict, title: str = "") -> Figure:
-    """Ensemble Welch PSD of each quantity against the expected eq. 2.10 PSD and its band."""
+    """Ensemble Welch PSD of each quantity against the expected eq. 2.10 PSD and its band.
+
+    One legend for all panels (below them), naming the crosses: time-domain bins outside the
+    band.
+    """
     names = list(stat["quantities"])
     ncol = 3
     nrow = int(np.ceil(len(names) / ncol))
-    fig, axes = plt.subplots(nrow, ncol, figsize=(13, 3.6 * nrow), squeeze=False)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(13, 3.6 * nrow + 0.6), squeeze=False)
     for ax, n in zip(axes.ravel(), names):
         p = stat["quantities"][n]["psd"]
         ax.fill_between(p["f_hz"], p["low"], p["high"], color="C0", alpha=0.25,
-                        label="FD (eq. 2.10) band")
-        ax.loglog(p["f_hz"], p["expected"], "C0-", lw=1.2, label="FD expected Welch")
-        ax.loglog(p["f_hz"], p["td"], "C3-", lw=0.9, label="TD ensemble Welch")
+                        label="FD (eq. 2.10): confidence band of the Welch estimate")
+        ax.loglog(p["f_hz"], p["expected"], "C0-", lw=1.2,
+                  label="FD (eq. 2.10): expected Welch PSD")
+        ax.loglog(p["f_hz"], p["td"], "C3-", lw=0.9, label="TD ensemble: Welch PSD")
         out = ~np.asarray(p["inside"], dtype=bool)
-        ax.loglog(np.asarray(p["f_hz"])[out], np.asarray(p["td"])[out], "kx", ms=3)
+        ax.loglog(np.asarray(p["f_hz"])[out], np.asarray(p["td"])[out], "kx", ms=3,
+                  label="TD bin outside the band")
         ax.set_title(f"{n}: {100 * p['fraction_in_band']:.0f} % of bins in band")
-        ax.set_xlabel("f [Hz]")
-        ax.set_ylabel(f"PSD {_LABEL.get(n, n)}$^2$/Hz")
+        ax.set_xlabel("frequency f [Hz]")
+        ax.set_ylabel(f"PSD of {n} [{_PSD_UNIT.get(n, '')}]")
         ax.grid(True, which="both", alpha=0.3)
     for ax in axes.ravel()[len(names):]:
         ax.axis("off")
-    axes[0, 0].legend(fontsize=8)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=9, frameon=False)
     fig.suptitle(title)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.5 / (3.6 * nrow + 0.6), 1, 1))
     return fig
 
 
@@ -57,13 +66,14 @@ def time_overlay(det: dict, names: Sequence[str] = ("Q", "v1", "Q1"), title: str
         ax.plot(ex["t"], ex["fd"], "C0--", lw=1.0, label="FD FRF x own roughness")
         ax.plot(ex["t"], np.asarray(ex["td"]) - np.asarray(ex["fd"]), "k-", lw=0.6,
                 label="difference")
-        ax.set_ylabel(_LABEL.get(n, n) + " (dynamic)")
+        ax.set_ylabel("dynamic " + _LABEL.get(n, n))
         ax.set_title(f"{n}: normalised rms difference {100 * det[n]['rms_difference']:.2f} %")
         ax.grid(True, alpha=0.3)
-    axes[-1, 0].set_xlabel("t [s]")
-    axes[0, 0].legend(fontsize=8, loc="upper right")
+    axes[-1, 0].set_xlabel("time t [s]")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=9, frameon=False)
     fig.suptitle(title)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.4 / (2.8 * len(names)), 1, 1))
     return fig
 
 
@@ -76,7 +86,7 @@ def sigma_bars(quantities: dict, title: str = "") -> Figure:
     hi = np.array([quantities[n]["ci_high"] / quantities[n]["sigma_fd"] for n in names])
     same = np.array([quantities[n]["same_realisation_sigma_ratio"] for n in names])
     tol = np.array([quantities[n]["tolerance"]["sigma"] for n in names])
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig, ax = plt.subplots(figsize=(10, 4))
     ax.bar(x - 0.18, r, 0.34, yerr=[r - lo, hi - r], capsize=4, color="C0",
            label="ensemble sigma TD/FD with CI")
     ax.bar(x + 0.18, same, 0.34, color="C2", label="same realisation TD/FD")
@@ -84,9 +94,10 @@ def sigma_bars(quantities: dict, title: str = "") -> Figure:
         ax.add_patch(plt.Rectangle((i - 0.45, 1 - t), 0.9, 2 * t, color="0.85", zorder=0))
     ax.axhline(1.0, color="k", lw=0.8)
     ax.set_xticks(x, names)
+    ax.set_xlabel("quantity under the leading wheel")
     ax.set_ylim(min(0.85, np.nanmin(lo) - 0.02), max(1.15, np.nanmax(hi) + 0.02))
-    ax.set_ylabel("sigma ratio [-] (grey: tolerance)")
-    ax.legend(fontsize=8)
+    ax.set_ylabel("sigma TD / sigma FD [-] (grey: tolerance)")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)
     ax.set_title(title)
     fig.tight_layout()
     return fig

@@ -281,20 +281,22 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs: list[str] 
 
 
 def verdict_line(summary: dict) -> str:
-    """``acceptance of one_axle_uic60 (bundled acceptance case): PASS``, as the console says it.
+    """``acceptance: PASS (bundled acceptance case one_axle_uic60)``, as the console ends.
 
-    For another scenario: ``acceptance rule applied to <name>: FAIL (failed: ...)``.
+    ``acceptance rule: FAIL (applied to <name>; failed: ...)`` for another scenario; the
+    unresolved quantities carry the passages that would resolve them.
     """
     acc = summary["acceptance"]
     name = summary["scenario"]["name"]
-    what = (f"acceptance of {name} (bundled acceptance case)" if acc.get("acceptance_case", True)
-            else f"acceptance rule applied to {name}")
-    extra = []
+    case = acc.get("acceptance_case", True)
+    extra = [f"bundled acceptance case {name}" if case else f"applied to scenario {name}"]
     if acc.get("failed"):
         extra.append("failed: " + ", ".join(acc["failed"]))
     if acc.get("unresolved"):
-        extra.append("unresolved: " + ", ".join(acc["unresolved"]))
-    return f"{what}: {acc['verdict']}" + (f" ({'; '.join(extra)})" if extra else "")
+        res = acc.get("resolve_passages", {})
+        extra.append("unresolved, with the passages that would resolve it: " + ", ".join(
+            f"{k} ~{res[k]}" if res.get(k) else k for k in acc["unresolved"]))
+    return f"{'acceptance' if case else 'acceptance rule'}: {acc['verdict']} ({'; '.join(extra)})"
 
 
 def _provenance(summary: dict) -> list[str]:
