@@ -7,7 +7,7 @@ form, with a warning on stderr and in ``summary.json``).
 The scenario must have a ``[ground]`` section (soil, receivers): there are no silent default
 soil values, because the result scales directly with them (the bundled default scenario has one,
 for the paper's Bratislava site). Writes ``ground_frf.csv``, ``psd.csv``, ``third_octave.csv``,
-``summary.json`` and PNG figures.
+``summary.json``, PNG figures and ``report.html`` (self-contained) with ``report.md``.
 """
 from __future__ import annotations
 
@@ -48,9 +48,12 @@ def _tag(d: float) -> str:
 def run(args: argparse.Namespace) -> int:
     """Predict and write the ground vibration; prints a table per distance."""
     from frequency import load_scenario, solve
+    from frequency.formatting import fmt_number, plural
     from frequency.ground import files
+    from frequency.ground import report as ground_report
     from frequency.ground.levels import A_REF, V_REF, level_db
     from frequency.ground.track_to_ground import predict
+    from railmbs_cli import tables
 
     sc = load_scenario(args.scenario, args.overrides)
     if sc.ground is None:
@@ -155,20 +158,20 @@ def run(args: argparse.Namespace) -> int:
             written.append(gp.save(gp.floors_figure(f, d, pred.psd_v, pred.floor_psd_v),
                                    out / "floors_velocity.png"))
 
+    written += ground_report.write(summary, out, written, source=args.scenario or sc.name,
+                                   overrides=args.overrides)
     for note in pred.info["band_notes"]:
         print(f"note: {note}")
     info = pred.info
     print(f"source: {info['source_model']}, rails {info['rails']} (PSD factor "
           f"{info['rail_psd_factor']:g}), footprint pressure {info['footprint_pressure']}")
-    print(f"scenario {sc.name}: {res.speed * 3.6:.1f} km/h, {res.n_wheels} wheels, "
-          f"{pred.info['soil_model']} (c_s {sc.ground.shear_wave_speed:g} m/s, zeta_s "
-          f"{sc.ground.shear_damping:g}), {f[0]:.4g}-{f[-1]:.4g} Hz")
-    print(f"{'distance':>9} {'v_rms mm/s':>11} {'Lv dB':>7} {'a_rms m/s2':>11} "
-          f"{'KB_eff mm/s':>12}")
-    for j, dist in enumerate(d):
-        print(f"{dist:9.3g} {r['velocity'][j] * 1e3:11.4g} {lv[j]:7.1f} "
-              f"{r['acceleration'][j]:11.4g} {r['kb_eff'][j] * 1e3:12.4g}")
-    print(f"written {len(written)} files to {out}/")
+    print(f"scenario {sc.name}: {fmt_number(res.speed * 3.6, 'km/h')}, "
+          f"{plural(res.n_wheels, 'wheel')}, {pred.info['soil_model']} (c_s "
+          f"{sc.ground.shear_wave_speed:g} m/s, zeta_s {sc.ground.shear_damping:g}), "
+          f"{fmt_number(f[0])}..{fmt_number(f[-1], 'Hz')}")
+    print(tables.ground_table(d, r, lv))
+    print(f"written {plural(len(written), 'file')} to {out}/ (report.html: the report with its "
+          "figures)")
     for w in warning_lines:
         print(f"warning: {w}", file=sys.stderr)
     return 0

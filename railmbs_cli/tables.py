@@ -167,7 +167,8 @@ def sweep_table(ds: xr.Dataset) -> str:
     return "\n".join(lines)
 
 
-def ground_table(distances: Sequence[float], rms: dict[str, Any], lv: Sequence[float]) -> str:
+def ground_table(distances: Sequence[float] | np.ndarray, rms: dict[str, Any],
+                 lv: Sequence[float] | np.ndarray) -> str:
     """``railmbs ground``: rms velocity, level, rms acceleration and KB_eff per distance."""
     head = ["distance [m]", "v_rms [mm/s]", "Lv [dB re 1e-9 m/s]", "a_rms [m/s^2]",
             "KB_eff [mm/s]"]

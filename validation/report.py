@@ -17,7 +17,7 @@ from frequency.status import status
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["write", "markdown", "write_figures", "verdict_line"]
+__all__ = ["write", "markdown", "write_figures", "verdict_line", "verdict_headline"]
 
 
 def _fmt(x: float | None, unit: str = "") -> str:
@@ -84,7 +84,7 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs: list[str] 
     L.append(f"# Validation report: {sc['name']}\n")
     acc = summary.get("acceptance", {})
     if acc.get("evaluated"):
-        L.append(f"**{verdict_line(summary)}**\n")
+        L.append(f"**{verdict_headline(summary)}**\n")
     L.append(f"Scenario `{sc.get('source')}`, speed {sc['speed_m_per_s']:.4g} m/s. Created "
              f"{summary.get('created_utc')}, wall time {fmt_seconds(summary.get('wall_s', 0))}.\n")
     if acc.get("evaluated"):
@@ -280,23 +280,32 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs: list[str] 
     return "\n".join(L)
 
 
-def verdict_line(summary: dict) -> str:
-    """``acceptance: PASS (bundled acceptance case one_axle_uic60)``, as the console ends.
+def verdict_headline(summary: dict) -> str:
+    """``acceptance: PASS (bundled acceptance case one_axle_uic60)``: the report's first line.
 
-    ``acceptance rule: FAIL (applied to <name>; failed: ...)`` for another scenario; the
-    unresolved quantities carry the passages that would resolve them.
+    ``acceptance rule: FAIL (applied to scenario <name>)`` for another scenario.
     """
     acc = summary["acceptance"]
     name = summary["scenario"]["name"]
-    case = acc.get("acceptance_case", True)
-    extra = [f"bundled acceptance case {name}" if case else f"applied to scenario {name}"]
+    if acc.get("acceptance_case", True):
+        return f"acceptance: {acc['verdict']} (bundled acceptance case {name})"
+    return f"acceptance rule: {acc['verdict']} (applied to scenario {name})"
+
+
+def verdict_line(summary: dict) -> str:
+    """The console's last line: :func:`verdict_headline` with the failed and unresolved ones.
+
+    Each unresolved quantity carries the passages that would resolve it.
+    """
+    acc = summary["acceptance"]
+    extra = []
     if acc.get("failed"):
         extra.append("failed: " + ", ".join(acc["failed"]))
     if acc.get("unresolved"):
         res = acc.get("resolve_passages", {})
         extra.append("unresolved, with the passages that would resolve it: " + ", ".join(
             f"{k} ~{res[k]}" if res.get(k) else k for k in acc["unresolved"]))
-    return f"{'acceptance' if case else 'acceptance rule'}: {acc['verdict']} ({'; '.join(extra)})"
+    return verdict_headline(summary) + "".join(f"; {e}" for e in extra)
 
 
 def _provenance(summary: dict) -> list[str]:
