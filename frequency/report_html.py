@@ -33,8 +33,8 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 _STYLE = (
     "body{font-family:sans-serif;max-width:1200px;margin:auto;padding:0 1em;line-height:1.35}"
     "table{border-collapse:collapse;margin:0.5em 0}"
-    "td,th{border:1px solid #bbb;padding:2px 6px;font-size:90%;text-align:right}"
-    "td:first-child,th:first-child{text-align:left}th{background:#eee}"
+    "td,th{border:1px solid #bbb;padding:2px 6px;font-size:90%;text-align:left}"
+    "td.num{text-align:right;font-variant-numeric:tabular-nums}th{background:#eee}"
     "img{max-width:100%}figure{margin:1em 0}figcaption{font-size:90%;color:#333}"
     "pre{background:#f4f4f4;padding:6px;overflow-x:auto;font-size:85%}"
     ".verdict{font-size:130%;font-weight:bold;padding:0.5em 0.8em;border-radius:4px;"
@@ -44,6 +44,7 @@ _STYLE = (
     ".verdict.unresolved{border-color:#b8860b;background:#fdf5e0}"
 )
 
+_NUMBER = re.compile(r"^[-+]?\d[\d.]*(e[-+]?\d+)?( \.\. [-+]?\d[\d.]*(e[-+]?\d+)?)?$")
 _VERDICT = re.compile(r"^\*\*((?:verdict|acceptance)[^*]*?):\s*([A-Z]+)(.*?)\*\*\s*$", re.I)
 
 
@@ -138,7 +139,9 @@ def markdown_to_html(md: str, title: str, image_dir: str | Path | None = None) -
                 in_table = True
                 out.append("<tr>" + "".join(f"<th>{_inline(c)}</th>" for c in cells) + "</tr>")
             else:
-                out.append("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in cells) + "</tr>")
+                out.append("<tr>" + "".join(
+                    f"<td class='num'>{_inline(c)}</td>" if _NUMBER.match(c)
+                    else f"<td>{_inline(c)}</td>" for c in cells) + "</tr>")
             continue
         if in_table:
             out.append("</table>")

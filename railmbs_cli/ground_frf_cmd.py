@@ -131,7 +131,8 @@ def run(args: argparse.Namespace) -> int:
         frf_estimates,
         soil_moduli,
     )
-    from frequency.ground.records import read_record
+    from frequency.ground.records import read_record, resolve_record_path
+    from railmbs_cli.tables import ground_frf_lines
 
     check_distances(*args.distances)
     rho, nu, source, notes = _soil_assumptions(args)
@@ -140,8 +141,8 @@ def run(args: argparse.Namespace) -> int:
         check_poisson_ratio(nu)
     out = ensure_out_dir(args.out)
     col = _column(args.column)
-    x = read_record(args.near, fs=args.fs, column=col, scale=args.scale)
-    y = read_record(args.far, fs=args.fs, column=col, scale=args.scale)
+    x = read_record(resolve_record_path(args.near), fs=args.fs, column=col, scale=args.scale)
+    y = read_record(resolve_record_path(args.far), fs=args.fs, column=col, scale=args.scale)
     dist = tuple(args.distances)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -197,25 +198,6 @@ def run(args: argparse.Namespace) -> int:
         ]
     for note in notes:
         print(f"warning: {note}", file=sys.stderr)
-    pct = f"{100 * gr.level:g} %"
-    n_txt = "fitted" if gr.n_fitted else "stated"
-    print(f"half-space fit {gr.f_lo:g}-{gr.f_hi:g} Hz ({args.estimator}), {pct} intervals "
-          f"({gr.uncertainty}), chi2/dof = {gr.chi2_dof:.3g}:")
-    print(f"  Rayleigh speed c_R = {gr.speed:.5g} +- {gr.speed_std:.2g} m/s "
-          f"[{gr.speed_interval[0]:.5g}, {gr.speed_interval[1]:.5g}]")
-    print(f"  damping ratio zeta = {gr.damping_ratio:.4g} +- {gr.damping_ratio_std:.2g} "
-          f"[{gr.damping_interval[0]:.4g}, {gr.damping_interval[1]:.4g}]")
-    print(f"  spreading n = {gr.n:.4g} +- {gr.n_std:.2g} ({n_txt}; 0.5 point load)")
-    if gr.poisson_fitted:
-        print(f"  Poisson ratio nu = {gr.poisson_ratio:.4g} +- {gr.poisson_ratio_std:.2g} "
-              f"[{gr.poisson_interval[0]:.4g}, {gr.poisson_interval[1]:.4g}] (fitted)")
-    else:
-        print(f"  Poisson ratio nu = {gr.poisson_ratio:.4g} (stated: {source})")
-    print(f"  c_s = {moduli['shear_wave_speed']:.5g} m/s, G = "
-          f"{moduli['shear_modulus'] / 1e6:.4g} MPa (rho = {rho:g} kg/m^3)")
-    if att is not None:
-        print(f"Bornitz far-field form {att.f_lo:g}-{att.f_hi:g} Hz: n = {att.n:.3g} +- "
-              f"{att.n_std:.2g}, zeta = {att.damping_ratio:.4g} +- "
-              f"{att.damping_ratio_std:.2g} (the paper's form; biased where k_R r is small)")
+    print(ground_frf_lines(gr, att, moduli, rho, source, args.estimator))
     print(f"written {len(written)} files to {out}/")
     return 0

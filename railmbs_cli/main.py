@@ -34,22 +34,38 @@ def _available() -> dict[str, ModuleType]:
     return mods
 
 
+#: the exit codes as ``railmbs -h`` and every command's ``-h`` state them (also in the README)
+EXIT_CODES_HELP = (
+    "exit codes: 0 success; 1 a validation verdict FAIL (validate); 2 bad input (one line on "
+    "stderr naming the key, option or file, the value and the unit); 3 a validation verdict "
+    "UNRESOLVED (validate: the ensemble cannot resolve a quantity; the report lists the passages "
+    "that would); 130 interrupted (Ctrl-C); 143 terminated (SIGTERM)."
+)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    """Return the top-level argument parser with every available sub-command."""
+    """Return the top-level argument parser with every available sub-command.
+
+    Every parser's epilog lists the exit codes (:data:`EXIT_CODES_HELP`).
+    """
     parser = argparse.ArgumentParser(
         prog="railmbs",
         description="Railway track and ground-borne vibration (frequency domain, time domain, "
         "validation).",
+        epilog=EXIT_CODES_HELP,
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for mod in _available().values():
         mod.add_parser(sub)
+    for p in sub.choices.values():
+        p.epilog = f"{p.epilog} {EXIT_CODES_HELP}" if p.epilog else EXIT_CODES_HELP
     return parser
 
 
 #: exit codes of every sub-command (also in the README and ``railmbs -h``)
-EXIT_OK, EXIT_FAIL, EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 130, 143
+EXIT_OK, EXIT_FAIL, EXIT_BAD_INPUT, EXIT_UNRESOLVED = 0, 1, 2, 3
+EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143
 
 
 class Terminated(KeyboardInterrupt):

@@ -11,6 +11,7 @@ from railmbs_cli.main import main
 from validation import pipeline
 
 sys.path.insert(0, str(Path(__file__).parent))
+from html_check import check_rendered, check_report_html  # noqa: E402
 from standin import standin_passage  # noqa: E402
 
 
@@ -33,6 +34,18 @@ def test_pipeline_with_standin_writes_report(tmp_path):
     assert "sleeper_passing" in js["cases"]["discrete"]
     assert js["software"]["numpy"]
     assert "<table>" in (tmp_path / "report.html").read_text()
+    # self-contained: the six figures embedded (PNG), the verdict first, provenance, no "issue 4"
+    page = check_report_html(tmp_path / "report.html", min_images=6)
+    verdict = page["ids"]["verdict"]
+    assert verdict.startswith("acceptance: ") and js["acceptance"]["verdict"] in verdict
+    text = page["text"]
+    assert text.index(verdict) < text.index("continuous support (")
+    assert "issue 4" not in text and "Provenance" in text and "code version" in text
+    # one wall time: the report states the one of validation.json
+    from frequency.formatting import fmt_seconds
+
+    assert f"wall time {fmt_seconds(js['wall_s'])}" in (tmp_path / "report.md").read_text()
+    check_rendered(tmp_path / "report.html", "validate_report", tmp_path, verdict)
 
 
 def test_cli_validate_and_linearity_with_standin(tmp_path, capsys):

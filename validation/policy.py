@@ -90,7 +90,7 @@ class Tolerance:
 
 
 TOLERANCES: dict[str, Tolerance] = {
-    "Q": Tolerance(0.02, 0.03, "the acceptance quantity (issue 4): both models solve the same "
+    "Q": Tolerance(0.02, 0.03, "the primary acceptance quantity: both models solve the same "
                    "linear vehicle-contact-track system; what differs is numerics (time step, FE "
                    "rail, lumped support, finite track with damped ends)"),
     "v1": Tolerance(0.02, 0.03, "rail deflection under the wheel = receptance x Q: same "

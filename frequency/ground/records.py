@@ -19,7 +19,12 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Record", "RecordError", "read_record", "check_pair"]
+__all__ = ["Record", "RecordError", "read_record", "check_pair", "resolve_record_path",
+           "SAMPLE_RECORDS"]
+
+#: the bundled sample records (package data of ``railmbs_scenarios``, synthesised by
+#: ``scenarios/make_ground_records.py`` from the half-space model; true soil in their header)
+SAMPLE_RECORDS = ("ground_near_8m.csv", "ground_far_24m.csv")
 
 
 class RecordError(ValueError):
@@ -48,6 +53,21 @@ class Record:
     def duration(self) -> float:
         """Record length n / fs [s]."""
         return self.data.size / self.fs
+
+
+def resolve_record_path(path: str | Path) -> Path:
+    """The file a record argument names: the path itself, or a bundled sample record.
+
+    A name of :data:`SAMPLE_RECORDS` that is not a file in the current folder is read from the
+    installed package data, so ``railmbs ground-frf ground_near_8m.csv ground_far_24m.csv``
+    runs from any directory.
+    """
+    p = Path(path)
+    if not p.exists() and p.name == str(path) and p.name in SAMPLE_RECORDS:
+        from frequency.scenario import bundled_dir
+
+        return bundled_dir() / p.name
+    return p
 
 
 def _rate_from_time(t: np.ndarray, where: str) -> float:

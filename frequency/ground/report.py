@@ -60,9 +60,8 @@ def markdown(summary: dict[str, Any], figures: Sequence[str] = (), source: str |
          f"Train at {fmt_number(summary['speed_m_s'] * 3.6, 'km/h')}; band "
          f"{fmt_number(band[0])}..{fmt_number(band[1], 'Hz')}; "
          f"{info.get('soil_model', 'half-space')} with shear-wave speed "
-         f"{fmt_number(soil['shear_wave_speed'], 'm/s')}, density "
-         f"{fmt_number(soil['density'], 'kg/m^3')}, damping ratio "
-         f"{fmt_number(soil['shear_damping'])}.", ""]
+         f"{soil['shear_wave_speed']:g} m/s, density {soil['density']:g} kg/m^3, damping "
+         f"ratio {soil['shear_damping']:g} (as given).", ""]
     rows = []
     for j, dist in enumerate(d):
         rows.append([f"{dist:g}", fmt_number(1e3 * r["velocity_m_s"][j]),
@@ -94,7 +93,8 @@ def markdown(summary: dict[str, Any], figures: Sequence[str] = (), source: str |
              ["wheel correlation", str(info.get("wheel_correlation"))],
              ["Rayleigh-wave speed of the half-space",
               fmt_number(info.get("halfspace_rayleigh_speed_m_s"), "m/s")],
-             ["Poisson ratio", fmt_number(soil.get("poisson_ratio"))],
+             ["Poisson ratio", "-" if soil.get("poisson_ratio") is None
+              else f"{soil['poisson_ratio']:g}"],
              ["damping convention", str(info.get("damping_convention"))]]
     L += md_table(["item", "value"], rows2)
     L.append("")
