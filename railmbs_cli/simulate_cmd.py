@@ -33,7 +33,9 @@ def run(args: argparse.Namespace) -> int:
     """Simulate, write the files and print the sigmas and contact statistics."""
     from frequency.defects import parse_defect
     from frequency.scenario import load_scenario
+    from frequency.formatting import fmt_number, fmt_seconds
     from railmbs.simulate import simulate
+    from railmbs_cli.tables import simulate_table
 
     sc = load_scenario(args.scenario, args.overrides)
     defects = None
@@ -46,20 +48,14 @@ def run(args: argparse.Namespace) -> int:
     i = res.info
     for note in i.get("warnings", []):
         print(f"warning: {note}", file=sys.stderr)
-    print(f"scenario {sc.name}: {i['support']} support, {i['speed'] * 3.6:.1f} km/h, "
+    print(f"scenario {sc.name}: {i['support']} support, {fmt_number(i['speed'] * 3.6, 'km/h')}, "
           f"{i['contact']} contact, {i['dof']} DOF, {i['steps']} steps of {i['time_step']:g} s, "
-          f"{i['wall_dynamic']:.1f} s wall ({i['simulated_s_per_wall_s']:.2f} simulated s per "
-          f"wall s)")
-    p = res.wheel_positions.size
-    print(f"{'quantity':<10} {'unit':<6} " + " ".join(f"{'w' + str(j + 1):>11}" for j in range(p)))
-    from railmbs.results import UNITS
-
-    for k in res.wheel:
-        print(f"{'sigma ' + k:<10} {UNITS[k]:<6} "
-              + " ".join(f"{v:11.4g}" for v in res.sigma(k)))
+          f"wall time {fmt_seconds(i['wall_dynamic'])} ({i['simulated_s_per_wall_s']:.2f} "
+          "simulated s per wall s)")
+    print(simulate_table(res))
     cs = res.contact_statistics()
-    print("contact loss fraction: " + ", ".join(f"{v:.3g}" for v in cs["loss_fraction"])
-          + "; Q min/max [kN]: " + ", ".join(f"{a / 1e3:.1f}/{b / 1e3:.1f}"
+    print("contact loss time fraction [-]: " + ", ".join(fmt_number(v) for v in cs["loss_fraction"])
+          + "; Q min/max [kN]: " + ", ".join(f"{fmt_number(a / 1e3)}/{fmt_number(b / 1e3)}"
                                              for a, b in zip(cs["Q_min"], cs["Q_max"])))
     print(f"written to {out}/")
     return 0

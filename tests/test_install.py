@@ -97,3 +97,9 @@ def test_readme_commands_after_plain_install(installed: Path, tmp_path: Path) ->
                         parse_constant=lambda c: None)
     assert report
     assert (tmp_path / "out/validate/report.html").is_file()
+    # the README's ground-frf example on the bundled sample records (package data)
+    r = _run([str(installed / "railmbs"), "ground-frf", "ground_near_8m.csv",
+              "ground_far_24m.csv", "--distances", "8", "24", "-o", "out/ground-frf",
+              "--no-figures"], cwd=tmp_path, env=env)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert json.loads((tmp_path / "out/ground-frf/summary.json").read_text())["soil"]
