@@ -33,6 +33,9 @@ __all__ = [
 ]
 
 
+_LEGEND_TITLE = "distance from the track"
+
+
 def _labels(distances: np.ndarray | Sequence[float]) -> list[str]:
     return [f"{d:g} m" for d in distances]
 
@@ -43,7 +46,7 @@ def _finish(fig: Figure, ax: Axes, xlabel: str, ylabel: str, title: str) -> Figu
     ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
+    ax.legend(title=_LEGEND_TITLE, fontsize="small")
     fig.tight_layout()
     return fig
 
@@ -58,13 +61,13 @@ def green_figure(f_hz: np.ndarray, distances: np.ndarray | Sequence[float], gree
         ax[1].plot(f_hz, np.unwrap(np.angle(green[:, j])), label=lab)
         if h_eq31 is not None:
             ax[2].loglog(f_hz, np.abs(h_eq31[:, j]), label=lab)
-    ax[0].set_ylabel("|G| [m/N]")
-    ax[1].set_ylabel("phase G [rad]")
+    ax[0].set_ylabel("receptance |G| [m/N]")
+    ax[1].set_ylabel("phase of G [rad]")
     ax[0].set_title("Half-space surface receptance (footprint load)")
     if h_eq31 is not None:
         ax[2].set_ylabel("|H| = |w / v2| [-]")
-    ax[-1].set_xlabel("frequency [Hz]")
-    ax[0].legend()
+    ax[-1].set_xlabel("frequency f [Hz]")
+    ax[0].legend(title=_LEGEND_TITLE, fontsize="small")
     for a in ax:
         a.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
@@ -77,7 +80,7 @@ def psd_figure(f_hz: np.ndarray, distances: np.ndarray | Sequence[float], psd: n
     fig, ax = plt.subplots(figsize=(7, 4))
     for j, lab in enumerate(_labels(distances)):
         ax.loglog(f_hz, psd[:, j], label=lab)
-    return _finish(fig, ax, "frequency [Hz]", f"{quantity} PSD [{unit}]",
+    return _finish(fig, ax, "frequency f [Hz]", f"{quantity} PSD [{unit}]",
                    f"Ground surface {quantity} PSD during the passage (one-sided)")
 
 
@@ -93,9 +96,9 @@ def third_octave_figure(bands: dict[str, np.ndarray], distances: np.ndarray | Se
     ax.set_xticks(x)
     ax.set_xticklabels([f"{v:g}" for v in bands["nominal"]], rotation=90)
     ax.set_xlabel("one-third-octave band centre [Hz]")
-    ax.set_ylabel(f"level [dB {reference_label}]")
+    ax.set_ylabel(f"velocity level Lv [dB {reference_label}]")
     ax.grid(True, axis="y", alpha=0.3)
-    ax.legend()
+    ax.legend(title=_LEGEND_TITLE, fontsize="small")
     fig.tight_layout()
     return fig
 
@@ -108,7 +111,7 @@ def records_figure(x: Record, y: Record, labels: Sequence[str] = ("input", "outp
         a.plot(np.arange(rec.data.size) / rec.fs, rec.data, lw=0.5)
         a.set_ylabel(f"{lab} [{unit}]")
         a.grid(True, alpha=0.3)
-    ax[-1].set_xlabel("time [s]")
+    ax[-1].set_xlabel("time t [s]")
     fig.tight_layout()
     return fig
 
@@ -119,7 +122,7 @@ def record_psd_figure(cs: CrossSpectra, labels: Sequence[str] = ("input", "outpu
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.semilogy(cs.f_hz, cs.sxx, label=labels[0])
     ax.semilogy(cs.f_hz, cs.syy, label=labels[1])
-    return _finish(fig, ax, "frequency [Hz]", f"PSD [{unit}]",
+    return _finish(fig, ax, "frequency f [Hz]", f"PSD [{unit}]",
                    f"Welch, {cs.window} window, {cs.nperseg} samples, {cs.n_averages} averages")
 
 
@@ -134,7 +137,7 @@ def frf_figure(est: FrfEstimates, band: tuple[float, float] | None = None) -> Fi
     ax[1].plot(est.f_hz, est.coherence)
     ax[1].set_ylabel("coherence [-]")
     ax[1].set_ylim(0, 1.05)
-    ax[1].set_xlabel("frequency [Hz]")
+    ax[1].set_xlabel("frequency f [Hz]")
     if band is not None:
         for a in ax:
             a.axvspan(*band, color="0.9", zorder=0)
@@ -151,7 +154,7 @@ def floors_figure(f_hz: np.ndarray, distances: np.ndarray | Sequence[float],
     ax.loglog(f_hz, ground_psd_v[:, 0], "k", lw=1.5, label="free field")
     for n in range(floor_psd_v.shape[2]):
         ax.loglog(f_hz, floor_psd_v[:, 0, n], lw=0.9, label=f"floor {n + 1}")
-    return _finish(fig, ax, "frequency [Hz]", "velocity PSD [(m/s)^2/Hz]",
+    return _finish(fig, ax, "frequency f [Hz]", "velocity PSD [(m/s)^2/Hz]",
                    f"Building at {distances[0]:g} m: floor mid-span response")
 
 
