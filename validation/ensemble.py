@@ -28,6 +28,8 @@ from typing import Callable, ParamSpec, TypeVar
 
 import numpy as np
 
+from frequency.formatting import plural
+from frequency.status import status, tqdm_disable
 from validation.records import PassageRecord, load_record, save_record
 
 _P = ParamSpec("_P")
@@ -331,7 +333,12 @@ def run_ensembles(specs: Mapping[str, tuple[Task, int, int, EnsembleStore]],
         if progress:
             from tqdm import tqdm
 
-            bar = tqdm(total=total, initial=total - todo_count, desc=desc, unit="passage")
+            status(f"{desc}: {plural(todo_count, 'passage')} to run"
+                   + (f", {total - todo_count} stored ones reused" if total > todo_count else ""))
+            # a bar on a terminal; in a log (no terminal) a status line per tenth instead
+            bar = tqdm(total=total, initial=total - todo_count, desc=desc, unit="passage",
+                       disable=tqdm_disable(progress))
+        step, done = max(1, todo_count // 10), 0
         with ctx as (ex, label):
             futs = {}
             for key, (task, n, seeds, store, have, todo) in plan.items():
@@ -346,8 +353,11 @@ def run_ensembles(specs: Mapping[str, tuple[Task, int, int, EnsembleStore]],
                 else:
                     plan[key][3].save(rec)
                     computed[key].append(i)
+                done += 1
                 if bar is not None:
                     bar.update(1)
+                    if bar.disable and (done % step == 0 or done == todo_count):
+                        status(f"{desc}: {done} of {todo_count} run")
         if bar is not None:
             bar.close()
     wall = time.perf_counter() - t0
