@@ -36,7 +36,7 @@ def test_ground_command_default_scenario(tmp_path, capsys):
     # velocity PSD column equals (2 pi f)^2 times the displacement PSD column
     iw, iv = head.index("S_w_6m [m^2/Hz]"), head.index("S_v_6m [(m/s)^2/Hz]")
     assert np.allclose(data[:, iv], (2 * np.pi * data[:, 0]) ** 2 * data[:, iw], rtol=1e-6)
-    assert "KB_eff mm/s" in capsys.readouterr().out
+    assert "KB_eff [mm/s]" in capsys.readouterr().out
 
 
 def test_ground_command_errors(tmp_path, capsys):

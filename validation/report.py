@@ -152,13 +152,13 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs: list[str] 
         for n, q in c["quantities"].items():
             if q["sigma_measure"] == "band":
                 b = q["sigma_band_hz"]
-                L.append(f"\n{n} (band): sigma compared over {b[0]:.3g}-{b[1]:.4g} Hz "
-                         f"(wavelengths {c['speed_m_per_s'] / b[1]:.3g}-"
+                L.append(f"\n{n} (band): sigma compared over {b[0]:.3g}..{b[1]:.4g} Hz "
+                         f"(wavelengths {c['speed_m_per_s'] / b[1]:.3g}.."
                          f"{c['speed_m_per_s'] / b[0]:.3g} m), which the {c['window_s']:.3g} s "
                          f"window resolves; it holds {100 * q['band_variance_share_fd']:.3g} % "
                          f"of the FD variance over the window. Whole window: TD/FD "
                          f"{q['ratio_window']:.4f}, CI "
-                         f"{q['ci_low_window'] / q['sigma_fd_window']:.4f}-"
+                         f"{q['ci_low_window'] / q['sigma_fd_window']:.4f} .. "
                          f"{q['ci_high_window'] / q['sigma_fd_window']:.4f} of sigma FD "
                          f"{_fmt(q['sigma_fd_window'], q['unit'])} (stated level; not judged).")
         L.append("")
