@@ -87,7 +87,7 @@ def markdown(res: FrequencyResult, figures: Sequence[str] = (), source: str | No
     L.append("")
     quad = res.quadrature
     if quad is not None:
-        L += [f"Sigmas integrated over {fmt_number(quad.band_hz[0])}..."
+        L += [f"Sigmas integrated over {fmt_number(quad.band_hz[0])}.."
               f"{fmt_number(quad.band_hz[1], 'Hz')} with {quad.points} model evaluations, "
               f"estimated relative error < {quad.max_sigma_relative_error:.1g} (independent of "
               f"the {res.f_hz.size}-point output grid of the PSD files).", ""]

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 
 import numpy as np
 import pytest
@@ -100,7 +101,8 @@ def test_ground_frf_command_fits_synthetic_records(tmp_path, capsys):
     assert all(w.startswith("far-field fits") for w in s["warnings"])
     assert s["welch"]["window"] == "hann" and s["welch"]["resolution_hz"] == pytest.approx(0.5)
     printed = capsys.readouterr().out
-    assert "damping ratio zeta" in printed and "(fitted)" in printed
+    assert "damping ratio zeta" in printed and "Poisson ratio nu" in printed
+    assert re.search(r"Poisson ratio nu .* fitted", printed)
     for name in ("frf.csv", "phase_velocity.csv", "records.png", "psd.png", "frf.png"):
         assert (out / name).is_file(), name
     head, data = _read_csv(out / "frf.csv")
