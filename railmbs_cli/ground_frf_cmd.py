@@ -27,10 +27,12 @@ def add_parser(sub: Subparsers) -> None:
     p = sub.add_parser(
         "ground-frf", help="ground FRF, Rayleigh speed and damping from two records (Fig. 3.1)",
         description="Welch spectra (one window and segment for all), |H|^2 = S_yy/S_xx, H1, H2, "
-        "coherence; Rayleigh-wave speed from the cross-spectrum phase; spreading exponent and "
-        "damping ratio and spreading exponent by fitting the ratio of the exact half-space "
-        "Green's functions at the two distances (jackknife intervals), with the paper's "
-        "far-field form r^-n exp(-alpha r) (Bornitz) reported beside it.",
+        "coherence; Rayleigh-wave speed from the cross-spectrum phase; damping ratio and "
+        "spreading exponent by fitting the ratio of the exact half-space Green's functions at "
+        "the two distances (jackknife intervals), with the paper's far-field form "
+        "r^-n exp(-alpha r) (Bornitz) reported beside it. Records: CSV with a header row and a "
+        "'time' column [s] (or --fs), WAV or .npy. Try it on the bundled sample records: "
+        "railmbs ground-frf ground_near_8m.csv ground_far_24m.csv --distances 8 24.",
     )
     p.add_argument("near", type=Path, help="input record (nearer to the track)")
     p.add_argument("far", type=Path, help="output record (farther from the track)")
