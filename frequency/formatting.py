@@ -50,11 +50,18 @@ def fmt_number(x: float | None, unit: str = "", digits: int = 4) -> str:
 
 
 def fmt_range(lo: float, hi: float, unit: str = "", digits: int = 4) -> str:
-    """Interval ``lo .. hi`` with both ends in the same notation (scientific if either needs it)."""
-    if all(math.isfinite(v) and _plain(v) for v in (lo, hi)):
-        s = f"{fmt_number(lo, digits=digits)} .. {fmt_number(hi, digits=digits)}"
-    else:
-        s = f"{lo:.{digits - 1}e} .. {hi:.{digits - 1}e}"
+    """Interval ``lo .. hi`` with both ends in the same notation (scientific if either needs it).
+
+    A narrow interval gets more digits (up to 8) until its two ends print differently.
+    """
+    for d in range(digits, 9):
+        if all(math.isfinite(v) and _plain(v) for v in (lo, hi)):
+            a, b = fmt_number(lo, digits=d), fmt_number(hi, digits=d)
+        else:
+            a, b = f"{lo:.{d - 1}e}", f"{hi:.{d - 1}e}"
+        if a != b or lo == hi:
+            break
+    s = f"{a} .. {b}"
     return f"{s} {unit}" if unit else s
 
 

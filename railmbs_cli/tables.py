@@ -41,14 +41,16 @@ def quantity_legend(names: Sequence[str], indent: str = "") -> str:
 
 
 def _columns(header: Sequence[str], rows: Sequence[Sequence[str]], indent: str = "",
-             left: int = 2) -> str:
-    """Right-aligned columns (the first ``left`` left-aligned) under a header."""
+             left: int = 2, left_last: bool = False) -> str:
+    """Right-aligned columns (the first ``left``, and the last if ``left_last``, left-aligned)."""
     widths = [max(len(h), *(len(r[j]) for r in rows)) if rows else len(h)
               for j, h in enumerate(header)]
 
     def line(cells: Sequence[str]) -> str:
-        return indent + "  ".join(c.ljust(w) if j < left else c.rjust(w)
-                                  for j, (c, w) in enumerate(zip(cells, widths))).rstrip()
+        last = len(widths) - 1
+        return indent + "  ".join(
+            c.ljust(w) if j < left or (left_last and j == last) else c.rjust(w)
+            for j, (c, w) in enumerate(zip(cells, widths))).rstrip()
 
     return "\n".join([line(header)] + [line(r) for r in rows])
 
@@ -186,30 +188,32 @@ def ground_frf_lines(gr: Any, att: Any, moduli: dict[str, float], rho: float, so
     out = [f"half-space fit {fmt_number(gr.f_lo)}..{fmt_number(gr.f_hi, 'Hz')} ({estimator}), "
            f"{pct} intervals ({gr.uncertainty}), chi2/dof = {fmt_number(gr.chi2_dof)}:"]
     head = ["property", "unit", "value", "std. error", f"{pct} interval", "note"]
-    rows = [["Rayleigh speed c_R", "m/s", fmt_number(gr.speed), fmt_number(gr.speed_std),
+    rows = [["Rayleigh speed c_R", "m/s", fmt_number(gr.speed, digits=5),
+             fmt_number(gr.speed_std, digits=2),
              fmt_range(*gr.speed_interval), ""],
             ["damping ratio zeta", "-", fmt_number(gr.damping_ratio),
-             fmt_number(gr.damping_ratio_std), fmt_range(*gr.damping_interval), ""],
-            ["spreading n", "-", fmt_number(gr.n), fmt_number(gr.n_std), "",
+             fmt_number(gr.damping_ratio_std, digits=2), fmt_range(*gr.damping_interval), ""],
+            ["spreading n", "-", fmt_number(gr.n), fmt_number(gr.n_std, digits=2), "",
              f"{n_txt}; 0.5 point load"]]
     if gr.poisson_fitted:
         rows.append(["Poisson ratio nu", "-", fmt_number(gr.poisson_ratio),
-                     fmt_number(gr.poisson_ratio_std), fmt_range(*gr.poisson_interval),
+                     fmt_number(gr.poisson_ratio_std, digits=2), fmt_range(*gr.poisson_interval),
                      "fitted"])
     else:
         rows.append(["Poisson ratio nu", "-", fmt_number(gr.poisson_ratio), "", "",
                      f"stated: {source}"])
-    rows.append(["shear-wave speed c_s", "m/s", fmt_number(moduli["shear_wave_speed"]), "", "",
-                 ""])
+    rows.append(["shear-wave speed c_s", "m/s",
+                 fmt_number(moduli["shear_wave_speed"], digits=5), "", "", ""])
     rows.append(["shear modulus G", "MPa", fmt_number(moduli["shear_modulus"] / 1e6), "", "",
                  f"rho = {rho:g} kg/m^3"])
-    out.append(_columns(head, rows, indent="  "))
+    out.append(_columns(head, rows, indent="  ", left=2, left_last=True))
     if att is not None:
         out.append(_wrap(f"Bornitz far-field form {fmt_number(att.f_lo)}.."
                          f"{fmt_number(att.f_hi, 'Hz')}: n = {fmt_number(att.n)} +- "
-                         f"{fmt_number(att.n_std)}, zeta = {fmt_number(att.damping_ratio)} +- "
-                         f"{fmt_number(att.damping_ratio_std)} (the paper's form; biased where "
-                         "k_R r is small)"))
+                         f"{fmt_number(att.n_std, digits=2)}, zeta = "
+                         f"{fmt_number(att.damping_ratio)} +- "
+                         f"{fmt_number(att.damping_ratio_std, digits=2)} (the paper's form; "
+                         "biased where k_R r is small)"))
     return "\n".join(out)
 
 

@@ -34,6 +34,7 @@ def test_numbers_one_format():
     # an interval never mixes notations (the "9.835e-04-0.001285")
     assert fmt_range(9.835e-4, 0.001285) == "9.835e-04 .. 1.285e-03"
     assert fmt_range(1.786, 2.274, "kN") == "1.786 .. 2.274 kN"
+    assert fmt_range(167.75, 167.77) == "167.75 .. 167.77"  # narrow: digits until they differ
     assert plural(1, "wheel") == "1 wheel" and plural(4, "wheel") == "4 wheels"
     assert fmt_seconds(257.7) == "258 s" and fmt_seconds(0.306) == "0.31 s"
 
