@@ -102,11 +102,11 @@ def sweep_figure(ds: xr.Dataset, names: Sequence[str] = ("Q", "Q1", "Q2", "v1"))
     """Sigma of some quantities (wheel 1) against the first swept key of a sweep Dataset.
 
     One curve per value of the other swept keys, labelled ``key = value unit``; the legend sits
-    to the right of the panels, off the data.
+    below the panels, off the data.
     """
     dim = [d for d in ds["sigma_Q"].dims if d != "wheel"][0]
     names = [n for n in names if f"sigma_{n}" in ds]
-    fig, axes = plt.subplots(len(names), 1, sharex=True, figsize=(8.5, 2.3 * len(names)),
+    fig, axes = plt.subplots(len(names), 1, sharex=True, figsize=(7.5, 2.3 * len(names)),
                              squeeze=False)
     axes = axes[:, 0]
     if dim == "case":  # zip mode: plot against the first swept key's values
@@ -124,7 +124,8 @@ def sweep_figure(ds: xr.Dataset, names: Sequence[str] = ("Q", "Q1", "Q2", "v1"))
                 sel = dict(zip(other, idx))
                 labels.append(", ".join(
                     f"{ds[d].attrs.get('key', d)} = {ds[d].values[i]:.4g}"
-                    + (f" {ds[d].attrs['units']}" if ds[d].attrs.get("units") else "")
+                    + (f" {ds[d].attrs['units']}"
+                       if ds[d].attrs.get("units", "-") not in ("", "-") else "")
                     for d, i in sel.items()))
                 ax.plot(ds[x_dim].values, da.isel(sel).values, marker="o", label=labels[-1])
             handles = ax.get_legend_handles_labels()[0]
@@ -135,18 +136,19 @@ def sweep_figure(ds: xr.Dataset, names: Sequence[str] = ("Q", "Q1", "Q2", "v1"))
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel(coord_label(ds, x_dim))
     fig.suptitle(f"Sweep of {ds.attrs.get('scenario', '')}: standard deviations under wheel 1")
+    fig.tight_layout()
     if handles:
-        fig.legend(handles, [h.get_label() for h in handles], loc="center left",
-                   bbox_to_anchor=(0.70, 0.5), fontsize="small", frameon=False)
-        fig.tight_layout(rect=(0, 0, 0.69, 1))
-    else:
-        fig.tight_layout()
+        labels = [str(h.get_label()) for h in handles]
+        ncol = 1 if max(len(t) for t in labels) > 40 else min(4, len(labels))
+        # below the panels, off the data; save_sweep_figure keeps it (bbox_inches="tight")
+        fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=ncol,
+                   fontsize="small", frameon=False)
     return fig
 
 
 def save_sweep_figure(ds: xr.Dataset, path: str | Path) -> Path:
     """Write :func:`sweep_figure` to ``path``."""
     fig = sweep_figure(ds)
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
     plt.close(fig)
     return Path(path)
