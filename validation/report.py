@@ -96,7 +96,8 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs: list[str] 
                      "it if the model is right): " + ", ".join(
                          f"{k} ({_fmt(acc['resolve_passages'].get(k))})"
                          for k in acc["unresolved"]))
-        L.append("- primary quantity: " + ", ".join(f"{c} {s}" for c, s in acc["primary"].items()))
+        L.append(f"- primary quantity {acc['rule'].get('primary', '')}: " + ", ".join(
+            f"{c} support {s}" for c, s in acc["primary"].items()))
         L.append("")
     for w in summary.get("warnings", []):
         L.append(f"- warning: {w}")
