@@ -732,12 +732,12 @@ def _field_unit(model: type[BaseModel], loc: tuple) -> str:
 
 
 def key_unit(path: str) -> str:
-    """Unit of the scenario key ``path`` (``track.railpad.stiffness`` -> ``N/m``), or ''.
+    """SI unit of the scenario key ``path`` (``track.railpad.stiffness`` -> ``N/m``), or ''.
 
-    Taken from the field's description, as the error messages do; list items are addressed by
+    Read from the field's description, as the error messages do; list items are addressed by
     index (``train.units.0.count``).
     """
-    loc = tuple(int(k) if k.isdigit() else k for k in path.split("."))
+    loc = tuple(int(p) if p.isdigit() else p for p in path.split("."))
     return _field_unit(Scenario, loc)
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import itertools
 import json
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Hashable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -23,7 +23,7 @@ from frequency.model import solve
 from frequency.scenario import parse_value
 
 __all__ = ["sweep_cases", "run_sweep", "parse_param", "sweep_summary", "sweep_table",
-           "write_sweep"]
+           "write_sweep", "coord_label"]
 
 
 def parse_param(text: str) -> tuple[str, list[Any]]:
@@ -110,13 +110,18 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
     import xarray as xr
     from tqdm import tqdm
 
+    from frequency.formatting import plural
+    from frequency.status import status, tqdm_disable
+
     base = scenario_from_dict(data)
     params = parameters if parameters is not None else dict(base.sweep.parameters)
     if not params:
         raise ScenarioError("nothing to sweep: give [sweep.parameters] or --param path=values")
     mode = mode or base.sweep.mode
     cases = sweep_cases(data, params, mode)
-    results = [solve(sc) for _, sc in tqdm(cases, desc="sweep", disable=not progress)]
+    status(f"sweep: solving {plural(len(cases), 'case')}", progress)
+    results = [solve(sc) for _, sc in tqdm(cases, desc="sweep", unit="case",
+                                           disable=tqdm_disable(progress))]
     p = results[0].n_wheels
     if any(r.n_wheels != p for r in results):
         raise ScenarioError("all sweep cases must have the same number of wheels")
@@ -246,3 +251,11 @@ def write_sweep(ds: Any, out: str | Path, figures: bool = True) -> list[Path]:
     summary["files"] = outputs.describe_files(written + [out / "summary.json"])
     written.append(outputs.write_json(out / "summary.json", summary))
     return written
+
+
+def coord_label(ds: Any, dim: Hashable) -> str:
+    """``track.railpad.stiffness_per_length [N/m^2]``: key path and unit of a sweep coordinate."""
+    attrs = ds[dim].attrs
+    unit = attrs.get("units", "")
+    unit = "" if unit == "1" else unit
+    return f"{attrs.get('key', dim)}" + (f" [{unit}]" if unit else "")

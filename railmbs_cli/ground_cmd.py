@@ -7,11 +7,12 @@ form, with a warning on stderr and in ``summary.json``).
 The scenario must have a ``[ground]`` section (soil, receivers): there are no silent default
 soil values, because the result scales directly with them (the bundled default scenario has one,
 for the paper's Bratislava site). Writes ``ground_frf.csv``, ``psd.csv``, ``third_octave.csv``,
-``summary.json`` and PNG figures.
+``summary.json``, PNG figures and ``report.html`` (self-contained) with ``report.md``.
 """
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import warnings
 from typing import Any
@@ -49,7 +50,10 @@ def run(args: argparse.Namespace) -> int:
     """Predict and write the ground vibration; prints a table per distance."""
     # imported here: every command's parser is built at each start (railmbs_cli.main)
     from frequency import load_scenario, solve
+    from frequency.formatting import fmt_number, plural
+    from frequency.ground import report as ground_report
     from frequency.ground.track_to_ground import predict
+    from railmbs_cli import tables
 
     sc = load_scenario(args.scenario, args.overrides)
     if sc.ground is None:
@@ -91,39 +95,41 @@ def run(args: argparse.Namespace) -> int:
             written.append(gp.save(gp.floors_figure(f, d, pred.psd_v, pred.floor_psd_v),
                                    out / "floors_velocity.png"))
 
+    summary = json.loads((out / "summary.json").read_text())  # as written (strict JSON)
+    written += ground_report.write(summary, out, written, source=args.scenario or sc.name,
+                                   overrides=args.overrides)
     for note in pred.info["band_notes"]:
         print(f"note: {note}")
     info = pred.info
     print(f"source: {info['source_model']}, rails {info['rails']} (PSD factor "
           f"{info['rail_psd_factor']:g}), footprint pressure {info['footprint_pressure']}")
-    print(f"scenario {sc.name}: {res.speed * 3.6:.1f} km/h, {res.n_wheels} wheels, "
-          f"{pred.info['soil_model']} (c_s {sc.ground.shear_wave_speed:g} m/s, zeta_s "
-          f"{sc.ground.shear_damping:g}), {f[0]:.4g}-{f[-1]:.4g} Hz")
-    print(f"{'distance':>9} {'v_rms mm/s':>11} {'Lv dB':>7} {'a_rms m/s2':>11} "
-          f"{'KB_eff mm/s':>12}")
+    print(f"scenario {sc.name}: {fmt_number(res.speed * 3.6, 'km/h')}, "
+          f"{plural(res.n_wheels, 'wheel')}, {pred.info['soil_model']} (c_s "
+          f"{sc.ground.shear_wave_speed:g} m/s, zeta_s {sc.ground.shear_damping:g}), "
+          f"{fmt_number(f[0])}..{fmt_number(f[-1], 'Hz')}")
     lv = pred.levels()
-    for j, dist in enumerate(d):
-        print(f"{dist:9.3g} {lv.velocity[j] * 1e3:11.4g} {lv.velocity_level_db[j]:7.1f} "
-              f"{lv.acceleration[j]:11.4g} {lv.kb_eff[j] * 1e3:12.4g}")
+    print(tables.ground_table(d, {"velocity": lv.velocity, "acceleration": lv.acceleration,
+                                  "kb_eff": lv.kb_eff}, lv.velocity_level_db))
     if moving is not None:
         cr = moving.critical
         print(f"moving loads (smeared track on the half-space): critical speed "
               f"{cr['speed_m_s']:.4g} m/s ({cr['speed_m_s'] * 3.6:.4g} km/h, c_R "
               f"{cr['rayleigh_speed_m_s']:.4g} m/s); the train runs at "
               f"{res.speed / cr['speed_m_s']:.2f} of it")
-        print(f"{'distance':>9} {'part':>13} {'v_rms mm/s':>11} {'KB_eff mm/s':>12} "
-              f"{'KB_Fmax mm/s':>13} {'max Lv dB':>10}")
+        print(f"{'distance [m]':>12} {'part':>13} {'v_rms [mm/s]':>13} {'KB_eff [mm/s]':>14} "
+              f"{'KB_F,max [mm/s]':>16} {'max Lv [dB re 1e-9 m/s]':>24}")
         lvm = moving.levels()
         for j, dist in enumerate(d):
             for part in ("quasi_static", "dynamic", "total"):
-                print(f"{dist:9.3g} {part:>13} {moving.v_rms[part][j] * 1e3:11.4g} "
-                      f"{moving.kb_eff[part][j] * 1e3:12.4g} "
-                      f"{moving.kb_f_max[part][j] * 1e3:13.4g} "
-                      f"{np.nanmax(lvm[part][:, j]):10.1f}")
+                print(f"{dist:12g} {part:>13} {fmt_number(moving.v_rms[part][j] * 1e3):>13} "
+                      f"{fmt_number(moving.kb_eff[part][j] * 1e3):>14} "
+                      f"{fmt_number(moving.kb_f_max[part][j] * 1e3):>16} "
+                      f"{np.nanmax(lvm[part][:, j]):24.1f}")
         for note in moving.notes:
             if note not in pred.info["band_notes"]:
                 print(f"note: {note}")
-    print(f"written {len(written)} files to {out}/")
+    print(f"written {plural(len(written), 'file')} to {out}/ (report.html: the report with its "
+          "figures)")
     for w in warning_lines:
         print(f"warning: {w}", file=sys.stderr)
     return EXIT_OK

@@ -32,10 +32,12 @@ def add_parser(sub: Subparsers) -> None:
     p = sub.add_parser(
         "ground-frf", help="ground FRF, Rayleigh speed and damping from two records (Fig. 3.1)",
         description="Welch spectra (one window and segment for all), |H|^2 = S_yy/S_xx, H1, H2, "
-        "coherence; Rayleigh-wave speed from the cross-spectrum phase; spreading exponent and "
-        "damping ratio and spreading exponent by fitting the ratio of the exact half-space "
-        "Green's functions at the two distances (jackknife intervals), with the paper's "
-        "far-field form r^-n exp(-alpha r) (Bornitz) reported beside it.",
+        "coherence; Rayleigh-wave speed from the cross-spectrum phase; damping ratio and "
+        "spreading exponent by fitting the ratio of the exact half-space Green's functions at "
+        "the two distances (jackknife intervals), with the paper's far-field form "
+        "r^-n exp(-alpha r) (Bornitz) reported beside it. Records: CSV with a header row and a "
+        "'time' column [s] (or --fs), WAV or .npy. Try it on the bundled sample records: "
+        "railmbs ground-frf ground_near_8m.csv ground_far_24m.csv --distances 8 24.",
     )
     p.add_argument("near", type=Path, help="input record (nearer to the track)")
     p.add_argument("far", type=Path, help="output record (farther from the track)")
@@ -139,15 +141,16 @@ def run(args: argparse.Namespace) -> int:
         frf_estimates,
         soil_moduli,
     )
-    from frequency.ground.records import read_record
+    from frequency.ground.records import read_record, resolve_record_path
+    from railmbs_cli.tables import ground_frf_lines
 
     check_distances(*args.distances)
     fit, source, notes = _soil_assumptions(args)
     rho, nu = fit.density, fit.poisson_ratio
     out = ensure_out_dir(args.out)
     col = _column(args.column)
-    x = read_record(args.near, fs=args.fs, column=col, scale=args.scale)
-    y = read_record(args.far, fs=args.fs, column=col, scale=args.scale)
+    x = read_record(resolve_record_path(args.near), fs=args.fs, column=col, scale=args.scale)
+    y = read_record(resolve_record_path(args.far), fs=args.fs, column=col, scale=args.scale)
     dist = tuple(args.distances)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -171,25 +174,6 @@ def run(args: argparse.Namespace) -> int:
         ]
     for note in notes:
         print(f"warning: {note}", file=sys.stderr)
-    pct = f"{100 * gr.level:g} %"
-    n_txt = "fitted" if gr.n_fitted else "stated"
-    print(f"half-space fit {gr.f_lo:g}-{gr.f_hi:g} Hz ({args.estimator}), {pct} intervals "
-          f"({gr.uncertainty}), chi2/dof = {gr.chi2_dof:.3g}:")
-    print(f"  Rayleigh speed c_R = {gr.speed:.5g} +- {gr.speed_std:.2g} m/s "
-          f"[{gr.speed_interval[0]:.5g}, {gr.speed_interval[1]:.5g}]")
-    print(f"  damping ratio zeta = {gr.damping_ratio:.4g} +- {gr.damping_ratio_std:.2g} "
-          f"[{gr.damping_interval[0]:.4g}, {gr.damping_interval[1]:.4g}]")
-    print(f"  spreading n = {gr.n:.4g} +- {gr.n_std:.2g} ({n_txt}; 0.5 point load)")
-    if gr.poisson_fitted:
-        print(f"  Poisson ratio nu = {gr.poisson_ratio:.4g} +- {gr.poisson_ratio_std:.2g} "
-              f"[{gr.poisson_interval[0]:.4g}, {gr.poisson_interval[1]:.4g}] (fitted)")
-    else:
-        print(f"  Poisson ratio nu = {gr.poisson_ratio:.4g} (stated: {source})")
-    print(f"  c_s = {moduli['shear_wave_speed']:.5g} m/s, G = "
-          f"{moduli['shear_modulus'] / 1e6:.4g} MPa (rho = {rho:g} kg/m^3)")
-    if att is not None:
-        print(f"Bornitz far-field form {att.f_lo:g}-{att.f_hi:g} Hz: n = {att.n:.3g} +- "
-              f"{att.n_std:.2g}, zeta = {att.damping_ratio:.4g} +- "
-              f"{att.damping_ratio_std:.2g} (the paper's form; biased where k_R r is small)")
+    print(ground_frf_lines(gr, att, moduli, rho, source, args.estimator))
     print(f"written {len(written)} files to {out}/")
     return EXIT_OK

@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 
 from railmbs_cli.common import Subparsers, add_scenario_args, out_dir
 
@@ -26,9 +27,12 @@ def add_parser(sub: Subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the sweep and write its files."""
+    from frequency.formatting import fmt_seconds
     from frequency.scenario import apply_overrides, read_toml, resolve_scenario_path
     from frequency.sweep import parse_param, run_sweep, write_sweep
+    from railmbs_cli.tables import sweep_table as console_table
 
+    t0 = time.perf_counter()
     path = resolve_scenario_path(args.scenario)
     data = apply_overrides(read_toml(path), args.overrides)
     params = dict(parse_param(t) for t in args.param) or None
@@ -41,9 +45,6 @@ def run(args: argparse.Namespace) -> int:
         for w in case["warnings"]:
             print(f"railmbs sweep: warning: case {case['case']} ({label}): {w}", file=sys.stderr)
     write_sweep(ds, out)
-    keys = ds.attrs["keys"]
-    print(f"sweep of {keys} ({ds.attrs['mode']}): {ds['sigma_Q'].size // ds.sizes['wheel']} "
-          f"cases; sigma_Q [kN] of wheel 1:")
-    print((ds["sigma_Q"].isel(wheel=0) / 1e3).round(3).to_pandas().to_string())
-    print(f"written to {out}/")
+    print(console_table(ds))
+    print(f"wall time {fmt_seconds(time.perf_counter() - t0)}; written to {out}/")
     return 0

@@ -17,8 +17,7 @@ from railmbs_cli.common import (
 )
 
 if TYPE_CHECKING:
-    from validation.linearity import LinearityStudy
-    from validation.summary import CaseSummary
+    pass
 
 
 def add_parser(sub: Subparsers) -> None:
@@ -74,7 +73,9 @@ def run(args: argparse.Namespace) -> int:
     """Run the validation; exit code 0 on PASS (or nothing to judge), 1 on FAIL, 3 UNRESOLVED."""
     # imported here: every command's parser is built at each start (railmbs_cli.main)
     import frequency
+    from railmbs_cli import tables
     from validation import pipeline
+    from validation.report import verdict_line
 
     name = args.scenario or pipeline.ACCEPTANCE_SCENARIO
     sc = frequency.load_scenario(name, args.overrides)
@@ -88,61 +89,20 @@ def run(args: argparse.Namespace) -> int:
     if args.study == "linearity":
         s = pipeline.validate_linearity(sc, out, speeds=args.speeds, scales=args.scales,
                                         passages=args.passages, flat=not args.no_flat, **kw)
-        if s.linearity is not None:
-            _print_linearity(s.linearity, s.wall_s)
-        print(f"written to {out}/")
+        d = s.to_dict()  # the tables read the JSON-ready form (validation.json's content)
+        print(tables.linearity_lines(d))
+        print(tables.wall_line(s.wall_s, out))
         return EXIT_OK
     support = args.support or ("both" if args.scenario is None else "scenario")
     s = pipeline.validate(sc, out, support=support, passages=args.passages,
                           discrete_passages=args.discrete_passages,
                           linearity=args.study == "all",
                           numerics=args.study in ("numerics", "all"), **kw)
-    for c in s.cases.values():
-        _print_case(c)
-    for label, v in (s.numerics.variants if s.numerics is not None else {}).items():
-        if v.quantities is not None:
-            q = v.quantities["Q"]
-            print(f"  numerics {label:<20} rms diff Q {100 * q.rms_difference:.2f} %, "
-                  f"sigma ratio {q.sigma_ratio:.4f}")
-    print(f"wall time {s.wall_s:.0f} s; written to {out}/")
+    d = s.to_dict()  # the tables read the JSON-ready form (validation.json's content)
+    print(tables.validate_tables(d))
+    print(tables.wall_line(s.wall_s, out))
     acc = s.acceptance
     if acc is None:
         return EXIT_OK
-    what = "acceptance" if s.acceptance_case else "acceptance rule"
-    extra = ""
-    if acc.failed:
-        extra += " failed: " + ", ".join(acc.failed)
-    if acc.unresolved:
-        extra += " unresolved: " + ", ".join(
-            f"{k} (~{acc.resolve_passages.get(k)} passages)" for k in acc.unresolved)
-    print(f"{what}: {acc.verdict}{extra}")
+    print(verdict_line(d))
     return {"PASS": EXIT_OK, "FAIL": EXIT_FAIL}.get(acc.verdict, EXIT_UNRESOLVED)
-
-
-def _print_linearity(lin: LinearityStudy, wall_s: float) -> None:
-    """The linearity study's validity per speed."""
-    print(f"linearity study: {len(lin.speeds)} speeds x {len(lin.scales)} factors, "
-          f"{lin.passages} paired passages each, {wall_s:.0f} s")
-    for i, v in enumerate(lin.speeds):
-        ok = [f"x{x:g}" for x in lin.valid_scales(i)]
-        print(f"  {v:g} m/s: linear within {100 * lin.tolerance:g} % for "
-              f"{', '.join(ok) or 'none'}")
-
-
-def _print_case(c: CaseSummary) -> None:
-    """The table of one case: sigma FD and TD, interval, ratio, rms, PSD fraction, status."""
-    print(f"{c.name} support ({c.reference} load reference), {c.passages} passages, "
-          f"{c.record_total_s:.4g} s of record:")
-    lvl = f"{100 * next(iter(c.quantities.values())).ci_level:.3g}% CI"
-    print(f"  {'qty':<4} {'sigma_FD':>11} {'sigma_TD':>11} {lvl:>23} {'ratio':>7} "
-          f"{'rms diff':>8} {'PSD in':>7}  status")
-    for n, q in c.quantities.items():
-        print(f"  {n:<4} {q.sigma_fd:11.4g} {q.sigma_td:11.4g} "
-              f"{q.ci_low:11.4g}-{q.ci_high:<11.4g} {q.ratio:7.4f} "
-              f"{100 * q.rms_difference:7.2f}% {100 * q.psd_fraction_in_band:6.0f}%  "
-              f"{q.status}")
-    if c.load_motion_effect is not None:
-        print(f"  load-motion effect on sigma_Q: {100 * c.load_motion_effect['Q']:+.2f} %")
-    if c.sleeper_passing_hz is not None:
-        print(f"  sleeper passing {c.sleeper_passing_hz:.4g} Hz: share of var(Q) "
-              f"{100 * (c.sleeper_passing_share('Q') or 0.0):.2f} %")

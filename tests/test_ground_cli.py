@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 
 import numpy as np
 import pytest
@@ -37,7 +38,7 @@ def test_ground_command_default_scenario(tmp_path, capsys):
     iw, iv = head.index("S_w_6m [m^2/Hz]"), head.index("S_v_6m [(m/s)^2/Hz]")
     assert np.allclose(data[:, iv], (2 * np.pi * data[:, 0]) ** 2 * data[:, iw], rtol=1e-6)
     printed = capsys.readouterr().out
-    assert "KB_eff mm/s" in printed and "critical speed" in printed
+    assert "KB_eff [mm/s]" in printed and "critical speed" in printed
     m = s["moving_loads"]
     assert m["rayleigh_speed_m_s"] > m["critical_speed_m_s"] > m["speed_m_s"]
     for part in ("quasi_static", "dynamic", "total"):
@@ -110,7 +111,8 @@ def test_ground_frf_command_fits_synthetic_records(tmp_path, capsys):
     assert all(w.startswith("far-field fits") for w in s["warnings"])
     assert s["welch"]["window"] == "hann" and s["welch"]["resolution_hz"] == pytest.approx(0.5)
     printed = capsys.readouterr().out
-    assert "damping ratio zeta" in printed and "(fitted)" in printed
+    assert "damping ratio zeta" in printed and "Poisson ratio nu" in printed
+    assert re.search(r"Poisson ratio nu .* fitted", printed)
     for name in ("frf.csv", "phase_velocity.csv", "records.png", "psd.png", "frf.png"):
         assert (out / name).is_file(), name
     head, data = _read_csv(out / "frf.csv")

@@ -20,6 +20,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from frequency.formatting import plural
+from frequency.status import status
 from validation import compare as cmp
 from validation import policy
 from validation import statistics as st
@@ -232,6 +234,7 @@ def run_case(name: str, scenario: Scenario, outdir: Path, *, contact: str = "lin
         if window is None:
             pilot = store.done()
             if not pilot:
+                status(f"{name}: pilot passage for the ensemble size", progress)
                 run_ensemble(task, 1, vs.seed, store, kind="serial", progress=False)
             window = Window.from_record(store.load([0])[0])
         sizing = size_ensemble(scenario, window, vs,
@@ -250,15 +253,17 @@ def run_case(name: str, scenario: Scenario, outdir: Path, *, contact: str = "lin
         raise RuntimeError(f"case {name}: every passage failed: "
                            f"{next(iter(ens.failed.values()), '?')}")
     if prediction:
-        _compare(case, names, pred)
+        _compare(case, names, pred, progress)
     return case
 
 
-def _compare(case: CaseRun, names: list[str], pred: FDPrediction | None) -> None:
+def _compare(case: CaseRun, names: list[str], pred: FDPrediction | None,
+             progress: bool = True) -> None:
     """Fill the prediction and the comparisons of ``case`` (:mod:`validation.compare`)."""
     t1 = time.perf_counter()
     scenario, recs = case.scenario, case.records
     vs = scenario.validation
+    status(f"{case.name}: frequency-domain prediction on the records' time grid", progress)
     # moving-load FRFs also for the discrete support (smeared continuous track, informative)
     if pred is None:
         pred = build_prediction(scenario, recs[0].dt, recs[0].t.size, pad_time=vs.pad_time,
@@ -270,6 +275,7 @@ def _compare(case: CaseRun, names: list[str], pred: FDPrediction | None) -> None
                                      pred.f_hz[-1])
     case.lines_hz = lines
     seg = int(round(vs.segment_duration / recs[0].dt)) if vs.segment_duration else None
+    status(f"{case.name}: comparing {plural(len(recs), 'passage')} with the prediction", progress)
     for kind in pred.kinds:
         case.det[kind] = cmp.deterministic(recs, pred, kind, names, lines_hz=lines)
         case.stat[kind] = cmp.statistical(recs, pred, kind, names, vs.confidence, seg,
@@ -280,6 +286,7 @@ def _compare(case: CaseRun, names: list[str], pred: FDPrediction | None) -> None
         if recs[0].info.get("contact") == "linear":  # lines against the moving periodic model
             case.discrete_lines = compare_lines(recs, scenario, names)
     n_win = int(np.count_nonzero(recs[0].window))
+    status(f"{case.name}: roughness-generator factor of each quantity", progress)
     weight = functools.partial(st.mean_removal_weight, n=n_win, dt=recs[0].dt)
     profile = passage_profile_lines(scenario, recs[0].dt)  # the lines the passages drew
     case.generator_factor = {

@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING
 
 import frequency
 from frequency import outputs
+from frequency.status import status
 from validation import linearity as lin_study
 from validation import numerics as num_study
 from validation import policy, report
@@ -113,7 +114,10 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
     warnings: list[str] = []
     with make_executor(kind, workers, scheduler) as (ex, label):
         for name, sc, n in cases:
-            window = window_plan(sc, vs.contact) if passage_fn is td_passage else None
+            window = None
+            if passage_fn is td_passage:
+                status(f"{name}: planning the passages (time step, track, window)", progress)
+                window = window_plan(sc, vs.contact)
             case = run_case(name, sc, out, contact=vs.contact, passages=n, executor=ex,
                             passage_fn=passage_fn, progress=progress, window=window, rule=rule)
             case.ensemble = dataclasses.replace(case.ensemble, executor=label)
@@ -144,9 +148,10 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
         lin_figs = report.write_linearity_figures(lin.to_dict(), out)
     for w in warnings:
         print(f"warning: {w}", file=sys.stderr)
-    report.write(result.to_dict(), {n: c.to_dict() for n, c in raw.items()}, out,
-                 figures=figures, linearity_figs=lin_figs)
-    result.wall_s = time.perf_counter() - t0
+    d = result.to_dict()
+    report.write(d, {n: c.to_dict() for n, c in raw.items()}, out, figures=figures,
+                 linearity_figs=lin_figs, started=t0, progress=progress)
+    result.wall_s = float(d["wall_s"])  # one wall time: the report's and the JSON's
     result.write_json(out / "validation.json")
     return result
 
@@ -184,8 +189,9 @@ def validate_linearity(scenario: Scenario | None = None,
         cases={}, acceptance=None, acceptance_case=scenario.name == ACCEPTANCE_SCENARIO,
         warnings=None, wall_s=0.0, created_utc=_now_utc(), linearity=lin)
     figs = report.write_linearity_figures(lin.to_dict(), out) if figures else []
-    result.wall_s = time.perf_counter() - t0
-    report.write(result.to_dict(), {}, out, figures=False, linearity_figs=figs)
+    d = result.to_dict()
+    report.write(d, {}, out, figures=False, linearity_figs=figs, started=t0, progress=progress)
+    result.wall_s = float(d["wall_s"])
     result.write_json(out / "validation.json")
     return result
 
