@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from frequency import contact as _contact
+from frequency import discrete_track as _discrete_track
 from frequency import quadrature as _quad
 from frequency import rail as _rail
 from frequency import roughness as _rough
@@ -100,6 +101,8 @@ def track_receptances(scenario: Scenario, f_hz: np.ndarray, x: np.ndarray, L: fl
     if tr.support == "continuous":
         return sl, _rail.rail_continuous(tr.rail, L, N, x, omega, k_s, d * k_s)
     xs = _rail.sleeper_positions(L, d, x[0], tr.discrete.wheel_offset)
+    if tr.discrete.method == "exact":
+        return sl, _discrete_track.rail_discrete_exact(tr.rail, L, x, omega, k_s, xs)
     return sl, _rail.rail_discrete(tr.rail, L, N, x, omega, k_s, xs)
 
 
@@ -176,9 +179,12 @@ def _converged_rail_modes(scenario: Scenario, f_range: np.ndarray, x: np.ndarray
     changes by more than ``tolerance`` relative to its peak over 41 check frequencies; the larger
     N is returned (with the static correction, the error falls like N^-5, so the returned N is
     well inside the tolerance). At ``MAX_RAIL_MODES`` the loop stops unconverged. A fixed
-    ``modes`` is checked against 25 % more modes (reported, not changed).
+    ``modes`` is checked against 25 % more modes (reported, not changed). The exact discrete
+    track (``track.discrete.method = "exact"``) has no modes: 0, change 0.
     """
     rail = scenario.track.rail
+    if scenario.track.support == "discrete" and scenario.track.discrete.method == "exact":
+        return ModeConvergence(0, 0.0, rail.tolerance, False)  # no modes: nothing to converge
     fc = _check_freqs(f_range)
     if isinstance(rail.modes, int):
         N = rail.modes

@@ -440,6 +440,11 @@ class Discrete(_Section):
         description="position of the first wheel after the nearest sleeper [m] "
         "(0: above a sleeper, spacing/2: mid-span); in [0, spacing)",
     )
+    method: Literal["exact", "ritz"] = Field(
+        "ritz",
+        description="rail solution: exact (spectral bays between the sleepers, no mode "
+        "truncation) or ritz (the paper's sine modes, track.rail.modes)",
+    )
 
 
 class Track(_Section):

@@ -1,0 +1,241 @@
+"""Exact discrete-support rail: a chain of spectral bays, solved in O(nodes) per frequency.
+
+The rail of :mod:`frequency.rail` (hinged at x = -L and x = L, point supports K_s(w) at the
+sleepers x_s, unit loads at the wheels x_j) is cut at every sleeper, every wheel and both ends
+into bays free of load. Each bay is represented exactly by its dynamic stiffness
+(:func:`frequency.bay.dynamic_stiffness`, the spectral element of the Euler/Rayleigh beam; no
+mode truncation). With two coordinates per node, u_i = [w_i, theta_i], the assembled dynamic
+stiffness is block tridiagonal with 2 x 2 blocks,
+
+    A_i = K_RR(bay i-1) + K_LL(bay i) + diag(K_s, 0) [at a sleeper],   B_i = K_LR(bay i),
+
+and the hinged ends set w = 0 at the end nodes. It is solved by block Gaussian elimination
+(block Thomas algorithm) vectorised over frequency: one Python step per node, each a few numpy
+operations on (nf, 2, 2) and (nf, 2, p) arrays.
+
+The Ritz solution of :func:`frequency.rail.rail_discrete` converges to this one as its number of
+modes grows (cross-checked in ``tests/test_discrete_exact.py``). The bay stiffness is singular at
+the clamped-clamped natural frequencies of the bay; a bay whose first such frequency lies below
+``_CC_MARGIN`` times the highest frequency is split into equal sub-bays (extra free nodes), so the
+elimination never meets one.
+
+References
+----------
+.. [1] Banerjee, J. R. (1997). Dynamic stiffness formulation for structural elements: a general
+       approach. Computers & Structures 63, 101-103.
+.. [2] Golub, G. H. & Van Loan, C. F. (2013). Matrix Computations, 4th ed., section 4.5.1 (block
+       tridiagonal LU). Johns Hopkins University Press.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from frequency import bay as _bay
+from frequency.rail import RailFRF, _interp_matrix
+
+if TYPE_CHECKING:
+    from frequency.scenario import Rail
+
+__all__ = ["rail_discrete_exact", "BayChain", "bay_chain"]
+
+#: the first clamped-clamped frequency of every (sub-)bay stays above this multiple of the
+#: highest frequency solved [-]
+_CC_MARGIN = 2.0
+#: first clamped-clamped eigenvalue (beta l)^2 of the Euler beam, 4.7300^2 [-]
+_CC_EIGEN = 22.3733
+#: positions closer than this are one node [m]
+_NODE_TOL = 1e-9
+#: frequency block of one elimination (bounds the stored (nodes, nf, 2, p) arrays) [-]
+_BLOCK_ENTRIES = 2**22
+
+
+@dataclass(frozen=True)
+class BayChain:
+    """Nodes and bays of the cut rail.
+
+    Attributes
+    ----------
+    nodes : ndarray (n,)
+        Node positions on [-L, L] [m], increasing; the first and last are the hinged ends.
+    bay_kind : ndarray (n - 1,) of int
+        Index into ``lengths`` of each bay.
+    lengths : ndarray (nl,)
+        Distinct bay lengths [m].
+    wheel_node, sleeper_node : ndarray of int
+        Node of each wheel (p,) and of each sleeper (ns,).
+    """
+
+    nodes: np.ndarray
+    bay_kind: np.ndarray
+    lengths: np.ndarray
+    wheel_node: np.ndarray
+    sleeper_node: np.ndarray
+
+
+def _max_bay_length(beam: _bay.BeamSection, omega_max: float) -> float:
+    """Longest bay whose first clamped-clamped frequency exceeds ``_CC_MARGIN * omega_max`` [m].
+
+    Euler estimate w_cc = 22.37 sqrt(E I / (m l^4)) lowered by the rotary inertia: the rotary
+    term rho I w^2 k^2 is at most (rho I / m)(22.37 / l^2) of m w^2, so l is reduced accordingly.
+    """
+    if omega_max <= 0.0:
+        return np.inf
+    w = _CC_MARGIN * omega_max
+    ell = (_CC_EIGEN**2 * beam.EI / (beam.m * w**2)) ** 0.25
+    # Rayleigh correction: w_cc^2 ~ Euler / (1 + (rho I / m) * 22.37 / l^2); iterate twice
+    for _ in range(2):
+        ell = (_CC_EIGEN**2 * beam.EI / (beam.m * w**2 * (1.0 + beam.rhoI / beam.m
+                                                          * _CC_EIGEN / ell**2))) ** 0.25
+    return float(ell)
+
+
+def bay_chain(L: float, x: np.ndarray, xs: np.ndarray, max_bay: float = np.inf) -> BayChain:
+    """Cut the rail [-L, L] at the ends, the sleepers ``xs`` and the wheels ``x`` [m].
+
+    Bays longer than ``max_bay`` [m] are split into equal sub-bays. Lengths equal to 1e-12 m
+    share one dynamic stiffness.
+    """
+    x = np.asarray(x, dtype=float)
+    xs = np.asarray(xs, dtype=float)
+    pts = np.sort(np.concatenate([[-L, L], xs, x]))
+    keep = np.concatenate([[True], np.diff(pts) > _NODE_TOL])
+    nodes = pts[keep]
+    if np.isfinite(max_bay):
+        parts = [nodes[:1]]
+        for a, b in zip(nodes[:-1], nodes[1:]):  # bays, not frequencies
+            m = int(np.ceil((b - a) / max_bay - 1e-12))
+            parts.append(np.linspace(a, b, m + 1)[1:])
+        nodes = np.concatenate(parts)
+    lens = np.diff(nodes)
+    lengths, kind = np.unique(np.round(lens, 12), return_inverse=True)
+
+    def node_of(p: np.ndarray) -> np.ndarray:
+        i = np.clip(np.searchsorted(nodes, p), 1, nodes.size - 1)
+        return np.where(np.abs(nodes[i] - p) < np.abs(nodes[i - 1] - p), i, i - 1)
+
+    return BayChain(nodes, kind.ravel(), lengths, node_of(x), node_of(xs))
+
+
+def _mul(X: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    """Product of stacks of 2 x 2 (or 2 x q) blocks stored frequency-last: (2, 2, nf) @ (2, q, nf).
+
+    Elementwise over the contiguous frequency axis: several times faster than ``np.matmul`` on
+    (nf, 2, 2) stacks.
+    """
+    return X[:, 0, None, :] * Y[None, 0] + X[:, 1, None, :] * Y[None, 1]
+
+
+def _inv2(G: np.ndarray) -> np.ndarray:
+    """Inverse of 2 x 2 blocks (2, 2, nf) by the adjugate."""
+    a, b, c, d = G[0, 0], G[0, 1], G[1, 0], G[1, 1]
+    r = 1.0 / (a * d - b * c)
+    return np.stack([np.stack([d * r, -b * r]), np.stack([-c * r, a * r])])
+
+
+def _solve_chain(Kb: np.ndarray, chain: BayChain,
+                 K_support: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Block-Thomas solution for unit loads at the wheels.
+
+    ``Kb`` (nl, nf, 4, 4) bay stiffnesses; returns the deflection at every node
+    ``w`` (n, p, nf) [m/N] and the rail moment -E I w'' at the wheels (p, p, nf) [N m/N]
+    (row: wheel where it acts, column: loaded wheel).
+    """
+    n = chain.nodes.size
+    nf = K_support.shape[0]
+    p = chain.wheel_node.size
+    kind = chain.bay_kind
+    Kt = np.moveaxis(Kb, 1, -1)                     # (nl, 4, 4, nf), frequency last
+    Kll, Klr, Krr = Kt[:, :2, :2], Kt[:, :2, 2:], Kt[:, 2:, 2:]
+    A = np.zeros((n, 2, 2, nf), dtype=complex)
+    A[:-1] += Kll[kind]
+    A[1:] += Krr[kind]
+    A[chain.sleeper_node, 0, 0] += K_support[None, :]
+    B = Klr[kind].copy()                            # (n - 1, 2, 2, nf), real for real w
+    Bt = np.swapaxes(B, 1, 2)
+    for i in (0, n - 1):  # hinged ends: w = 0 (identity row and column, no coupling)
+        A[i, 0, :] = 0.0
+        A[i, :, 0] = 0.0
+        A[i, 0, 0] = 1.0
+    B[0, 0, :] = 0.0
+    Bt[0, :, 0] = 0.0
+    B[-1, :, 0] = 0.0
+    Bt[-1, 0, :] = 0.0
+    wheel_of = np.full(n, -1)
+    wheel_of[chain.wheel_node] = np.arange(p)
+    first = int(chain.wheel_node.min())
+    Ginv = np.empty((n, 2, 2, nf), dtype=complex)
+    y = np.zeros((n, 2, p, nf), dtype=complex)
+    Ginv[0] = _inv2(A[0])
+    for i in range(1, n):  # nodes, not frequencies
+        Mi = _mul(Bt[i - 1], Ginv[i - 1])
+        Ginv[i] = _inv2(A[i] - _mul(Mi, B[i - 1]))
+        if i > first:
+            y[i] = -_mul(Mi, y[i - 1])
+        if wheel_of[i] >= 0:
+            y[i, 0, wheel_of[i]] += 1.0
+    w = np.empty((n, p, nf), dtype=complex)
+    moment = np.empty((p, p, nf), dtype=complex)
+    u = _mul(Ginv[-1], y[-1])
+    w[-1] = u[0]
+    for i in range(n - 2, -1, -1):
+        u_right = u
+        u = _mul(Ginv[i], y[i] - _mul(B[i], u_right))
+        w[i] = u[0]
+        if wheel_of[i] >= 0:  # moment -E I w''(0+): the end moment of the bay to the right
+            k = kind[i]
+            moment[wheel_of[i]] = (Kll[k, 1, 0] * u[0] + Kll[k, 1, 1] * u[1]
+                                   + Klr[k, 1, 0] * u_right[0] + Klr[k, 1, 1] * u_right[1])
+    return w, moment
+
+
+def rail_discrete_exact(rail: Rail, L: float, x: np.ndarray, omega: np.ndarray,
+                        K_support: np.ndarray, xs: np.ndarray) -> RailFRF:
+    """Rail on discrete supports by exact bay stiffnesses (the ``exact`` discrete method).
+
+    Parameters
+    ----------
+    rail : Rail
+        Scenario rail section (``beam`` = euler or rayleigh).
+    L : float
+        Half length of the hinged rail [m].
+    x : ndarray (p,)
+        Wheel positions on the beam [m].
+    omega : ndarray (nf,)
+        Angular frequencies [rad/s].
+    K_support : ndarray (nf,)
+        Complex support impedance per rail seat, pad in series with the sleeper [N/m].
+    xs : ndarray (ns,)
+        Sleeper positions [m].
+
+    Returns
+    -------
+    RailFRF
+        As :func:`frequency.rail.rail_discrete` (``modes = 0``): receptance and moment at the
+        wheels, railpad force at every sleeper (``support_forces``) and under each wheel
+        (linear interpolation between its two sleepers, as the Ritz solution does).
+    """
+    omega = np.asarray(omega, dtype=float)
+    x = np.asarray(x, dtype=float)
+    xs = np.asarray(xs, dtype=float)
+    K_support = np.asarray(K_support)
+    beam = _bay.beam_section(rail)
+    omax = float(np.max(np.abs(omega))) if omega.size else 0.0
+    chain = bay_chain(L, x, xs, _max_bay_length(beam, omax))
+    block = max(1, _BLOCK_ENTRIES // max(chain.nodes.size * 2 * (x.size + 2), 1))
+    Ws, Ms, Fs = [], [], []
+    for i0 in range(0, omega.size, block):  # memory blocks of frequencies
+        om = omega[i0:i0 + block]
+        Kb = np.stack([_bay.dynamic_stiffness(beam, om, float(ell)) for ell in chain.lengths])
+        w, M = _solve_chain(Kb, chain, K_support[i0:i0 + block])
+        Ws.append(np.moveaxis(w[chain.wheel_node], -1, 0))              # (nf, p, p)
+        Ms.append(np.moveaxis(M, -1, 0))
+        Fs.append(K_support[i0:i0 + block, None, None]
+                  * np.moveaxis(w[chain.sleeper_node], -1, 0))          # (nf, ns, p)
+    W = np.concatenate(Ws)
+    M = np.concatenate(Ms)
+    F = np.concatenate(Fs)
+    seat = np.einsum("as,fsb->fab", _interp_matrix(x, xs), F)
+    return RailFRF(W, M, seat, 0, F, xs)
