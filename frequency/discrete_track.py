@@ -135,64 +135,159 @@ def _inv2(G: np.ndarray) -> np.ndarray:
     return np.stack([np.stack([d * r, -b * r]), np.stack([-c * r, a * r])])
 
 
-def _solve_chain(Kb: np.ndarray, chain: BayChain,
-                 K_support: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Block-Thomas solution for unit loads at the wheels.
+@dataclass
+class _TwoPort:
+    """Dynamic stiffness of a rail piece between two nodes: blocks (2, 2, nf), K21 = K12^T."""
 
-    ``Kb`` (nl, nf, 4, 4) bay stiffnesses; returns the deflection at every node
-    ``w`` (n, p, nf) [m/N] and the rail moment -E I w'' at the wheels (p, p, nf) [N m/N]
-    (row: wheel where it acts, column: loaded wheel).
+    K11: np.ndarray
+    K12: np.ndarray
+    K22: np.ndarray
+
+
+def _tr(X: np.ndarray) -> np.ndarray:
+    """Block transpose of (2, 2, nf)."""
+    return np.swapaxes(X, 0, 1)
+
+
+def _join(t1: _TwoPort, t2: _TwoPort, D: np.ndarray | None) -> _TwoPort:
+    """Two pieces in series, the shared node (with the support ``D`` on w, or none) condensed.
+
+    Exact Schur complement of the middle node: S = K22' + K11'' + D,
+    K11 = K11' - K12' S^-1 K21', K12 = -K12' S^-1 K12'', K22 = K22'' - K21'' S^-1 K12''.
+    """
+    S = t1.K22 + t2.K11
+    if D is not None:
+        S = S.astype(complex, copy=True)
+        S[0, 0] += D
+    Sinv = _inv2(S)
+    X = _mul(t1.K12, Sinv)
+    Y = _mul(Sinv, t2.K12)
+    return _TwoPort(t1.K11 - _mul(X, _tr(t1.K12)), -_mul(X, t2.K12),
+                    t2.K22 - _mul(_tr(t2.K12), Y))
+
+
+def _power(cell: _TwoPort, r: int, D: np.ndarray | None) -> _TwoPort:
+    """R identical pieces in series with the support ``D`` at each of the r - 1 inner nodes.
+
+    Binary powering: O(log r) joins instead of r - 1.
+    """
+    out: _TwoPort | None = None
+    base = cell
+    while True:
+        if r & 1:
+            out = base if out is None else _join(out, base, D)
+        r >>= 1
+        if not r:
+            assert out is not None
+            return out
+        base = _join(base, base, D)
+
+
+def _segment(bays: list[_TwoPort], kinds: np.ndarray, supported: np.ndarray,
+             D: np.ndarray) -> _TwoPort:
+    """Two-port of consecutive bays (``kinds``), the inner nodes condensed.
+
+    ``supported[i]``: inner node i (between bays i and i + 1) carries a sleeper. Runs of equal
+    (support, bay) cells are joined by :func:`_power`.
+    """
+    out = bays[kinds[0]]
+    i, m = 1, kinds.size
+    while i < m:
+        j = i
+        while j + 1 < m and kinds[j + 1] == kinds[i] and supported[j] == supported[i - 1]:
+            j += 1
+        Di = D if supported[i - 1] else None
+        out = _join(out, _power(bays[kinds[i]], j - i + 1, Di), Di)
+        i = j + 1
+    return out
+
+
+def _assemble(Kt: np.ndarray, chain: BayChain, K_support: np.ndarray,
+              keep: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Diagonal blocks A (nk, 2, 2, nf) and couplings B (nk - 1, 2, 2, nf) on the kept nodes.
+
+    ``Kt`` (nl, 4, 4, nf) bay stiffnesses, frequency last; ``keep`` sorted node indices with
+    both ends. The nodes between two kept ones are condensed out exactly (:func:`_segment`). The
+    hinged ends get an identity row and column for w (w = 0) and no coupling through it.
     """
     n = chain.nodes.size
     nf = K_support.shape[0]
-    p = chain.wheel_node.size
-    kind = chain.bay_kind
-    Kt = np.moveaxis(Kb, 1, -1)                     # (nl, 4, 4, nf), frequency last
-    Kll, Klr, Krr = Kt[:, :2, :2], Kt[:, :2, 2:], Kt[:, 2:, 2:]
-    A = np.zeros((n, 2, 2, nf), dtype=complex)
-    A[:-1] += Kll[kind]
-    A[1:] += Krr[kind]
-    A[chain.sleeper_node, 0, 0] += K_support[None, :]
-    B = Klr[kind].copy()                            # (n - 1, 2, 2, nf), real for real w
-    Bt = np.swapaxes(B, 1, 2)
-    for i in (0, n - 1):  # hinged ends: w = 0 (identity row and column, no coupling)
+    bays = [_TwoPort(K[:2, :2], K[:2, 2:], K[2:, 2:]) for K in Kt]
+    supported = np.zeros(n, dtype=bool)
+    supported[chain.sleeper_node] = True
+    nk = keep.size
+    A = np.zeros((nk, 2, 2, nf), dtype=complex)
+    B = np.empty((nk - 1, 2, 2, nf), dtype=complex)
+    for m, (a, b) in enumerate(zip(keep[:-1], keep[1:])):  # segments, not frequencies
+        seg = _segment(bays, chain.bay_kind[a:b], supported[a + 1:b], K_support)
+        A[m] += seg.K11
+        A[m + 1] += seg.K22
+        B[m] = seg.K12
+    A[supported[keep], 0, 0] += K_support[None, :]
+    for i in (0, nk - 1):
         A[i, 0, :] = 0.0
         A[i, :, 0] = 0.0
         A[i, 0, 0] = 1.0
     B[0, 0, :] = 0.0
-    Bt[0, :, 0] = 0.0
     B[-1, :, 0] = 0.0
-    Bt[-1, 0, :] = 0.0
-    wheel_of = np.full(n, -1)
-    wheel_of[chain.wheel_node] = np.arange(p)
-    first = int(chain.wheel_node.min())
-    Ginv = np.empty((n, 2, 2, nf), dtype=complex)
+    return A, B
+
+
+def _thomas(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.ndarray:
+    """Block-Thomas solution u (n, 2, p, nf) for unit forces (on w) at the nodes ``load_node``."""
+    n, _, _, nf = A.shape
+    p = load_node.size
+    load_of = np.full(n, -1)
+    load_of[load_node] = np.arange(p)
+    first = int(load_node.min())
+    Ginv = np.empty_like(A)
     y = np.zeros((n, 2, p, nf), dtype=complex)
     Ginv[0] = _inv2(A[0])
     for i in range(1, n):  # nodes, not frequencies
-        Mi = _mul(Bt[i - 1], Ginv[i - 1])
+        Mi = _mul(_tr(B[i - 1]), Ginv[i - 1])
         Ginv[i] = _inv2(A[i] - _mul(Mi, B[i - 1]))
         if i > first:
             y[i] = -_mul(Mi, y[i - 1])
-        if wheel_of[i] >= 0:
-            y[i, 0, wheel_of[i]] += 1.0
-    w = np.empty((n, p, nf), dtype=complex)
-    moment = np.empty((p, p, nf), dtype=complex)
-    u = _mul(Ginv[-1], y[-1])
-    w[-1] = u[0]
+        if load_of[i] >= 0:
+            y[i, 0, load_of[i]] += 1.0
+    u = np.empty_like(y)
+    u[-1] = _mul(Ginv[-1], y[-1])
     for i in range(n - 2, -1, -1):
-        u_right = u
-        u = _mul(Ginv[i], y[i] - _mul(B[i], u_right))
-        w[i] = u[0]
-        if wheel_of[i] >= 0:  # moment -E I w''(0+): the end moment of the bay to the right
-            k = kind[i]
-            moment[wheel_of[i]] = (Kll[k, 1, 0] * u[0] + Kll[k, 1, 1] * u[1]
-                                   + Klr[k, 1, 0] * u_right[0] + Klr[k, 1, 1] * u_right[1])
-    return w, moment
+        u[i] = _mul(Ginv[i], y[i] - _mul(B[i], u[i + 1]))
+    return u
+
+
+def _solve_chain(Kb: np.ndarray, chain: BayChain, K_support: np.ndarray,
+                 read: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """Deflections for unit loads at the wheels, and the rail moment at the wheels.
+
+    ``Kb`` (nl, nf, 4, 4) bay stiffnesses. ``read``: the nodes whose deflection is wanted (the
+    rest is condensed out first); None: every node. Returns ``w`` (n_read, p, nf) [m/N] and the
+    moment -E I w'' at the wheels (p, p, nf) [N m/N] (row: wheel where it acts, column: loaded
+    wheel), the end moment of the bay to the right of each wheel node.
+    """
+    n = chain.nodes.size
+    Kt = np.moveaxis(Kb, 1, -1)                     # (nl, 4, 4, nf), frequency last
+    wn = chain.wheel_node
+    if read is None:
+        keep = np.arange(n)
+    else:
+        keep = np.unique(np.concatenate([[0, n - 1], read, wn, wn + 1]))
+    A, B = _assemble(Kt, chain, K_support, keep)
+    pos = np.searchsorted(keep, np.arange(n))       # kept index of each kept node
+    u = _thomas(A, B, pos[wn])
+    k = chain.bay_kind[wn]
+    uw, ur = u[pos[wn]], u[pos[wn + 1]]             # (p, 2, p, nf)
+    Kll, Klr = Kt[k, 1, :2], Kt[k, 1, 2:]           # (p, 2, nf)
+    moment = (Kll[:, 0, None] * uw[:, 0] + Kll[:, 1, None] * uw[:, 1]
+              + Klr[:, 0, None] * ur[:, 0] + Klr[:, 1, None] * ur[:, 1])
+    nodes = keep if read is None else np.asarray(read)
+    return u[pos[nodes], 0], moment
 
 
 def rail_discrete_exact(rail: Rail, L: float, x: np.ndarray, omega: np.ndarray,
-                        K_support: np.ndarray, xs: np.ndarray) -> RailFRF:
+                        K_support: np.ndarray, xs: np.ndarray,
+                        support_forces: bool = True) -> RailFRF:
     """Rail on discrete supports by exact bay stiffnesses (the ``exact`` discrete method).
 
     Parameters
@@ -209,13 +304,16 @@ def rail_discrete_exact(rail: Rail, L: float, x: np.ndarray, omega: np.ndarray,
         Complex support impedance per rail seat, pad in series with the sleeper [N/m].
     xs : ndarray (ns,)
         Sleeper positions [m].
+    support_forces : bool
+        Also return the railpad force at every sleeper (``RailFRF.support_forces``); without
+        it, the sleepers away from the wheels are condensed out before the solve (faster).
 
     Returns
     -------
     RailFRF
         As :func:`frequency.rail.rail_discrete` (``modes = 0``): receptance and moment at the
-        wheels, railpad force at every sleeper (``support_forces``) and under each wheel
-        (linear interpolation between its two sleepers, as the Ritz solution does).
+        wheels, railpad force under each wheel (linear interpolation between its two sleepers,
+        as the Ritz solution does) and, if asked, at every sleeper.
     """
     omega = np.asarray(omega, dtype=float)
     x = np.asarray(x, dtype=float)
@@ -224,18 +322,28 @@ def rail_discrete_exact(rail: Rail, L: float, x: np.ndarray, omega: np.ndarray,
     beam = _bay.beam_section(rail)
     omax = float(np.max(np.abs(omega))) if omega.size else 0.0
     chain = bay_chain(L, x, xs, _max_bay_length(beam, omax))
-    block = max(1, _BLOCK_ENTRIES // max(chain.nodes.size * 2 * (x.size + 2), 1))
+    interp = _interp_matrix(x, xs)                  # (p, ns), two sleepers per wheel
+    near = np.flatnonzero(np.any(interp != 0.0, axis=0))
+    sl_read = np.arange(xs.size) if support_forces else near
+    read = None if support_forces else chain.sleeper_node[near]
+    n_read = chain.nodes.size if support_forces else near.size + 3 * x.size
+    block = max(1, _BLOCK_ENTRIES // max(n_read * 2 * (x.size + 2), 1))
     Ws, Ms, Fs = [], [], []
     for i0 in range(0, omega.size, block):  # memory blocks of frequencies
         om = omega[i0:i0 + block]
+        ks = K_support[i0:i0 + block]
         Kb = np.stack([_bay.dynamic_stiffness(beam, om, float(ell)) for ell in chain.lengths])
-        w, M = _solve_chain(Kb, chain, K_support[i0:i0 + block])
-        Ws.append(np.moveaxis(w[chain.wheel_node], -1, 0))              # (nf, p, p)
+        nodes = np.concatenate([chain.wheel_node, chain.sleeper_node[sl_read]])
+        w, M = _solve_chain(Kb, chain, ks, None if read is None else nodes)
+        if read is None:
+            w = w[nodes]
+        Ws.append(np.moveaxis(w[:x.size], -1, 0))                     # (nf, p, p)
         Ms.append(np.moveaxis(M, -1, 0))
-        Fs.append(K_support[i0:i0 + block, None, None]
-                  * np.moveaxis(w[chain.sleeper_node], -1, 0))          # (nf, ns, p)
+        Fs.append(ks[:, None, None] * np.moveaxis(w[x.size:], -1, 0))  # (nf, ns_read, p)
     W = np.concatenate(Ws)
     M = np.concatenate(Ms)
     F = np.concatenate(Fs)
-    seat = np.einsum("as,fsb->fab", _interp_matrix(x, xs), F)
-    return RailFRF(W, M, seat, 0, F, xs)
+    seat = np.einsum("as,fsb->fab", interp[:, sl_read], F)
+    if support_forces:
+        return RailFRF(W, M, seat, 0, F, xs)
+    return RailFRF(W, M, seat, 0)

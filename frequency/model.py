@@ -84,12 +84,14 @@ def frequency_range(scenario: Scenario) -> tuple[float, float]:
 
 
 def track_receptances(scenario: Scenario, f_hz: np.ndarray, x: np.ndarray, L: float,
-                      modes: int | None = None, sleeper_frf: _sleeper.SleeperFRF | None = None
+                      modes: int | None = None, sleeper_frf: _sleeper.SleeperFRF | None = None,
+                      support_forces: bool = True
                       ) -> tuple[_sleeper.SleeperFRF, _rail.RailFRF]:
     """Sleeper and rail FRFs at frequencies ``f_hz`` [Hz] and wheel positions ``x`` [m].
 
     Returns ``(sleeper_frf, rail_frf)`` (:class:`frequency.sleeper.SleeperFRF`,
-    :class:`frequency.rail.RailFRF`); ``modes`` fixes the number of rail modes.
+    :class:`frequency.rail.RailFRF`); ``modes`` fixes the number of rail modes. The exact
+    discrete track skips the railpad forces at every sleeper with ``support_forces = False``.
     """
     tr = scenario.track
     omega = 2.0 * np.pi * np.asarray(f_hz, dtype=float)
@@ -102,7 +104,8 @@ def track_receptances(scenario: Scenario, f_hz: np.ndarray, x: np.ndarray, L: fl
         return sl, _rail.rail_continuous(tr.rail, L, N, x, omega, k_s, d * k_s)
     xs = _rail.sleeper_positions(L, d, x[0], tr.discrete.wheel_offset)
     if tr.discrete.method == "exact":
-        return sl, _discrete_track.rail_discrete_exact(tr.rail, L, x, omega, k_s, xs)
+        return sl, _discrete_track.rail_discrete_exact(tr.rail, L, x, omega, k_s, xs,
+                                                       support_forces)
     return sl, _rail.rail_discrete(tr.rail, L, N, x, omega, k_s, xs)
 
 
@@ -258,7 +261,8 @@ def _transfers(model: _Model, f: np.ndarray) -> tuple[dict[str, np.ndarray], np.
     p = model.a.size
     tr = scenario.track
     sl_full = _sleeper.sleeper_frf(tr, omega, model.sleeper_modes)
-    sl, rl = track_receptances(scenario, f, model.x, model.L, model.rail.modes, sl_full)
+    sl, rl = track_receptances(scenario, f, model.x, model.L, model.rail.modes, sl_full,
+                               support_forces=False)
     alpha_w = _vehicle.wheel_receptance(model.vm, omega)
     alpha_r = rl.receptance
     H = np.linalg.inv(alpha_w + alpha_r + np.diag(1.0 / model.k_lin)[None])  # (nf, p, p)
