@@ -1,14 +1,21 @@
 """Benchmark: full frequency-domain solve of the bundled scenarios at 2048 frequencies.
 
-Prints, for continuous and discrete support, the wall time of ``frequency.solve`` (best of
-``--repeat``), the mode counts chosen by ``modes = auto`` (converged to 1 % up to 500 Hz) and the
-sigma of the wheel force. Speed is reported, never asserted.
+Prints, for continuous and discrete support (discrete: both ``track.discrete.method`` values,
+the exact spectral bays and the paper's Ritz modes), the wall time of ``frequency.solve`` (best
+of ``--repeat``), the CPU time of this process for the same run, the mode counts chosen by
+``modes = auto`` (converged to 1 % up to 500 Hz; the exact method has none) and the sigma of the
+wheel force, with the load average of the machine (timings on a loaded machine are slower; the
+CPU time is less affected). Speed is reported, never asserted.
+
+Targets (issue 16, idle 2-core machine): discrete E 699 default <= 0.05 s, ten-wheel train
+(``train_e699_wagons``) <= 0.3 s.
 
 Run: ``python benchmarks/bench_frequency.py [--repeat 5] [--scenario NAME ...]``
 """
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 from frequency import load_scenario, solve
@@ -21,20 +28,28 @@ def main() -> None:
     ap.add_argument("--scenario", nargs="*", default=["skoda_e699_r65_sb8", "one_axle_uic60",
                                                         "two_axle_uic60", "train_e699_wagons"])
     args = ap.parse_args()
-    print(f"{'scenario':<22} {'support':<11} {'nf':>5} {'wheels':>6} {'rail N':>6} "
-          f"{'sleeper n':>9} {'best [s]':>9} {'sigma_Q w1 [kN]':>15}")
+    solve(load_scenario(args.scenario[0], ["frequency.count=16"]))  # imports, caches
+    print(f"{'scenario':<22} {'support':<17} {'nf':>5} {'wheels':>6} {'rail N':>6} "
+          f"{'sleeper n':>9} {'best [s]':>9} {'cpu [s]':>8} {'sigma_Q w1 [kN]':>15} "
+          f"{'load 1 min':>10}")
     for name in args.scenario:
-        for support in ("continuous", "discrete"):
-            sc = load_scenario(name, [f'track.support="{support}"', "frequency.count=2048",
-                                      "frequency.max_hz=500", "track.rail.tolerance=0.01"])
-            best = float("inf")
+        for support, method in (("continuous", None), ("discrete", "exact"),
+                                ("discrete", "ritz")):
+            over = [f'track.support="{support}"', "frequency.count=2048",
+                    "frequency.max_hz=500", "track.rail.tolerance=0.01"]
+            if method:
+                over.append(f'track.discrete.method="{method}"')
+            sc = load_scenario(name, over)
+            best, cpu = float("inf"), float("inf")
             for _ in range(args.repeat):
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 res = solve(sc)
                 best = min(best, time.perf_counter() - t0)
-            print(f"{name:<22} {support:<11} {res.f_hz.size:>5} {res.n_wheels:>6} "
-                  f"{res.modes['rail']:>6} {res.modes['sleeper']:>9} {best:>9.3f} "
-                  f"{res.sigma('Q')[0] / 1e3:>15.3f}")
+                cpu = min(cpu, time.process_time() - c0)
+            label = support if method is None else f"{support} {method}"
+            print(f"{name:<22} {label:<17} {res.f_hz.size:>5} {res.n_wheels:>6} "
+                  f"{res.modes['rail']:>6} {res.modes['sleeper']:>9} {best:>9.3f} {cpu:>8.3f} "
+                  f"{res.sigma('Q')[0] / 1e3:>15.3f} {os.getloadavg()[0]:>10.2f}", flush=True)
 
 
 if __name__ == "__main__":
