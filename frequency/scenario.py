@@ -441,7 +441,7 @@ class Discrete(_Section):
         "(0: above a sleeper, spacing/2: mid-span); in [0, spacing)",
     )
     method: Literal["exact", "ritz"] = Field(
-        "ritz",
+        "exact",
         description="rail solution: exact (spectral bays between the sleepers, no mode "
         "truncation) or ritz (the paper's sine modes, track.rail.modes)",
     )

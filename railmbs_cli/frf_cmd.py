@@ -30,8 +30,10 @@ def run(args: argparse.Namespace) -> int:
     for w in res.warnings:
         print(f"railmbs frf: warning: {w}", file=sys.stderr)
     res.write(out, figures=not args.no_figures)
+    exact = sc.track.support == "discrete" and sc.track.discrete.method == "exact"
+    rail = "exact (bays)" if exact else res.modes["rail"]
     print(f"scenario {sc.name}: {sc.track.support} support, {sc.speed_ms * 3.6:.1f} km/h, "
-          f"{res.n_wheels} wheels, modes rail {res.modes['rail']} sleeper {res.modes['sleeper']}, "
+          f"{res.n_wheels} wheels, modes rail {rail} sleeper {res.modes['sleeper']}, "
           f"solved in {res.solve_seconds * 1e3:.0f} ms")
     print(f"{'quantity':<10} {'unit':<6} " + " ".join(f"{'w' + str(i + 1):>11}"
                                                  for i in range(res.n_wheels)))

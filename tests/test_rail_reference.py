@@ -418,7 +418,8 @@ def test_paper_16_odd_modes_are_10_percent_off_at_500hz():
 def test_auto_modes_reach_tolerance(support):
     """`auto` rail modes: receptance and moment under each wheel within 1 % of a 4x reference."""
     sc = load_scenario(overrides=[f"track.support={support}", "frequency.count=128",
-                                  "track.discrete.wheel_offset=0.3"])
+                                  "track.discrete.wheel_offset=0.3",
+                                  'track.discrete.method="ritz"'])
     res = fmodel.solve(sc)
     N = res.modes["rail"]
     f = res.f_hz
