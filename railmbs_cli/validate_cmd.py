@@ -126,6 +126,7 @@ def run(args: argparse.Namespace) -> int:
                   f"sigma ratio {q['sigma_ratio']:.4f}")
     acc = s["acceptance"]
     print(f"wall time {s['wall_s']:.0f} s; written to {out}/")
+    _print_phases(s)
     if acc.get("evaluated"):
         what = "acceptance" if acc.get("acceptance_case", True) else "acceptance rule"
         extra = ""
@@ -137,3 +138,17 @@ def run(args: argparse.Namespace) -> int:
         print(f"{what}: {acc['verdict']}{extra}")
         return {"PASS": 0, "FAIL": 1}.get(acc["verdict"], 3)
     return 0
+
+
+def _print_phases(s: dict[str, Any]) -> None:
+    """The wall time by phase and, per case, the passages' time by phase (summed over workers)."""
+    phases = s.get("phases_s", {})
+    if phases:
+        print("  phases: " + ", ".join(f"{k} {v:.1f} s" for k, v in phases.items()))
+    for name, sp in s.get("passage_split_s", {}).items():
+        if sp:
+            n = sp["passages"]
+            print(f"  {name} passages, summed over workers: {sp['total']:.1f} s = integration "
+                  f"{sp['integration']:.1f} + static {sp['static']:.1f} + outside (plan, build, "
+                  f"recording) {sp['outside']:.1f} s; per passage {sp['total'] / n:.2f} s "
+                  f"({100 * sp['outside'] / max(sp['total'], 1e-12):.0f} % outside integration)")

@@ -33,6 +33,32 @@ def test_pipeline_with_standin_writes_report(tmp_path):
     assert "sleeper_passing" in js["cases"]["discrete"]
     assert js["software"]["numpy"]
     assert "<table>" in (tmp_path / "report.html").read_text()
+    # the wall time by phase: every phase present, their sum within the total
+    ph = js["phases_s"]
+    for key in ("prepare", "executor start", "continuous passages",
+                "continuous prediction and comparison", "discrete passages",
+                "report and figures"):
+        assert ph[key] >= 0.0, key
+    assert sum(ph.values()) <= js["wall_s"] * (1 + 1e-9)
+    assert js["passage_split_s"]["continuous"] == {}  # the stand-in reports no solver times
+
+
+def test_passage_split_sums_the_phases():
+    """Integration, static and outside add up to the passages' wall time; missing -> empty."""
+    from validation.records import PassageRecord
+
+    def rec(total, dyn, sta):
+        r = PassageRecord.__new__(PassageRecord)
+        r.info = {"wall_passage": total, "wall_dynamic": dyn, "wall_static": sta}
+        return r
+
+    sp = pipeline.passage_split([rec(1.0, 0.6, 0.1), rec(2.0, 1.5, 0.2)])
+    assert sp == pytest.approx({"passages": 2.0, "total": 3.0, "integration": 2.1,
+                                "static": 0.3, "outside": 0.6})
+    bad = rec(1.0, 0.6, 0.1)
+    del bad.info["wall_static"]
+    assert pipeline.passage_split([bad]) == {}
+    assert pipeline.passage_split([]) == {}
 
 
 def test_cli_validate_and_linearity_with_standin(tmp_path, capsys):
@@ -41,7 +67,9 @@ def test_cli_validate_and_linearity_with_standin(tmp_path, capsys):
                "continuous", "--executor", "serial", "--no-progress",
                "--passage-function", "standin:standin_moving"])
     # 6 passages cannot resolve sigma_Q to 3 %: the verdict says so, exit code 3
-    assert "acceptance: UNRESOLVED" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "acceptance: UNRESOLVED" in printed
+    assert "  phases: prepare " in printed and "continuous passages " in printed
     assert rc == 3
     rc = main(["validate", "--study", "linearity", "-o", str(tmp_path / "l"), "--speeds", "20",
                "--scales", "1", "16", "--passages", "2", "--executor", "serial", "--no-progress",

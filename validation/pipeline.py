@@ -436,6 +436,7 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
     t0 = time.perf_counter()
     scenario, scenario_path, out = _prepare(scenario, overrides, scenario_path, outdir)
     vs = scenario.validation
+    phases: dict[str, float] = {"prepare": time.perf_counter() - t0}
     cases = []
     if support in ("both", "continuous"):
         cases.append(("continuous", _with_support(scenario, "continuous"), passages))
@@ -452,8 +453,11 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
     n_judged = sum(1 for _, sc, _ in cases if _judged(sc))
     rule = policy.Rule.from_settings(vs, max(n_judged, 1) * len(WHEEL_QUANTITIES))
     warnings: list[str] = []
+    t_ex = time.perf_counter()
     with make_executor(kind, workers, scheduler) as (ex, label):
+        phases["executor start"] = time.perf_counter() - t_ex
         for name, sc, n in cases:
+            t_case = time.perf_counter()
             window = None
             if passage_fn is td_passage:
                 window = window_plan(sc, vs.contact)
@@ -466,6 +470,12 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
             results[name] = case_summary(case, rule, v)
             results[name]["ensemble"]["executor"] = label
             warnings += _case_warnings(name, results[name], rule, _judged(sc))
+            phases[f"{name} passages"] = case["ensemble"]["wall_s"]
+            phases[f"{name} prediction and comparison"] = case.get("compare_wall_s", 0.0)
+            phases[f"{name} other (window, sizing, verdicts)"] = max(
+                0.0, time.perf_counter() - t_case - case["ensemble"]["wall_s"]
+                - case.get("compare_wall_s", 0.0))
+        t_lin = time.perf_counter()
         lin = None
         if linearity:
             from validation import linearity as _lin
@@ -480,6 +490,9 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
             num = _num.run_numerics(_with_support(scenario, "continuous")
                                     if support != "scenario" else scenario, out, executor=ex,
                                     passage_fn=passage_fn, progress=progress)
+        if linearity or numerics:
+            phases["linearity and numerics studies"] = time.perf_counter() - t_lin
+    t_rep = time.perf_counter()
     summary: dict[str, Any] = {
         "scenario": _scenario_info(scenario, scenario_path),
         "software": software_versions(),
@@ -501,9 +514,28 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
     for w in warnings:
         print(f"warning: {w}", file=sys.stderr)
     report.write(summary, raw, out, figures=figures, linearity_figs=lin_figs)
+    phases["report and figures"] = time.perf_counter() - t_rep
     summary["wall_s"] = time.perf_counter() - t0
+    summary["phases_s"] = phases
+    summary["passage_split_s"] = {name: passage_split(c["records"]) for name, c in raw.items()}
     (out / "validation.json").write_text(json.dumps(summary, indent=2, default=_jsonable))
     return summary
+
+
+def passage_split(records: Sequence[PassageRecord]) -> dict[str, float]:
+    """Wall seconds of a case's computed passages summed over the workers, by phase.
+
+    ``integration`` (Exudyn's time stepping), ``static`` (static equilibrium) and ``outside``
+    (the rest of each passage: plan and roughness, model build, recording); reused passages
+    (from the store) count as they were computed. Empty for passage functions that do not
+    report them.
+    """
+    keys = ("wall_passage", "wall_dynamic", "wall_static")
+    if not records or any(r.info.get(k) is None for r in records for k in keys):
+        return {}
+    t, d, s_ = (float(sum(float(r.info[k]) for r in records)) for k in keys)
+    return {"passages": float(len(records)), "total": t, "integration": d, "static": s_,
+            "outside": t - d - s_}
 
 
 def _linearity_figures(lin: dict, out: Path) -> list[str]:
