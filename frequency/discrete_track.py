@@ -49,7 +49,7 @@ _CC_EIGEN = 22.3733
 #: positions closer than this are one node [m]
 _NODE_TOL = 1e-9
 #: frequency block of one elimination (bounds the stored (nodes, nf, 2, p) arrays) [-]
-_BLOCK_ENTRIES = 2**22
+_BLOCK_ENTRIES = 2**21
 
 
 @dataclass(frozen=True)

@@ -35,7 +35,8 @@ if TYPE_CHECKING:
     from frequency.scenario import Scenario
     from railmbs.plan import PassagePlan
 
-__all__ = ["BuiltModel", "build_model", "static_guess", "newton_absolute_tolerance"]
+__all__ = ["BuiltModel", "build_model", "static_guess", "newton_absolute_tolerance",
+           "cached_model"]
 
 
 @dataclass
@@ -216,6 +217,55 @@ def build_model(scenario: Scenario, plan: PassagePlan, floor: bool = False) -> B
             # sequence (StdVector), and the user function returns a list on purpose (speed)
             forceUserFunction=mc.force_function(),  # type: ignore[arg-type]
             jacobianUserFunction=mc.jacobian_function(), visualization=vis))
+    return bm
+
+
+#: the model of the last case built in this process: (key, BuiltModel)
+_CACHE: list[tuple[Any, BuiltModel]] = []
+
+
+def _case_key(scenario: Scenario, plan: PassagePlan, floor: bool) -> tuple:
+    """What the built model depends on besides the roughness (the passage's seed)."""
+    return (scenario.model_dump_json(), floor, plan.contact, plan.le, plan.track_length,
+            plan.end_zone, plan.end_damping, plan.sleeper_shift, plan.local_compliance, plan.h,
+            plan.speed, np.asarray(plan.x0).tobytes(), np.asarray(plan.a).tobytes(),
+            np.asarray(plan.k_lin).tobytes(), np.asarray(plan.static_loads).tobytes(),
+            np.asarray(plan.p_static).tobytes())
+
+
+def cached_model(scenario: Scenario, plan: PassagePlan, floor: bool = False) -> BuiltModel:
+    """The Exudyn system of a passage, reused from the previous passage of the same case.
+
+    A worker builds the model once per case (track matrices, Exudyn objects) and, for every
+    further passage, only sets the new static guess as the nodes' initial coordinates and a new
+    :class:`railmbs.contact.MovingContact` (the passage's roughness, fresh state) as the contact
+    object's user functions; the caller assembles it again, so the passage starts from the same
+    state as on a fresh build (bitwise identical records, ``tests/test_td_static.py``). One
+    case is kept per process.
+    """
+    import exudyn as exu
+
+    key = _case_key(scenario, plan, floor)
+    if not _CACHE or _CACHE[0][0] != key:
+        _CACHE[:] = [(key, build_model(scenario, plan, floor))]
+        return _CACHE[0][1]
+    bm = _CACHE[0][1]
+    q0 = static_guess(plan, bm.track, floor)
+    mbs, N, nr = bm.mbs, bm.n_vehicle, bm.track.n_rail
+    mbs.SetNodeParameter(bm.nodes["vehicle"], "initialCoordinates", q0[:N].tolist())
+    for i, nd in enumerate(bm.rail_node_numbers):
+        mbs.SetNodeParameter(nd, "initialCoordinates", q0[N + 2 * i:N + 2 * i + 2].tolist())
+    mbs.SetNodeParameter(bm.nodes["sleeper"], "initialCoordinates", q0[N + nr:].tolist())
+    bm.q_guess = q0
+    if not floor:
+        mc = MovingContact(plan, bm.track, plan.vehicle.wheel_dofs, N,
+                           local=plan.local_compliance)
+        mc._exu = exu
+        bm.contact = mc
+        mbs.SetObjectParameter(bm.contact_object, "nodeNumbers", bm.contact_nodes())
+        mbs.SetObjectParameter(bm.contact_object, "forceUserFunction", mc.force_function())
+        mbs.SetObjectParameter(bm.contact_object, "jacobianUserFunction",
+                               mc.jacobian_function())
     return bm
 
 

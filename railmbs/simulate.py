@@ -195,7 +195,7 @@ class _Recorder:
 def run_passage(scenario: Scenario, plan: PassagePlan, floor: bool = False,
                 progress: bool = False, jacobian_distance: float | None = None,
                 record: bool = True, n_steps: int | None = None,
-                lookahead: bool = True) -> dict[str, Any]:
+                lookahead: bool = True, reuse_model: bool = False) -> dict[str, Any]:
     """Build, statically equilibrate and integrate one passage.
 
     Parameters
@@ -215,6 +215,9 @@ def run_passage(scenario: Scenario, plan: PassagePlan, floor: bool = False,
     lookahead : bool
         Average the contact Jacobian over the distance to the next update (see
         :meth:`railmbs.contact.MovingContact.jacobian_function`).
+    reuse_model : bool
+        Reuse the Exudyn system of the previous passage of the same case in this process
+        (:func:`railmbs.model.cached_model`; identical results, no rebuild).
 
     Returns
     -------
@@ -224,9 +227,9 @@ def run_passage(scenario: Scenario, plan: PassagePlan, floor: bool = False,
     """
     import exudyn as exu
 
-    from railmbs.model import build_model, solver_settings
+    from railmbs.model import build_model, cached_model, solver_settings
 
-    bm = build_model(scenario, plan, floor=floor)
+    bm = (cached_model if reuse_model else build_model)(scenario, plan, floor=floor)
     mbs = bm.mbs
     mbs.Assemble()
     nst = plan.n_steps if n_steps is None else int(n_steps)
@@ -438,7 +441,8 @@ def simulate(scenario: Scenario, seed: int | np.random.SeedSequence | None = Non
              contact: str | None = None,
              defects: Sequence[dict[str, Any] | WheelFlat | DippedJoint] | None = None,
              progress: bool = True,
-             jacobian_distance: float | None = None) -> TimeResult:
+             jacobian_distance: float | None = None,
+             reuse_model: bool = False) -> TimeResult:
     """Simulate one passage of the scenario's train over the track.
 
     Parameters
@@ -458,6 +462,9 @@ def simulate(scenario: Scenario, seed: int | np.random.SeedSequence | None = Non
         tqdm progress bar.
     jacobian_distance : float, optional
         Distance between requested Jacobian updates [m] (default 3/8 of an element).
+    reuse_model : bool
+        Reuse the model of the previous passage of the same case in this process (ensemble
+        workers; identical results).
 
     Returns
     -------
@@ -471,7 +478,8 @@ def simulate(scenario: Scenario, seed: int | np.random.SeedSequence | None = Non
         The solver failed.
     """
     plan = make_plan(scenario, seed=seed, contact=contact, defects=defects)
-    run = run_passage(scenario, plan, progress=progress, jacobian_distance=jacobian_distance)
+    run = run_passage(scenario, plan, progress=progress, jacobian_distance=jacobian_distance,
+                      reuse_model=reuse_model)
     wheel, sleeper = _outputs(plan, run)
     bm = run["model"]
     info = {

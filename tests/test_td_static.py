@@ -102,3 +102,36 @@ def test_seed_sequence_accepted_and_int_path_unchanged():
     p_kid2 = make_plan(sc, seed=np.random.SeedSequence(11, spawn_key=(1,)))
     np.testing.assert_array_equal(p_kid.rail_profile_z, p_kid2.rail_profile_z)
     assert not np.allclose(p_kid.rail_profile_z, p_int.rail_profile_z)
+
+
+def test_reused_model_gives_the_passages_of_fresh_builds():
+    """A worker's model reused across passages is bit for bit a fresh build.
+
+    New roughness, reset state: every recorded row of two seeds, and again after another case
+    was built in between.
+    """
+    from railmbs import model as rmodel
+
+    sc = one_axle(support="discrete")
+    nst = 60
+
+    def rows(seed, reuse, contact="hertz"):
+        plan = make_plan(sc, seed=seed, contact=contact)
+        run = run_passage(sc, plan, n_steps=nst, reuse_model=reuse)
+        rec = run["recorder"]
+        return run["q_static"], rec.Rq[:nst], rec.Rv[:nst], rec.Ra[:nst]
+
+    fresh = {s: rows(s, False) for s in (3, 4)}
+    rmodel._CACHE.clear()
+    first = rows(3, True)
+    bm = rmodel._CACHE[0][1]
+    second = rows(4, True)
+    assert rmodel._CACHE[0][1] is bm  # the same Exudyn system, not rebuilt
+    for got, ref in ((first, fresh[3]), (second, fresh[4])):
+        for a, b in zip(got, ref):
+            np.testing.assert_array_equal(a, b)
+    rows(4, True, contact="linear")  # another case: rebuilt
+    assert rmodel._CACHE[0][1] is not bm
+    again = rows(3, True)
+    for a, b in zip(again, fresh[3]):
+        np.testing.assert_array_equal(a, b)

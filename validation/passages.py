@@ -42,5 +42,6 @@ def td_passage(scenario: Scenario, index: int, seed: int, contact: str = "linear
     """
     from railmbs.simulate import simulate
 
-    res = simulate(scenario, seed=seed, contact=contact, defects=defects, progress=False)
+    res = simulate(scenario, seed=seed, contact=contact, defects=defects, progress=False,
+                   reuse_model=True)  # one model per case and worker
     return from_time_result(res, index, seed)
