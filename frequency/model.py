@@ -20,6 +20,7 @@ import numpy as np
 
 from frequency import contact as _contact
 from frequency import coupling as _coupling
+from frequency import discrete_track as _discrete_track
 from frequency import quadrature as _quad
 from frequency import rail as _rail
 from frequency import roughness as _rough
@@ -76,12 +77,14 @@ def frequency_range(scenario: Scenario) -> tuple[float, float]:
 
 
 def track_receptances(scenario: Scenario, f_hz: np.ndarray, x: np.ndarray, L: float,
-                      modes: int | None = None, sleeper_frf: _sleeper.SleeperFRF | None = None
+                      modes: int | None = None, sleeper_frf: _sleeper.SleeperFRF | None = None,
+                      support_forces: bool = True
                       ) -> tuple[_sleeper.SleeperFRF, _rail.RailFRF]:
     """Sleeper and rail FRFs at frequencies ``f_hz`` [Hz] and wheel positions ``x`` [m].
 
     Returns ``(sleeper_frf, rail_frf)`` (:class:`frequency.sleeper.SleeperFRF`,
-    :class:`frequency.rail.RailFRF`); ``modes`` fixes the number of rail modes.
+    :class:`frequency.rail.RailFRF`); ``modes`` fixes the number of rail modes. The exact
+    discrete track skips the railpad forces at every sleeper with ``support_forces = False``.
     """
     tr = scenario.track
     omega = 2.0 * np.pi * np.asarray(f_hz, dtype=float)
@@ -93,6 +96,9 @@ def track_receptances(scenario: Scenario, f_hz: np.ndarray, x: np.ndarray, L: fl
     if tr.support == "continuous":
         return sl, _rail.rail_continuous(tr.rail, L, N, x, omega, k_s, d * k_s)
     xs = _rail.sleeper_positions(L, d, x[0], tr.discrete.wheel_offset)
+    if tr.discrete.method == "exact":
+        return sl, _discrete_track.rail_discrete_exact(tr.rail, L, x, omega, k_s, xs,
+                                                       support_forces)
     return sl, _rail.rail_discrete(tr.rail, L, N, x, omega, k_s, xs)
 
 
@@ -150,9 +156,12 @@ def _converged_rail_modes(scenario: Scenario, f_range: np.ndarray, x: np.ndarray
     changes by more than ``tolerance`` relative to its peak over 41 check frequencies; the larger
     N is returned (with the static correction, the error falls like N^-5, so the returned N is
     well inside the tolerance). At ``MAX_RAIL_MODES`` the loop stops unconverged. A fixed
-    ``modes`` is checked against 25 % more modes (reported, not changed).
+    ``modes`` is checked against 25 % more modes (reported, not changed). The exact discrete
+    track (``track.discrete.method = "exact"``) has no modes: 0, change 0.
     """
     rail = scenario.track.rail
+    if scenario.track.support == "discrete" and scenario.track.discrete.method == "exact":
+        return ModeConvergence(0, 0.0, rail.tolerance, False)  # no modes: nothing to converge
     fc = _check_freqs(f_range)
     if isinstance(rail.modes, int):
         N = rail.modes
@@ -225,7 +234,8 @@ def _transfers(model: _Model, f: np.ndarray) -> tuple[dict[str, np.ndarray], np.
     p = model.a.size
     tr = scenario.track
     sl_full = _sleeper.sleeper_frf(tr, omega, model.sleeper_modes)
-    sl, rl = track_receptances(scenario, f, model.x, model.L, model.rail.modes, sl_full)
+    sl, rl = track_receptances(scenario, f, model.x, model.L, model.rail.modes, sl_full,
+                               support_forces=False)
     alpha_w = _vehicle.wheel_receptance(model.vm, omega)
     alpha_r = rl.receptance
     H = _coupling.contact_force_frf(alpha_w, alpha_r, model.k_lin)  # (nf, p, p)

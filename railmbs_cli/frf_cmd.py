@@ -36,9 +36,11 @@ def run(args: argparse.Namespace) -> int:
     written = res.write(out, figures=not args.no_figures)
     written += frf_report.write(res, out, written, source=args.scenario or sc.name,
                                 overrides=args.overrides)
+    exact = sc.track.support == "discrete" and sc.track.discrete.method == "exact"
+    rail = "exact (bays)" if exact else res.modes["rail"]
     print(f"scenario {sc.name}: {sc.track.support} support, "
           f"{fmt_number(sc.speed_ms * 3.6, 'km/h')}, {plural(res.n_wheels, 'wheel')}, "
-          f"modes rail {res.modes['rail']} sleeper {res.modes['sleeper']}, "
+          f"modes rail {rail} sleeper {res.modes['sleeper']}, "
           f"solved in {fmt_seconds(res.solve_seconds)}")
     print(frf_table(res))
     quad = res.quadrature

@@ -101,8 +101,23 @@ def run(args: argparse.Namespace) -> int:
     d = s.to_dict()  # the tables read the JSON-ready form (validation.json's content)
     print(tables.validate_tables(d))
     print(tables.wall_line(s.wall_s, out))
+    _print_phases(d)
     acc = s.acceptance
     if acc is None:
         return EXIT_OK
     print(verdict_line(d))
     return {"PASS": EXIT_OK, "FAIL": EXIT_FAIL}.get(acc.verdict, EXIT_UNRESOLVED)
+
+
+def _print_phases(s: dict[str, Any]) -> None:
+    """The wall time by phase and, per case, the passages' time by phase (summed over workers)."""
+    phases = s.get("phases_s", {})
+    if phases:
+        print("  phases: " + ", ".join(f"{k} {v:.1f} s" for k, v in phases.items()))
+    for name, sp in s.get("passage_split_s", {}).items():
+        if sp:
+            n = sp["passages"]
+            print(f"  {name} passages, summed over workers: {sp['total']:.1f} s = integration "
+                  f"{sp['integration']:.1f} + static {sp['static']:.1f} + outside (plan, build, "
+                  f"recording) {sp['outside']:.1f} s; per passage {sp['total'] / n:.2f} s "
+                  f"({100 * sp['outside'] / max(sp['total'], 1e-12):.0f} % outside integration)")

@@ -36,7 +36,7 @@ from validation import policy, report
 from validation.cases import run_case
 from validation.ensemble import make_executor
 from validation.passages import PassageFunction, td_passage
-from validation.records import WHEEL_QUANTITIES
+from validation.records import WHEEL_QUANTITIES, PassageRecord
 from validation.summary import ValidationResult, summarise_case
 from validation.versions import software_versions
 from validation.windows import window_plan
@@ -96,6 +96,7 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
     t0 = time.perf_counter()
     scenario, scenario_path, out = _prepare(scenario, overrides, scenario_path, outdir)
     vs = scenario.validation
+    phases: dict[str, float] = {"prepare": time.perf_counter() - t0}
     cases = []
     if support in ("both", "continuous"):
         cases.append(("continuous", _with_support(scenario, "continuous"), passages))
@@ -112,8 +113,11 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
     n_judged = sum(1 for _, sc, _ in cases if policy.is_judged(sc))
     rule = policy.Rule.from_settings(vs, max(n_judged, 1) * len(WHEEL_QUANTITIES))
     warnings: list[str] = []
+    t_ex = time.perf_counter()
     with make_executor(kind, workers, scheduler) as (ex, label):
+        phases["executor start"] = time.perf_counter() - t_ex
         for name, sc, n in cases:
+            t_case = time.perf_counter()
             window = None
             if passage_fn is td_passage:
                 status(f"{name}: planning the passages (time step, track, window)", progress)
@@ -127,6 +131,11 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
                 verdicts[name] = v
             results[name] = summarise_case(case, rule, v)
             warnings += results[name].warnings(rule, policy.is_judged(sc))
+            phases[f"{name} passages"] = case.ensemble.wall_s
+            phases[f"{name} prediction and comparison"] = case.compare_wall_s
+            phases[f"{name} other (window, sizing, verdicts)"] = max(
+                0.0, time.perf_counter() - t_case - case.ensemble.wall_s - case.compare_wall_s)
+        t_lin = time.perf_counter()
         lin = None
         if linearity:
             lin = lin_study.run_linearity(scenario, out, executor=ex, passage_fn=passage_fn,
@@ -137,6 +146,9 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
             num = num_study.run_numerics(_with_support(scenario, "continuous")
                                          if support != "scenario" else scenario, out,
                                          executor=ex, passage_fn=passage_fn, progress=progress)
+        if linearity or numerics:
+            phases["linearity and numerics studies"] = time.perf_counter() - t_lin
+    t_rep = time.perf_counter()
     result = ValidationResult(
         provenance=outputs.provenance(scenario, overrides, scenario_path),
         scenario=_scenario_info(scenario, scenario_path), software=software_versions(),
@@ -152,8 +164,27 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
     report.write(d, {n: c.to_dict() for n, c in raw.items()}, out, figures=figures,
                  linearity_figs=lin_figs, started=t0, progress=progress)
     result.wall_s = float(d["wall_s"])  # one wall time: the report's and the JSON's
+    phases["report and figures"] = time.perf_counter() - t_rep
+    result.phases_s = phases
+    result.passage_split_s = {name: passage_split(c.records) for name, c in raw.items()}
     result.write_json(out / "validation.json")
     return result
+
+
+def passage_split(records: Sequence[PassageRecord]) -> dict[str, float]:
+    """Wall seconds of a case's computed passages summed over the workers, by phase [s].
+
+    ``integration`` (Exudyn's time stepping), ``static`` (static equilibrium) and ``outside``
+    (the rest of each passage: plan and roughness, model build, recording); reused passages
+    (from the store) count as they were computed. Empty for passage functions that do not
+    report them.
+    """
+    keys = ("wall_passage", "wall_dynamic", "wall_static")
+    if not records or any(r.info.get(k) is None for r in records for k in keys):
+        return {}
+    t, d, s_ = (float(sum(float(r.info[k]) for r in records)) for k in keys)
+    return {"passages": float(len(records)), "total": t, "integration": d, "static": s_,
+            "outside": t - d - s_}
 
 
 def validate_linearity(scenario: Scenario | None = None,

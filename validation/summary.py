@@ -409,6 +409,10 @@ class ValidationResult:
     provenance : dict
         :func:`frequency.outputs.provenance` (schema version, code version, command line,
         resolved scenario, overrides), first in ``validation.json``.
+    phases_s : dict
+        Wall time of the run by phase [s] (:func:`validation.pipeline.validate`).
+    passage_split_s : dict
+        Case -> :func:`validation.pipeline.passage_split` of its passages [s].
     """
 
     scenario: dict[str, Any]
@@ -422,6 +426,8 @@ class ValidationResult:
     numerics: NumericsStudy | None = None
     linearity: LinearityStudy | None = None
     provenance: dict[str, Any] = field(default_factory=dict)
+    phases_s: dict[str, float] = field(default_factory=dict)
+    passage_split_s: dict[str, dict[str, float]] = field(default_factory=dict)
 
     def acceptance_dict(self) -> dict[str, Any]:
         """The ``acceptance`` entry of ``validation.json``."""
@@ -445,6 +451,9 @@ class ValidationResult:
             out["numerics"] = self.numerics.to_dict()
         if self.linearity is not None:
             out["linearity"] = self.linearity.to_dict()
+        if self.phases_s:
+            out["phases_s"] = self.phases_s
+            out["passage_split_s"] = self.passage_split_s
         return out
 
     def write_json(self, path: Path) -> Path:
