@@ -34,7 +34,7 @@ from numpy.typing import ArrayLike
 from frequency.formatting import plural
 
 if TYPE_CHECKING:
-    from frequency.sections.simulation import DippedJoint, WheelFlat
+    from frequency.scenario.simulation import DippedJoint, WheelFlat
 
 __all__ = [
     "DefectError",
@@ -160,7 +160,7 @@ def validate_defect(defect: WheelFlat | DippedJoint, wheel_radii: np.ndarray,
     Parameters
     ----------
     defect : WheelFlat or DippedJoint
-        From :mod:`frequency.sections.simulation`.
+        From :mod:`frequency.scenario.simulation`.
     wheel_radii : ndarray, shape (p,)
         Rolling radius of each wheel [m].
     run_length : float, optional

@@ -28,12 +28,12 @@ from frequency import contact as fcontact
 from frequency.defects import dipped_joint_profile, validate_defect, wheel_flat_profile
 from frequency.roughness import ProfileLines, generate_profile, profile_lines, profile_step
 from frequency.vehicle import static_wheel_loads, train_matrices, wheel_radii
-from frequency.sections.simulation import Defect
+from frequency.scenario.simulation import Defect
 from railmbs.rail_fe import bending_wavelength, element_length, rail_properties
 
 if TYPE_CHECKING:
     from frequency.scenario import Scenario
-    from frequency.sections.simulation import DippedJoint, WheelFlat
+    from frequency.scenario.simulation import DippedJoint, WheelFlat
     from frequency.vehicle import VehicleMatrices
     from railmbs.rail_fe import RailProperties
 

@@ -37,7 +37,7 @@ from railmbs.results import TimeResult
 
 if TYPE_CHECKING:
     from frequency.scenario import Scenario
-    from frequency.sections.simulation import DippedJoint, WheelFlat
+    from frequency.scenario.simulation import DippedJoint, WheelFlat
     from railmbs.model import BuiltModel
     from railmbs.track_assembly import TrackModel
 

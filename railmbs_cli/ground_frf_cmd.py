@@ -20,7 +20,7 @@ from frequency import outputs
 from railmbs_cli.common import EXIT_OK, Subparsers, ensure_out_dir
 
 if TYPE_CHECKING:
-    from frequency.sections.ground import FitAssumptionsSection
+    from frequency.scenario.ground import FitAssumptionsSection
 
 
 class GroundFrfInputError(ValueError):
@@ -71,7 +71,7 @@ def add_parser(sub: Subparsers) -> None:
                    metavar="PATH=VALUE", help="override a scenario field (with --scenario)")
     p.add_argument("--density", type=float, default=None,
                    help="soil density for the shear modulus, without --scenario (default: "
-                   "that of frequency.sections.ground.FitAssumptionsSection, a medium-dense "
+                   "that of frequency.scenario.ground.FitAssumptionsSection, a medium-dense "
                    "sandy loam) [kg/m^3]")
     p.add_argument("--poisson", type=float, default=None,
                    help="state the Poisson ratio in (-1, 0.5) of the half-space model and c_s, "
@@ -95,13 +95,13 @@ def _column(text: str | None) -> int | str | None:
 def _soil_assumptions(args: argparse.Namespace) -> tuple[FitAssumptionsSection, str, list[str]]:
     """Density [kg/m^3] and Poisson ratio [-] (None: fitted) of the fit, their source, notes.
 
-    The options map onto the keys of :class:`~frequency.sections.ground.FitAssumptionsSection`
+    The options map onto the keys of :class:`~frequency.scenario.ground.FitAssumptionsSection`
     (its defaults when not given); ``--scenario`` takes them from the scenario's ``[ground]``.
     """
     # imported here: every command's parser is built at each start (railmbs_cli.main)
     from frequency import load_scenario
-    from frequency.ground.experimental import check_density, check_poisson_ratio, fit_assumptions
-    from frequency.sections.ground import FitAssumptionsSection
+    from frequency.ground.estimation import check_density, check_poisson_ratio, fit_assumptions
+    from frequency.scenario.ground import FitAssumptionsSection
 
     if args.scenario is None:
         if args.overrides:
@@ -135,13 +135,13 @@ def _soil_assumptions(args: argparse.Namespace) -> tuple[FitAssumptionsSection, 
 
 def run(args: argparse.Namespace) -> int:
     """Estimate, fit and write; prints the fitted properties."""
-    from frequency.ground.experimental import (
+    from frequency.ground.estimation import (
         check_distances,
         estimate_soil,
         frf_estimates,
         soil_moduli,
     )
-    from frequency.ground.records import read_record, resolve_record_path
+    from frequency.ground.measurements import read_record, resolve_record_path
     from railmbs_cli.tables import ground_frf_lines
 
     check_distances(*args.distances)

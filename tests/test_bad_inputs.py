@@ -254,7 +254,7 @@ def test_headerless_text_record_is_read_by_column_index(tmp_path: Path) -> None:
     """A plain column of numbers (.txt) is data, not a header row; its columns are numbered."""
     import numpy as np
 
-    from frequency.ground.records import read_record
+    from frequency.ground.measurements import read_record
 
     x = np.random.default_rng(2).standard_normal((300, 2))
     np.savetxt(tmp_path / "rec.txt", x, delimiter=",")

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from railmbs_cli.main import main
-from test_ground_experimental import R1, R2, rayleigh_field
+from test_ground_estimation import R1, R2, rayleigh_field
 
 
 def _read_csv(path):

@@ -7,9 +7,9 @@ import pydantic
 import pytest
 
 import frequency
-from frequency.ground.experimental import fit_assumptions
+from frequency.ground.estimation import fit_assumptions
 from frequency.ground.halfspace import Soil
-from frequency.sections.ground import FitAssumptionsSection, LayerSection
+from frequency.scenario.ground import FitAssumptionsSection, LayerSection
 from railmbs_cli.main import main
 
 

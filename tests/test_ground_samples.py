@@ -9,7 +9,7 @@ import re
 
 import pytest
 
-from frequency.ground.records import SAMPLE_RECORDS, resolve_record_path
+from frequency.ground.measurements import SAMPLE_RECORDS, resolve_record_path
 from railmbs_cli.main import build_parser, main
 
 

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from ground_synthetic import halfspace_records, lamb_w, rayleigh_ratio
 
-from frequency.ground.experimental import (
+from frequency.ground.estimation import (
     FitInputError,
     GroundWarning,
     cross_spectra,
@@ -23,7 +23,7 @@ from frequency.ground.experimental import (
     fit_attenuation,
     fit_rayleigh_speed,
 )
-from frequency.ground.records import Record
+from frequency.ground.measurements import Record
 
 SOILS = {  # c_s [m/s], nu [-], zeta [-]
     "soft": (100.0, 0.40, 0.05),

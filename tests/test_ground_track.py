@@ -28,7 +28,7 @@ from frequency.ground.track_to_ground import (
     sleeper_to_surface_frf,
     source_sleepers,
 )
-from frequency.sections.ground import GroundSection
+from frequency.scenario.ground import GroundSection
 
 SOIL = Soil(160.0, 1800.0, poisson_ratio=0.3, shear_damping=0.03, compression_damping=0.03)
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 import pytest
 
 from frequency import load_scenario
-from frequency.plausibility import TYPICAL_RANGES, range_warnings
+from frequency.scenario.plausibility import TYPICAL_RANGES, range_warnings
 from frequency.scenario import ScenarioError, bundled_scenarios
 
 

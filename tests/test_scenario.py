@@ -141,11 +141,11 @@ def test_every_numeric_field_states_its_unit():
 
 
 def test_scenario_reference_doc_is_up_to_date():
-    from frequency.scenario_doc import reference_markdown
+    from frequency.scenario.reference import reference_markdown
 
     doc = (Path(__file__).resolve().parents[1] / "docs" / "scenario_reference.md").read_text()
     assert doc.strip() == reference_markdown().strip(), (
-        "regenerate: python -m frequency.scenario_doc > docs/scenario_reference.md")
+        "regenerate: python -m frequency.scenario.reference > docs/scenario_reference.md")
 
 
 def test_ballast_per_sleeper_length_needs_sleeper_length_at_read_time():

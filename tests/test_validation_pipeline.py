@@ -171,7 +171,7 @@ def test_validation_section_fields_state_units():
     """Every [validation] field's description ends with its unit in brackets."""
     import re
 
-    from frequency.sections.validation import ValidationSection
+    from frequency.scenario.validation import ValidationSection
 
     for name, f in ValidationSection.model_fields.items():
         assert re.search(r"\[[^\]]+\]$", f.description or ""), name

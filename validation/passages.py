@@ -15,7 +15,7 @@ from validation.records import PassageRecord, from_time_result
 
 if TYPE_CHECKING:
     from frequency.scenario import Scenario
-    from frequency.sections.simulation import DippedJoint, WheelFlat
+    from frequency.scenario.simulation import DippedJoint, WheelFlat
 
 __all__ = ["td_passage", "PassageFunction"]
 

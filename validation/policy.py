@@ -57,7 +57,7 @@ from validation import statistics as st
 
 if TYPE_CHECKING:
     from frequency.scenario import Scenario
-    from frequency.sections.validation import ValidationSection
+    from frequency.scenario.validation import ValidationSection
     from validation.cases import CaseRun
 
 __all__ = ["Tolerance", "TOLERANCES", "DISCRETE_SIGMA_TOL", "PRIMARY", "Status", "Rule",

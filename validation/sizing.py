@@ -19,7 +19,7 @@ from validation.records import WHEEL_QUANTITIES
 
 if TYPE_CHECKING:
     from frequency.scenario import Scenario
-    from frequency.sections.validation import ValidationSection
+    from frequency.scenario.validation import ValidationSection
     from validation.windows import Window
 
 __all__ = ["Sizing", "size_ensemble"]

@@ -5,8 +5,8 @@ Modules: :mod:`~frequency.ground.halfspace` (Green's function by Hankel-transfor
 :mod:`~frequency.ground.source` (force into the ground at every sleeper from every wheel),
 :mod:`~frequency.ground.track_to_ground` (passage-averaged S_ww; the eq. 3.1 form),
 :mod:`~frequency.ground.levels` (rms, one-third-octave levels, DIN 4150-2 KB),
-:mod:`~frequency.ground.records` (reading measured records),
-:mod:`~frequency.ground.experimental` (Welch spectra, FRF estimators, Rayleigh speed, damping),
+:mod:`~frequency.ground.measurements` (reading measured records),
+:mod:`~frequency.ground.estimation` (Welch spectra, FRF estimators, Rayleigh speed, damping),
 :mod:`~frequency.ground.layered` (layers over a half-space),
 :mod:`~frequency.ground.building` (floor response of a screening building model),
 :mod:`~frequency.ground.files` (CSV/JSON writers), :mod:`~frequency.ground.plotting` (figures).

@@ -18,8 +18,8 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 if TYPE_CHECKING:
-    from frequency.ground.experimental import CrossSpectra, FrfEstimates
-    from frequency.ground.records import Record
+    from frequency.ground.estimation import CrossSpectra, FrfEstimates
+    from frequency.ground.measurements import Record
 
 __all__ = [
     "green_figure",

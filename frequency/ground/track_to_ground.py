@@ -68,11 +68,11 @@ from frequency.ground.levels import (
     third_octave_levels,
 )
 from frequency.ground.source import rail_factor
-from frequency.sections.ground import SoilProperties
+from frequency.scenario.ground import SoilProperties
 
 if TYPE_CHECKING:
     from frequency.ground.moving_prediction import MovingPrediction
-    from frequency.sections.ground import GroundSection
+    from frequency.scenario.ground import GroundSection
 
 __all__ = [
     "RAIL_SEATS",

@@ -12,7 +12,7 @@ import warnings
 import numpy as np
 import pytest
 
-from frequency.ground.experimental import (
+from frequency.ground.estimation import (
     GroundWarning,
     cross_spectra,
     fit_attenuation,
@@ -20,7 +20,7 @@ from frequency.ground.experimental import (
     frf_estimates,
     soil_from_fits,
 )
-from frequency.ground.records import Record, RecordError, read_record
+from frequency.ground.measurements import Record, RecordError, read_record
 
 C_R, ZETA, N_SPREAD = 180.0, 0.03, 0.5
 R1, R2 = 8.0, 24.0

@@ -70,11 +70,11 @@ from frequency import outputs
 from frequency.quantities import psd_unit
 from frequency.ground import files
 from frequency.ground.halfspace import Soil, normalized_green, rayleigh_speed_ratio
-from frequency.ground.records import Record, RecordError, check_pair
-from frequency.sections.ground import FitAssumptionsSection
+from frequency.ground.measurements import Record, RecordError, check_pair
+from frequency.scenario.ground import FitAssumptionsSection
 
 if TYPE_CHECKING:
-    from frequency.sections.ground import GroundSection
+    from frequency.scenario.ground import GroundSection
 
 __all__ = [
     "GroundWarning",

@@ -1,7 +1,8 @@
 """Generate the reference of the scenario language from its pydantic models.
 
-``python -m frequency.scenario_doc > docs/scenario_reference.md`` rewrites the reference; a test
-checks that the committed file is up to date, so the documentation cannot drift from the schema.
+``python -m frequency.scenario.reference > docs/scenario_reference.md`` rewrites the reference;
+a test checks that the committed file is up to date, so the documentation cannot drift from the
+schema.
 """
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ from pydantic import BaseModel
 from pydantic.fields import FieldInfo
 
 from frequency import scenario as scn
-from frequency.plausibility import typical_range
+from frequency.scenario.plausibility import typical_range
 
 
 def _models_in(ann: Any) -> list[type[BaseModel]]:
@@ -33,7 +34,7 @@ def _type_name(ann: Any) -> str:
     if typing.get_origin(ann) is typing.Literal:
         return " or ".join(repr(a) for a in typing.get_args(ann))
     s = str(ann).replace("typing.", "").replace("frequency.scenario.", "")
-    s = s.replace("frequency.sections.", "").replace("<class '", "").replace("'>", "")
+    s = s.replace("frequency.scenario.", "").replace("<class '", "").replace("'>", "")
     return s.replace("|", "or")
 
 
@@ -49,7 +50,7 @@ def _hard_bounds(f: FieldInfo) -> str:
 
 
 def _typical(path: str) -> str:
-    """The typical range (warning outside) of a key path, from :mod:`frequency.plausibility`."""
+    """Typical range of a key path, warning outside (:mod:`~frequency.scenario.plausibility`)."""
     rng = typical_range(path)
     return f"{rng.low:g}..{rng.high:g} ({rng.source})" if rng is not None else ""
 
@@ -57,7 +58,8 @@ def _typical(path: str) -> str:
 def reference_markdown() -> str:
     """Markdown tables of every section and field of :class:`frequency.scenario.Scenario`."""
     lines = ["# Scenario reference", "",
-             "Generated from the schema by `python -m frequency.scenario_doc`; every value is SI.",
+             "Generated from the schema by `python -m frequency.scenario.reference`; every value "
+             "is SI.",
              ""]
     todo: list[tuple[str, str, type[BaseModel]]] = [("(top level)", "", scn.Scenario)]
     seen: set[type[BaseModel]] = set()

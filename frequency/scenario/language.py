@@ -31,11 +31,11 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
-from frequency.plausibility import range_warnings
-from frequency.sections.ground import GroundSection
-from frequency.sections.simulation import SimulationSection
-from frequency.sections.sweep import SweepSection
-from frequency.sections.validation import ValidationSection
+from frequency.scenario.plausibility import range_warnings
+from frequency.scenario.ground import GroundSection
+from frequency.scenario.simulation import SimulationSection
+from frequency.scenario.sweep import SweepSection
+from frequency.scenario.validation import ValidationSection
 
 __all__ = [
     "ScenarioError",
@@ -698,7 +698,7 @@ class Scenario(_Section):
         return float(self.speed_kmh) / 3.6
 
     def input_warnings(self) -> list[str]:
-        """Values outside their typical range (:mod:`frequency.plausibility`), one line each."""
+        """Out-of-range values (:mod:`~frequency.scenario.plausibility`), one per line."""
         return range_warnings(self)
 
     def vehicles(self) -> list[tuple[Vehicle, float]]:
