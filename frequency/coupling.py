@@ -40,6 +40,7 @@ from frequency import quadrature as _quad
 from frequency import roughness as _rough
 
 __all__ = [
+    "wheel_contact_compliance",
     "contact_force_frf",
     "roughness_phasors",
     "apply_frf",
@@ -75,8 +76,17 @@ def contact_force_frf(alpha_w: np.ndarray, alpha_r: np.ndarray, k_lin: ArrayLike
         H_ij: contact force at wheel i (compression positive) per unit roughness (upward) at
         wheel j [N/m].
     """
+    return np.linalg.inv(wheel_contact_compliance(alpha_w, k_lin) + alpha_r)
+
+
+def wheel_contact_compliance(alpha_w: np.ndarray, k_lin: ArrayLike) -> np.ndarray:
+    """The wheel side of eq. 2.6: alpha_w + diag(1/k_lin), shape (..., p, p) [m/N].
+
+    The wheel receptance in series with the linearised contact springs; the rail receptance
+    adds to it (:func:`contact_force_frf`; per sideband in :mod:`frequency.moving_periodic`).
+    """
     k_lin = np.asarray(k_lin, dtype=float)
-    return np.linalg.inv(alpha_w + alpha_r + np.diag(1.0 / k_lin)[None])
+    return alpha_w + np.diag(1.0 / k_lin)
 
 
 def roughness_phasors(f_hz: ArrayLike, wheel_positions: ArrayLike, speed: float) -> np.ndarray:

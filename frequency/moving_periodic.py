@@ -76,6 +76,7 @@ from typing import Any
 
 import numpy as np
 
+from frequency import coupling as _coupling
 from frequency import bay as _bay
 from frequency import contact as _contact
 from frequency import periodic as _per
@@ -376,7 +377,7 @@ def _wheel_blocks(sy: MovingSystem, omega_n: np.ndarray) -> np.ndarray:
     tiny = 1e-9 * max(sy.passing, 1.0)
     w = np.where(np.abs(w) < tiny, np.where(w < 0, -tiny, tiny), w)
     aw = _vehicle.wheel_receptance(sy.vehicle, w.ravel())
-    aw = aw + np.diag(1.0 / sy.k_lin)[None]
+    aw = _coupling.wheel_contact_compliance(aw, sy.k_lin)
     return aw.reshape(w.shape + aw.shape[1:])
 
 

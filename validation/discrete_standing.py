@@ -13,17 +13,16 @@ of the continuous (roughness) part of
 against the moving periodic model at that speed (:func:`frequency.moving_periodic.continuous`).
 All sigmas over the roughness band of the standing model, by the adaptive rule of
 :mod:`frequency.quadrature`. Lines (the static loads moving over the sleepers) are not part of
-these sigmas. Compute here, plot in :func:`plot_standing_error`.
+these sigmas. Compute here, plot in :func:`validation.plots.standing_error`.
 """
 from __future__ import annotations
 
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-__all__ = ["standing_error", "plot_standing_error", "QUANTITIES", "SLOW_SPEED"]
+__all__ = ["standing_error", "QUANTITIES", "SLOW_SPEED"]
 
 #: quantities compared [-]
 QUANTITIES = ("Q", "v1", "M1", "Q1", "v2", "Q2", "a2")
@@ -117,29 +116,3 @@ def _with(scenario: Any, speed: float | None = None, offset: float | None = None
     if speed is not None:
         upd["speed"], upd["speed_kmh"] = float(speed), None
     return scenario.model_copy(update=upd)
-
-
-def plot_standing_error(result: dict[str, Any], path: str | Path) -> Path:
-    """Figure: error of each standing variant against the moving model vs speed, per quantity."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    speeds = result["speeds"]
-    names = list(next(iter(result["cases"].values())))
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6), sharey=True)
-    for ax, k in zip(axes, ("sleeper", "midspan", "bay_average")):
-        for n in names:
-            e = [100 * result["cases"][f"{v:g}"][n][f"error_{k}"] for v in speeds]
-            ax.plot(speeds, e, marker="o", label=n)
-        ax.axhline(0.0, color="k", lw=0.5)
-        ax.set_title(f"standing load {k.replace('_', ' ')}")
-        ax.set_xlabel("speed [m/s]")
-    axes[0].set_ylabel("sigma error vs moving model [%]")
-    axes[-1].legend(fontsize=7)
-    fig.tight_layout()
-    p = Path(path)
-    fig.savefig(p, dpi=120)
-    plt.close(fig)
-    return p

@@ -164,7 +164,7 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
     report.write(d, {n: c.to_dict() for n, c in raw.items()}, out, figures=figures,
                  linearity_figs=lin_figs, started=t0, progress=progress)
     result.wall_s = float(d["wall_s"])  # one wall time: the report's and the JSON's
-    phases["report and figures"] = time.perf_counter() - t_rep
+    phases["report and figures"] = result.wall_s - (t_rep - t0)  # until the wall time is taken
     result.phases_s = phases
     result.passage_split_s = {name: passage_split(c.records) for name, c in raw.items()}
     result.write_json(out / "validation.json")

@@ -148,3 +148,25 @@ def linearity_curves(study: dict) -> Figure:
         ax.legend(fontsize=7)
     fig.tight_layout()
     return fig
+
+
+def standing_error(result: dict) -> Figure:
+    """Error of each standing-load variant of eq. 2.10 against the moving periodic model [%].
+
+    ``result`` is :func:`validation.discrete_standing.standing_error`'s: per speed [m/s] and
+    quantity the sigma error over a sleeper, mid-span and averaged over the bay.
+    """
+    speeds = result["speeds"]
+    names = list(next(iter(result["cases"].values())))
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6), sharey=True)
+    for ax, k in zip(axes, ("sleeper", "midspan", "bay_average")):
+        for n in names:
+            e = [100 * result["cases"][f"{v:g}"][n][f"error_{k}"] for v in speeds]
+            ax.plot(speeds, e, marker="o", label=n)
+        ax.axhline(0.0, color="k", lw=0.5)
+        ax.set_title(f"standing load {k.replace('_', ' ')}")
+        ax.set_xlabel("speed v [m/s]")
+    axes[0].set_ylabel("sigma error against the moving model [%]")
+    axes[-1].legend(fontsize=7, loc="best")
+    fig.tight_layout()
+    return fig
