@@ -41,6 +41,7 @@ from frequency import roughness as _rough
 
 __all__ = [
     "wheel_contact_compliance",
+    "band_variances",
     "contact_force_frf",
     "roughness_phasors",
     "apply_frf",
@@ -188,6 +189,37 @@ def variance_quadrature(roughness: Any, speed: float, f_range: tuple[float, floa
     a = np.asarray(wheel_positions, dtype=float)
     extent = float(a[-1] - a[0])
     width = speed / (4.0 * extent) if extent > 0 else None
-    integral = _quad.integrate_band(evaluate, band.lo_hz, band.hi_hz, n_components,
-                                    max_width_hz=width, rtol=rtol)
-    return band, integral
+    return band, band_variances(evaluate, band, n_components, rtol=rtol, max_width_hz=width)
+
+
+def band_variances(psd: Callable[[np.ndarray], np.ndarray], band: _quad.RoughnessBand,
+                   n_components: int, rtol: float = _quad.RTOL,
+                   max_width_hz: float | None = None,
+                   max_points: int = _quad.MAX_POINTS) -> _quad.BandIntegral:
+    """sigma^2 = int S(f) df over the roughness band, by the converged quadrature (eq. 2.10).
+
+    The one place where output PSDs become variances: :func:`variance_quadrature` (standing
+    load), :mod:`frequency.moving_periodic` (period-averaged PSDs on the periodic track).
+
+    Parameters
+    ----------
+    psd : callable
+        ``psd(f)`` -> (nf, n_components) one-sided PSDs [unit^2/Hz] at any frequencies f [Hz].
+    band : RoughnessBand
+        :func:`frequency.quadrature.roughness_band`.
+    n_components : int
+        Number of columns of ``psd``.
+    rtol : float, optional
+        Relative tolerance of every variance [-].
+    max_width_hz : float, optional
+        Widest panel [Hz].
+    max_points : int, optional
+        Cap of the quadrature's evaluations [-].
+
+    Returns
+    -------
+    BandIntegral
+        The variances [unit^2] with their error estimates.
+    """
+    return _quad.integrate_band(psd, band.lo_hz, band.hi_hz, n_components,
+                                max_width_hz=max_width_hz, rtol=rtol, max_points=max_points)

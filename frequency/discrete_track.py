@@ -34,7 +34,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from frequency import bay as _bay
-from frequency.rail import RailFRF, _interp_matrix
+from frequency.rail import RailFRF, interp_matrix
 
 if TYPE_CHECKING:
     from frequency.scenario import Rail
@@ -322,7 +322,7 @@ def rail_discrete_exact(rail: Rail, L: float, x: np.ndarray, omega: np.ndarray,
     beam = _bay.beam_section(rail)
     omax = float(np.max(np.abs(omega))) if omega.size else 0.0
     chain = bay_chain(L, x, xs, _max_bay_length(beam, omax))
-    interp = _interp_matrix(x, xs)                  # (p, ns), two sleepers per wheel
+    interp = interp_matrix(x, xs)                  # (p, ns), two sleepers per wheel
     near = np.flatnonzero(np.any(interp != 0.0, axis=0))
     sl_read = np.arange(xs.size) if support_forces else near
     read = None if support_forces else chain.sleeper_node[near]

@@ -193,7 +193,7 @@ def wavenumber_nodes(sy: MovingSystem, omega_max: float, nharm: int, panel: floa
     0.02 k_c the responses change by <= 2e-5 for the E 699 case, 0.25 k_c gives 2e-3) and
     ``TAIL_PANELS`` geometric panels per side. Returns nodes, weights and the cut-off [rad/m].
     """
-    kc, K1 = _per._scales(sy.track, omega_max, sy.speed, nharm)
+    kc, K1 = _per.wavenumber_scales(sy.track, omega_max, sy.speed, nharm)
     h = panel if panel is not None else PANEL_PER_KC * kc
     fine = np.linspace(-K1, K1, int(np.ceil(2 * K1 / h)) + 1)
     tail = np.geomspace(K1, 40.0 * K1, TAIL_PANELS + 1)[1:]
@@ -498,7 +498,7 @@ class ContinuousResult:
     nharm: int
 
 
-def _responses(sy: MovingSystem, f_hz: np.ndarray, nharm: int, outputs: tuple[str, ...],
+def sideband_transfers(sy: MovingSystem, f_hz: np.ndarray, nharm: int, outputs: tuple[str, ...],
                panel: float | None, chunk: int = 32, table: TransferTable | None = None,
                coherence_speed: float | None = None) -> dict[str, np.ndarray]:
     """u_X(f; m): output at f per unit roughness at f + m v/d, (nf, p, 2N+1).
@@ -575,7 +575,8 @@ def sideband_response(sy: MovingSystem, omega: np.ndarray, nharm: int,
     ops = hill_operator(sy, om, N, extra, rows="all", panel=panel)
     H = _hill(sy, ops["v1"], om, N)
     rhs = np.zeros((om.size, nh * p), dtype=complex)
-    rhs[:, N * p:(N + 1) * p] = np.exp(-1j * om[:, None] * sy.behind[None, :] / sy.speed)
+    rhs[:, N * p:(N + 1) * p] = _coupling.roughness_phasors(om / (2.0 * np.pi), sy.behind,
+                                                            sy.speed)
     q = np.linalg.solve(H, rhs[..., None])[..., 0]
     out = {}
     for o in outputs:
@@ -584,7 +585,7 @@ def sideband_response(sy: MovingSystem, omega: np.ndarray, nharm: int,
     return out
 
 
-def _psd(sy: MovingSystem, roughness: Any, f: np.ndarray, u: dict[str, np.ndarray],
+def period_averaged_psd(sy: MovingSystem, roughness: Any, f: np.ndarray, u: dict[str, np.ndarray],
          nharm: int, roughness_speed: float | None = None) -> dict[str, np.ndarray]:
     """Period-averaged PSDs sum_m |u_X(f; m)|^2 S_r(|f + m v/d|) [unit^2/Hz].
 
@@ -620,8 +621,9 @@ def continuous(sy: MovingSystem, roughness: Any, f_hz: np.ndarray, nharm: int,
         Tabulated sleeper transfers (default: built when more than 16 frequencies).
     """
     f = np.atleast_1d(np.asarray(f_hz, dtype=float))
-    u = _responses(sy, f, nharm, outputs, panel, table=table)
-    return ContinuousResult(f_hz=f, psd=_psd(sy, roughness, f, u, nharm), frf=u, nharm=nharm)
+    u = sideband_transfers(sy, f, nharm, outputs, panel, table=table)
+    return ContinuousResult(f_hz=f, psd=period_averaged_psd(sy, roughness, f, u, nharm), frf=u,
+                            nharm=nharm)
 
 
 def converged_nharm(sy: MovingSystem, check: np.ndarray | None = None, tol: float = 1e-3,
@@ -658,7 +660,7 @@ def converged_nharm(sy: MovingSystem, check: np.ndarray | None = None, tol: floa
                 # each line relative to itself (floor 1e-6 of the largest)
                 parts.append((x / np.maximum(np.abs(x), 1e-6 * np.max(np.abs(x)))).ravel())
             return np.concatenate(parts)
-        u = _responses(sy, np.asarray(check, dtype=float), N, ("Q", "v1"), panel)
+        u = sideband_transfers(sy, np.asarray(check, dtype=float), N, ("Q", "v1"), panel)
         # compare the sidebands m = -N..N common to both truncations (padded to max_nharm)
         out = []
         for o in ("Q", "v1"):
@@ -832,12 +834,12 @@ def solve_moving(scenario: Any, nharm: int | None = None, nharm_lines: int | Non
     p = sy.positions.size
 
     def evaluate(fq: np.ndarray) -> np.ndarray:
-        u = _responses(sy, fq, nharm, outputs, panel, table=table)
-        ps = _psd(sy, scenario.roughness, fq, u, nharm)
+        u = sideband_transfers(sy, fq, nharm, outputs, panel, table=table)
+        ps = period_averaged_psd(sy, scenario.roughness, fq, u, nharm)
         return np.concatenate([ps[o] for o in names], axis=1)
 
-    integ = _quad.integrate_band(evaluate, band.lo_hz, band.hi_hz, len(names) * p,
-                                 rtol=sigma_rtol, max_points=20000)
+    integ = _coupling.band_variances(evaluate, band, len(names) * p, rtol=sigma_rtol,
+                                     max_points=20000)
     if not integ.converged:
         warnings.append("sigma quadrature not converged to the tolerance")
     var = integ.value.reshape(len(names), p)
@@ -845,7 +847,7 @@ def solve_moving(scenario: Any, nharm: int | None = None, nharm_lines: int | Non
     ln = lines(sy, nharm_lines, outputs, panel)
     om_max = 2 * np.pi * float(np.max(f)) + nharm * sy.passing
     kap, _, kend = wavenumber_nodes(sy, om_max, nharm, panel)
-    kc, _ = _per._scales(sy.track, om_max, sy.speed, nharm)
+    kc, _ = _per.wavenumber_scales(sy.track, om_max, sy.speed, nharm)
     quad = {"wavenumber_nodes": int(kap.size), "cutoff_rad_m": kend,
             "panel_rad_m": panel if panel is not None else PANEL_PER_KC * kc,
             "tail_panels_per_side": TAIL_PANELS, "gauss_order": 8,

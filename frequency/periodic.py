@@ -134,7 +134,7 @@ def quadrature(pt: PeriodicTrack, omega_max: float, speed: float, nharm: int,
     largest fixed-frame frequency reached, the support wavenumber (K_s(0)/(d E I))^(1/4) and
     1 rad/m; geometric panels to 40 K1 beyond. Returns nodes, weights and the cut-off [rad/m].
     """
-    kc, K1 = _scales(pt, omega_max, speed, nharm)
+    kc, K1 = wavenumber_scales(pt, omega_max, speed, nharm)
     h = panel if panel is not None else min(0.1, 0.02 * kc)
     fine = np.linspace(-K1, K1, int(np.ceil(2 * K1 / h)) + 1)
     tail = np.geomspace(K1, 40.0 * K1, 120)[1:]
@@ -146,7 +146,7 @@ def quadrature(pt: PeriodicTrack, omega_max: float, speed: float, nharm: int,
     return k, w, float(e[-1])
 
 
-def _scales(pt: PeriodicTrack, omega_max: float, speed: float, nharm: int
+def wavenumber_scales(pt: PeriodicTrack, omega_max: float, speed: float, nharm: int
             ) -> tuple[float, float]:
     """Characteristic wavenumber k_c and fine-panel range K1 of :func:`quadrature` [rad/m]."""
     b = pt.beam
@@ -288,7 +288,7 @@ def harmonics(pt: PeriodicTrack, omega: np.ndarray, speed: float, nharm: int,
 
 
 def _default_panel(pt: PeriodicTrack, omega: np.ndarray, speed: float, nharm: int) -> float:
-    kc, _ = _scales(pt, float(np.max(np.abs(np.real(omega)))), speed, nharm)
+    kc, _ = wavenumber_scales(pt, float(np.max(np.abs(np.real(omega)))), speed, nharm)
     return min(0.1, 0.02 * kc)
 
 

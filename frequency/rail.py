@@ -273,14 +273,14 @@ def rail_discrete(rail: Rail, L: float, N: int, x: np.ndarray, omega: np.ndarray
     F = np.linalg.solve(C, Wsx.astype(complex))  # (nf, ns, p): pad forces per unit load
     W = Wxx - Wxs @ F
     M = Mxx - Mxs @ F
-    seat = np.einsum("as,fsb->fab", _interp_matrix(x, xs), F)
+    seat = np.einsum("as,fsb->fab", interp_matrix(x, xs), F)
     return RailFRF(W, M, seat, N, F, xs)
 
 
 _NEAR_MODE = 1e-9
 
 
-def _interp_matrix(x: np.ndarray, xs: np.ndarray) -> np.ndarray:
+def interp_matrix(x: np.ndarray, xs: np.ndarray) -> np.ndarray:
     """Linear interpolation weights (p, ns) from sleeper values to the positions x."""
     out = np.zeros((x.size, xs.size))
     for i, xi in enumerate(x):  # p wheels, not a frequency loop

@@ -69,7 +69,7 @@ def test_slow_limit_is_the_standing_discrete_model_at_the_wheel_position(x0, nam
                    'frequency.spacing="list"')
     fd = model.solve(sc)
     sy = mp.moving_system(sc, 0.02)
-    u = mp._responses(sy, fd.f_hz, N, names, None)
+    u = mp.sideband_transfers(sy, fd.f_hz, N, names, None)
     for name in names:
         s = u[name][:, 0, :].sum(axis=1)
         ref = fd.quantities[name].frf[:, 0, 0]
@@ -96,7 +96,7 @@ def test_truncation_rule_converges_and_the_sidebands_matter():
     check = np.array([30.0, 120.0, 330.0])
     Nc, chc = mp.converged_nharm(sy, check, tol=1e-3)
     assert chc < 1e-3 and 1 <= Nc <= 6
-    u = mp._responses(sy, check, Nc + 2, ("Q",), None)["Q"][:, 0]
+    u = mp.sideband_transfers(sy, check, Nc + 2, ("Q",), None)["Q"][:, 0]
     side = np.abs(u[:, Nc + 2 + 1]) / np.abs(u[:, Nc + 2])
     assert np.max(side) > 1e-3  # the sidebands are there (a standing model would miss them)
 

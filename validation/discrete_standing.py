@@ -22,6 +22,11 @@ from typing import Any
 
 import numpy as np
 
+from frequency import model as _model
+from frequency import moving_periodic as mp
+from frequency import quadrature as _quad
+from frequency.coupling import band_variances
+
 __all__ = ["standing_error", "QUANTITIES", "SLOW_SPEED"]
 
 #: quantities compared [-]
@@ -32,21 +37,17 @@ SLOW_SPEED = 0.02
 
 def _sigma(sy: Any, sc: Any, names: tuple[str, ...], nharm: int, table: Any,
            coherence: float | None, rough_speed: float | None) -> dict[str, np.ndarray]:
-    from frequency import model as _model
-    from frequency import moving_periodic as mp
-    from frequency import quadrature as _quad
-
     c = sc.speed_ms
     band = _quad.roughness_band(sc.roughness, c, *_model.frequency_range(sc))
     p = sy.positions.size
 
     def evaluate(f: np.ndarray) -> np.ndarray:
-        u = mp._responses(sy, f, nharm, names, None, table=table, coherence_speed=coherence)
-        ps = mp._psd(sy, sc.roughness, f, u, nharm, roughness_speed=rough_speed)
+        u = mp.sideband_transfers(sy, f, nharm, names, None, table=table,
+                                  coherence_speed=coherence)
+        ps = mp.period_averaged_psd(sy, sc.roughness, f, u, nharm, roughness_speed=rough_speed)
         return np.concatenate([ps[o] for o in names], axis=1)
 
-    integ = _quad.integrate_band(evaluate, band.lo_hz, band.hi_hz, len(names) * p, rtol=1e-3,
-                                 max_points=20000)
+    integ = band_variances(evaluate, band, len(names) * p, rtol=1e-3, max_points=20000)
     var = integ.value.reshape(len(names), p)
     return {o: np.sqrt(var[k]) for k, o in enumerate(names)}
 
@@ -75,9 +76,6 @@ def standing_error(scenario: Any, speeds: Sequence[float],
         ``bay_average`` (leading wheel, [unit]) and ``error_<variant>`` = variant/moving - 1.
     """
     import dataclasses
-
-    from frequency import model as _model
-    from frequency import moving_periodic as mp
 
     out: dict[str, Any] = {"speeds": [float(v) for v in speeds], "cases": {}}
     for v in speeds:
