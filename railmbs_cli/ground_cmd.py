@@ -67,7 +67,9 @@ def run(args: argparse.Namespace) -> int:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         pred = predict(res, sc.ground, sc.track.sleeper.length)
-    warning_lines = list(pred.info["warnings"]) + sorted({str(w.message) for w in caught})
+    # the track's warnings first: a ground prediction inherits a doubtful frequency-domain result
+    warning_lines = (list(res.warnings) + list(pred.info["warnings"])
+                     + sorted({str(w.message) for w in caught}))
     f, d = pred.f_hz, pred.distances
     moving = None
     if not args.no_moving:

@@ -50,6 +50,25 @@ def test_ground_command_default_scenario(tmp_path, capsys):
     assert "Lv_total_6m [dB re 1e-9 m/s]" in head
 
 
+def test_ground_carries_the_track_warnings(tmp_path, capsys):
+    """A doubtful frequency-domain result warns in `railmbs ground` too (stderr and JSON)."""
+    out = tmp_path / "g"
+    code = main(["ground", "-o", str(out), "--set", "frequency.count=256",
+                 "--set", "frequency.max_hz=100.0", "--set", "ground.max_hz=80.0",
+                 "--set", "ground.distances=[8.0]", "--no-figures", "--no-moving"])
+    assert code == 0
+    err = capsys.readouterr().err
+    assert re.search(r"^warning: roughness band runs to .* past frequency.max_hz = 100 Hz", err,
+                     re.M)
+    s = json.loads((out / "summary.json").read_text())
+    assert any("past frequency.max_hz = 100 Hz" in w for w in s["warnings"])
+    # and without the cause, no such warning
+    main(["ground", "-o", str(tmp_path / "h"), "--set", "frequency.count=256",
+          "--set", "ground.max_hz=80.0", "--set", "ground.distances=[8.0]", "--no-figures",
+          "--no-moving"])
+    assert "past frequency.max_hz" not in capsys.readouterr().err
+
+
 def test_ground_command_errors(tmp_path, capsys):
     """Missing [ground] or invalid soil: exit code 2 with the cause."""
     assert main(["ground", "one_axle_uic60", "-o", str(tmp_path)]) == 2
