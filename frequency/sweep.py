@@ -22,8 +22,8 @@ from frequency.scenario import ScenarioError, apply_overrides, key_unit, scenari
 from frequency.model import solve
 from frequency.scenario import parse_value
 
-__all__ = ["sweep_cases", "run_sweep", "parse_param", "sweep_summary", "sweep_table",
-           "write_sweep", "coord_label"]
+__all__ = ["sweep_cases", "run_sweep", "solve_case", "parse_param", "sweep_summary",
+           "sweep_table", "write_sweep", "coord_label"]
 
 
 def parse_param(text: str) -> tuple[str, list[Any]]:
@@ -81,9 +81,48 @@ def sweep_cases(data: dict[str, Any], parameters: dict[str, list[Any]],
     return cases
 
 
+def solve_case(scenario: Any) -> Any:
+    """Solve one sweep case: :func:`frequency.model.solve` (top level, so picklable).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A validated variant from :func:`sweep_cases`.
+
+    Returns
+    -------
+    FrequencyResult
+    """
+    return solve(scenario)
+
+
+def _solve_cases(scenarios: list[Any], executor: Any, bar: Any) -> list[Any]:
+    """Solve ``scenarios`` with ``executor`` (``.submit`` or ``.map``); results in input order."""
+    if hasattr(executor, "submit"):
+        futures = [executor.submit(solve_case, sc) for sc in scenarios]
+        try:
+            results = []
+            for fut in futures:  # in case order: the progress bar advances as the order allows
+                results.append(fut.result())
+                bar.update()
+            return results
+        finally:
+            for fut in futures:
+                fut.cancel()
+    if hasattr(executor, "map"):
+        results = []
+        for r in executor.map(solve_case, scenarios):  # map keeps the input order
+            results.append(r)
+            bar.update()
+        return results
+    raise TypeError(f"executor {type(executor).__name__}: needs a .submit or a .map method "
+                    "(a concurrent.futures.Executor)")
+
+
 def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = None,
               mode: str | None = None, progress: bool = False, *,
-              source: str | None = None, overrides: Sequence[str] | None = None) -> Any:
+              source: str | None = None, overrides: Sequence[str] | None = None,
+              executor: Any = None) -> Any:
     """Solve every variant and return an xarray Dataset of sigmas and design forces.
 
     Parameters
@@ -99,6 +138,11 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
         Show a tqdm progress bar.
     source, overrides : optional
         Scenario file and ``--set`` overrides already applied to ``data`` (provenance only).
+    executor : concurrent.futures.Executor-like, optional
+        Solves the cases (``submit`` preferred, else ``map``) with the picklable
+        :func:`solve_case`, e.g. a ``ProcessPoolExecutor`` or a Dask client's
+        ``get_executor()``; default: one after the other in this process. The Dataset does not
+        depend on it (results in case order; numbers as a serial solve).
 
     Returns
     -------
@@ -120,8 +164,13 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
     mode = mode or base.sweep.mode
     cases = sweep_cases(data, params, mode)
     status(f"sweep: solving {plural(len(cases), 'case')}", progress)
-    results = [solve(sc) for _, sc in tqdm(cases, desc="sweep", unit="case",
-                                           disable=tqdm_disable(progress))]
+    if executor is None:
+        results = [solve(sc) for _, sc in tqdm(cases, desc="sweep", unit="case",
+                                               disable=tqdm_disable(progress))]
+    else:
+        with tqdm(total=len(cases), desc="sweep", unit="case",
+                  disable=tqdm_disable(progress)) as bar:
+            results = _solve_cases([sc for _, sc in cases], executor, bar)
     p = results[0].n_wheels
     if any(r.n_wheels != p for r in results):
         raise ScenarioError("all sweep cases must have the same number of wheels")

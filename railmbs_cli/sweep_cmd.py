@@ -2,11 +2,18 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
 import time
+from collections.abc import Iterator
+from typing import Any
 
-from railmbs_cli.common import Subparsers, add_scenario_args, out_dir
+from railmbs_cli.common import Subparsers, add_scenario_args, int_at_least, out_dir
+
+
+class ExecutorOptionError(ValueError):
+    """``--scheduler`` given with an executor other than Dask."""
 
 
 def add_parser(sub: Subparsers) -> None:
@@ -15,13 +22,25 @@ def add_parser(sub: Subparsers) -> None:
         "sweep", help="parameter sweep of the frequency-domain model",
         description="Vary scenario keys ([sweep.parameters] in the file, or --param) and write "
         "the sigma of every quantity under every wheel per case: sweep.csv, sweep.nc, PNGs, "
-        "summary.json (versions, warnings of every case).",
+        "summary.json (versions, warnings of every case). The cases are solved one after "
+        "the other (--executor serial, default), by a process pool (--executor process "
+        "--workers N) or by Dask (--executor dask: a local cluster of N workers, or the running "
+        "cluster at --scheduler ADDRESS); the files are the same whichever solves them.",
     )
     add_scenario_args(p, "sweep")
     p.add_argument("--param", action="append", default=[], metavar="PATH=VALUES",
                    help="swept key: path=v1,v2,... or path=start:stop:count (repeatable)")
     p.add_argument("--mode", choices=["grid", "zip"], default=None,
                    help="grid (all combinations, default) or zip")
+    p.add_argument("--executor", choices=("serial", "process", "dask"), default=None,
+                   help="who solves the cases: serial (default, in this process), process "
+                   "(process pool) or dask (LocalCluster, or the cluster at --scheduler)")
+    p.add_argument("--workers", type=int_at_least(1), default=None, metavar="N",
+                   help="workers of the process pool or the local Dask cluster (default: CPUs; "
+                   "unused by serial and --scheduler)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="address of a running Dask scheduler (tcp://host:8786); Dask only "
+                   "(implies --executor dask)")
     p.set_defaults(func=run)
 
 
@@ -33,12 +52,14 @@ def run(args: argparse.Namespace) -> int:
     from railmbs_cli.tables import sweep_table as console_table
 
     t0 = time.perf_counter()
+    kind = executor_kind(args.executor, args.scheduler)
     path = resolve_scenario_path(args.scenario)
     data = apply_overrides(read_toml(path), args.overrides)
     params = dict(parse_param(t) for t in args.param) or None
     out = out_dir(args, str(data.get("name", "scenario")), "sweep")
-    ds = run_sweep(data, params, args.mode, progress=True, source=str(path),
-                   overrides=args.overrides)
+    with sweep_executor(kind, args.workers, args.scheduler) as executor:
+        ds = run_sweep(data, params, args.mode, progress=True, source=str(path),
+                       overrides=args.overrides, executor=executor)
     summary = json.loads(ds.attrs["summary_json"])
     for case in summary["cases"]:
         label = ", ".join(f"{k}={v!r}" for k, v in case["assignment"].items())
@@ -48,3 +69,46 @@ def run(args: argparse.Namespace) -> int:
     print(console_table(ds))
     print(f"wall time {fmt_seconds(time.perf_counter() - t0)}; written to {out}/")
     return 0
+
+
+def executor_kind(executor: str | None, scheduler: str | None) -> str:
+    """The executor kind of ``--executor`` and ``--scheduler``: serial unless told otherwise.
+
+    Raises
+    ------
+    ExecutorOptionError
+        ``--scheduler`` with ``--executor serial`` or ``process``.
+    """
+    if scheduler is not None:
+        if executor not in (None, "dask"):
+            raise ExecutorOptionError(f"--scheduler {scheduler}: Dask only, not with "
+                                      f"--executor {executor} (use --executor dask)")
+        return "dask"
+    return executor or "serial"
+
+
+@contextlib.contextmanager
+def sweep_executor(kind: str, workers: int | None, scheduler: str | None) -> Iterator[Any]:
+    """The executor of the sweep's cases, as a context manager.
+
+    ``None`` for serial (today's in-process loop, numbers unchanged), else the executor of
+    :func:`validation.ensemble.make_executor` (process pool with spawn and one BLAS thread per
+    worker, Dask LocalCluster, or a client of the scheduler at ``scheduler``). The CLI builds
+    it: ``frequency`` never imports ``validation``.
+
+    Parameters
+    ----------
+    kind : {"serial", "process", "dask"}
+        From :func:`executor_kind`.
+    workers : int, optional
+        Workers of the pool or local cluster (default: the number of CPUs).
+    scheduler : str, optional
+        Address of a running Dask scheduler.
+    """
+    if kind == "serial":
+        yield None
+        return
+    from validation.ensemble import make_executor
+
+    with make_executor(kind, workers, scheduler) as (executor, _label):
+        yield executor
