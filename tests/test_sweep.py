@@ -139,3 +139,19 @@ def test_sweep_cli_executor_options(tmp_path, capsys):
     with xr.open_dataset(tmp_path / "serial" / "sweep.nc") as a, \
             xr.open_dataset(tmp_path / "pool" / "sweep.nc") as b:
         _same_sweep(a.load(), b.load(), differ=("created_utc", "command_line"))
+
+
+def test_sweep_cli_scheduler_runs_on_a_dask_cluster(tmp_path):
+    """``--scheduler ADDRESS`` alone (implies dask) solves on a running cluster, as serial."""
+    import xarray as xr
+
+    distributed = pytest.importorskip("distributed")
+    base = ["sweep", "one_axle_uic60", "--param", "speed=15,25", "--set", "frequency.count=256"]
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:
+        assert main(base + ["-o", str(tmp_path / "dask"), "--scheduler",
+                            cluster.scheduler_address]) == 0
+    assert main(base + ["-o", str(tmp_path / "serial"), "--executor", "serial"]) == 0
+    with xr.open_dataset(tmp_path / "serial" / "sweep.nc") as a, \
+            xr.open_dataset(tmp_path / "dask" / "sweep.nc") as b:
+        _same_sweep(a.load(), b.load(), differ=("created_utc", "command_line"))
