@@ -1,10 +1,11 @@
 """A real Dask cluster started the way users start one: ``dask scheduler`` + two ``dask worker``.
 
 The scheduler and the workers are separate processes on localhost (a free port), the ensemble
-goes through ``railmbs validate --executor dask --scheduler ADDRESS`` and its stored passages are
-bitwise identical to the process-pool run of the same command (each passage depends only on its
-seed). The passage function is the test stand-in (``tests/standin.py``), which the workers import
-from their ``PYTHONPATH``, as a user's cluster imports the project.
+goes through :func:`validation.pipeline.validate` with ``kind="dask", scheduler=ADDRESS`` (what
+``railmbs validate --executor dask --scheduler ADDRESS`` calls) and its stored passages are
+bitwise identical to the process-pool run (each passage depends only on its seed). The passage
+function is the test stand-in (``tests/standin.py``, given through the Python API), which the
+workers import from their ``PYTHONPATH``, as a user's cluster imports the project.
 """
 from __future__ import annotations
 
@@ -19,8 +20,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from railmbs_cli.main import main
+from validation import pipeline
 from validation.records import load_record
+
+sys.path.insert(0, str(Path(__file__).parent))
+from standin import standin_moving  # noqa: E402
 
 TESTS = Path(__file__).resolve().parent
 ROOT = TESTS.parent
@@ -73,12 +77,10 @@ def test_validate_on_a_started_cluster_equals_process_pool(tmp_path):
                 if time.monotonic() - t0 > 240:
                     raise
                 time.sleep(1.0)
-        common = ["--passages", "4", "--support", "continuous", "--no-progress",
-                  "--no-figures", "--passage-function", "standin:standin_moving"]
-        rc_d = main(["validate", "-o", str(tmp_path / "dask"), "--executor", "dask",
-                     "--scheduler", addr, *common])
-        rc_p = main(["validate", "-o", str(tmp_path / "pool"), "--executor", "process",
-                     "--workers", "2", *common])
+        common = dict(support="continuous", passages=4, passage_fn=standin_moving,
+                      progress=False, figures=False)
+        res_d = pipeline.validate(None, tmp_path / "dask", kind="dask", scheduler=addr, **common)
+        res_p = pipeline.validate(None, tmp_path / "pool", kind="process", workers=2, **common)
     finally:
         for p in procs[::-1]:  # the processes this test started, by their handles
             p.terminate()
@@ -89,7 +91,8 @@ def test_validate_on_a_started_cluster_equals_process_pool(tmp_path):
                 p.kill()
         for log in logs:
             log.close()
-    assert rc_d == rc_p
+    assert res_d.acceptance is not None and res_p.acceptance is not None
+    assert res_d.acceptance.verdict == res_p.acceptance.verdict
     rd, rp = _records(tmp_path / "dask"), _records(tmp_path / "pool")
     assert len(rd) == len(rp) == 4
     for a, b in zip(rd, rp):
