@@ -26,8 +26,9 @@ def _dense_log_sigmas(name: str, max_hz: float, res) -> dict[str, np.ndarray]:
     """Sigmas of the same model on 32768 log-spaced frequencies over the band (trapezoid)."""
     lo, hi = res.quadrature.band_hz
     ov = [f"frequency.max_hz={max_hz}", f"frequency.min_hz={lo}", f"frequency.max_hz={hi}",
-          "frequency.count=32768", 'frequency.spacing="log"',
-          f"track.rail.modes={res.modes['rail']}"]
+          "frequency.count=32768", 'frequency.spacing="log"']
+    if res.modes["rail"] > 0:  # a Ritz rail: the same modes (the exact discrete track has none)
+        ov.append(f"track.rail.modes={res.modes['rail']}")
     if res.scenario.track.sleeper.model == "ritz_beam":
         ov.append(f"track.sleeper.modes={res.modes['sleeper']}")
     ref = frequency.solve(frequency.load_scenario(name, ov))
