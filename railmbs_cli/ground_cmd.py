@@ -12,12 +12,10 @@ for the paper's Bratislava site). Writes ``ground_frf.csv``, ``psd.csv``, ``thir
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import warnings
 from typing import Any
 
-import numpy as np
 
 from frequency import outputs
 from railmbs_cli.common import EXIT_OK, add_scenario_args, out_dir
@@ -77,8 +75,8 @@ def run(args: argparse.Namespace) -> int:
 
         moving = predict_moving(res, sc.ground, sc.track)
         warning_lines += moving.warnings
-    written = pred.write(out, sc.name, res.speed, sc.ground, warning_lines,
-                         provenance=outputs.provenance(sc), moving=moving)
+    written, summary = pred.write(out, sc.name, res.speed, sc.ground, warning_lines,
+                                  provenance=outputs.provenance(sc), moving=moving)
     if not args.no_figures:
         from frequency.ground import plotting as gp  # matplotlib only when figures are drawn
 
@@ -97,7 +95,6 @@ def run(args: argparse.Namespace) -> int:
             written.append(gp.save(gp.floors_figure(f, d, pred.psd_v, pred.floor_psd_v),
                                    out / "floors_velocity.png"))
 
-    summary = json.loads((out / "summary.json").read_text())  # as written (strict JSON)
     written += ground_report.write(summary, out, written, source=args.scenario or sc.name,
                                    overrides=args.overrides)
     for note in pred.info["band_notes"]:
@@ -113,20 +110,7 @@ def run(args: argparse.Namespace) -> int:
     print(tables.ground_table(d, {"velocity": lv.velocity, "acceleration": lv.acceleration,
                                   "kb_eff": lv.kb_eff}, lv.velocity_level_db))
     if moving is not None:
-        cr = moving.critical
-        print(f"moving loads (smeared track on the half-space): critical speed "
-              f"{cr['speed_m_s']:.4g} m/s ({cr['speed_m_s'] * 3.6:.4g} km/h, c_R "
-              f"{cr['rayleigh_speed_m_s']:.4g} m/s); the train runs at "
-              f"{res.speed / cr['speed_m_s']:.2f} of it")
-        print(f"{'distance [m]':>12} {'part':>13} {'v_rms [mm/s]':>13} {'KB_eff [mm/s]':>14} "
-              f"{'KB_F,max [mm/s]':>16} {'max Lv [dB re 1e-9 m/s]':>24}")
-        lvm = moving.levels()
-        for j, dist in enumerate(d):
-            for part in ("quasi_static", "dynamic", "total"):
-                print(f"{dist:12g} {part:>13} {fmt_number(moving.v_rms[part][j] * 1e3):>13} "
-                      f"{fmt_number(moving.kb_eff[part][j] * 1e3):>14} "
-                      f"{fmt_number(moving.kb_f_max[part][j] * 1e3):>16} "
-                      f"{np.nanmax(lvm[part][:, j]):24.1f}")
+        print(tables.moving_ground_lines(moving, res.speed))
         for note in moving.notes:
             if note not in pred.info["band_notes"]:
                 print(f"note: {note}")

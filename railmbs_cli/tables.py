@@ -180,6 +180,29 @@ def ground_table(distances: Sequence[float] | np.ndarray, rms: dict[str, Any],
     return _columns(head, rows, left=0)
 
 
+def moving_ground_lines(moving: Any, speed: float) -> str:
+    """``railmbs ground``: the critical speed and the moving-train levels per distance.
+
+    Per part (quasi-static, dynamic, total): v_rms, KB_eff, KB_F,max and the highest
+    third-octave level.
+    """
+    cr = moving.critical
+    out = [f"moving loads (smeared track on the half-space): critical speed "
+           f"{fmt_number(cr['speed_m_s'], 'm/s')} ({fmt_number(cr['speed_m_s'] * 3.6, 'km/h')}, "
+           f"c_R {fmt_number(cr['rayleigh_speed_m_s'], 'm/s')}); the train runs at "
+           f"{speed / cr['speed_m_s']:.2f} of it"]
+    head = ["distance [m]", "part", "v_rms [mm/s]", "KB_eff [mm/s]", "KB_F,max [mm/s]",
+            "max Lv [dB re 1e-9 m/s]"]
+    lvm = moving.levels()
+    rows = [[f"{dist:g}", part, fmt_number(moving.v_rms[part][j] * 1e3),
+             fmt_number(moving.kb_eff[part][j] * 1e3),
+             fmt_number(moving.kb_f_max[part][j] * 1e3),
+             f"{np.nanmax(lvm[part][:, j]):.1f}"]
+            for j, dist in enumerate(moving.distances)
+            for part in ("quasi_static", "dynamic", "total")]
+    return "\n".join(out + [_columns(head, rows, left=0)])
+
+
 def ground_frf_lines(gr: Any, att: Any, moduli: dict[str, float], rho: float, source: str,
                      estimator: str) -> str:
     """``railmbs ground-frf``: the fitted soil properties with their intervals and units."""

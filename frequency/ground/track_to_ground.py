@@ -369,8 +369,11 @@ class GroundPrediction:
 
     def write(self, out: Path, scenario_name: str, speed: float, ground: GroundSection,
               warnings: list[str], *, provenance: dict[str, Any] | None = None,
-              moving: MovingPrediction | None = None) -> list[Path]:
-        """Write the CSV tables and ``summary.json`` into ``out``; returns the paths.
+              moving: MovingPrediction | None = None) -> tuple[list[Path], dict[str, Any]]:
+        """Write the CSV tables and ``summary.json`` into ``out``.
+
+        Returns the paths and the summary as written (plain JSON values,
+        :func:`frequency.outputs.to_jsonable`), which the report reads.
 
         ``ground_frf.csv``, ``psd.csv``, ``third_octave.csv``, ``floors.csv`` (with a building),
         ``moving_third_octave.csv`` (with ``moving``) and ``summary.json`` (``provenance``
@@ -389,7 +392,7 @@ class GroundPrediction:
             summary["moving_loads"] = moving.summary()
         summary["files"] = outputs.describe_files(written + [out / "summary.json"])
         written.append(files.write_json(out / "summary.json", summary))
-        return written
+        return written, outputs.to_jsonable(summary)
 
 
 @dataclass(frozen=True)
