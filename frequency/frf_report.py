@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from frequency.formatting import display_unit, fmt_number, plural
+from frequency.outputs import code_version
 from frequency.report_html import md_table, provenance_markdown, write_report
 
 if TYPE_CHECKING:
@@ -58,8 +59,6 @@ def markdown(res: FrequencyResult, figures: Sequence[str] = (), source: str | No
     overrides : sequence of str
         The ``--set`` overrides applied.
     """
-    from frequency.outputs import code_version
-
     sc = res.scenario
     L = [f"# Frequency-domain solution: {sc.name}", "", headline(res) + ".", "",
          f"{sc.track.support} support, {sc.track.sleeper.model} sleepers, "

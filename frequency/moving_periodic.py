@@ -79,6 +79,7 @@ import numpy as np
 from frequency import coupling as _coupling
 from frequency import bay as _bay
 from frequency import contact as _contact
+from frequency import model as _model
 from frequency import periodic as _per
 from frequency import quadrature as _quad
 from frequency import roughness as _rough
@@ -808,8 +809,6 @@ def solve_moving(scenario: Any, nharm: int | None = None, nharm_lines: int | Non
     speed : float, optional
         Speed [m/s] (default the scenario's).
     """
-    from frequency import model as _model
-
     t0 = time.perf_counter()
     sy = moving_system(scenario, speed)
     f = _model.frequency_axis(scenario) if f_hz is None else np.asarray(f_hz, dtype=float)

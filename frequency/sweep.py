@@ -17,10 +17,17 @@ from typing import Any
 import numpy as np
 
 from frequency import outputs
-from frequency.quantities import wheel_coordinate
-from frequency.scenario import ScenarioError, apply_overrides, key_unit, scenario_from_dict
+from frequency.formatting import plural
 from frequency.model import solve
-from frequency.scenario import parse_value
+from frequency.quantities import wheel_coordinate
+from frequency.scenario import (
+    ScenarioError,
+    apply_overrides,
+    key_unit,
+    parse_value,
+    scenario_from_dict,
+)
+from frequency.status import status, tqdm_disable
 
 __all__ = ["sweep_cases", "run_sweep", "solve_case", "parse_param", "sweep_summary",
            "sweep_table", "write_sweep", "coord_label"]
@@ -153,9 +160,6 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
     """
     import xarray as xr
     from tqdm import tqdm
-
-    from frequency.formatting import plural
-    from frequency.status import status, tqdm_disable
 
     base = scenario_from_dict(data)
     params = parameters if parameters is not None else dict(base.sweep.parameters)

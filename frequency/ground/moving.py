@@ -95,6 +95,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import special
 
+from frequency import bay as _bay
 from frequency.coupling import output_psd
 from frequency.ground.halfspace import Soil, gauss_legendre
 
@@ -320,8 +321,6 @@ def smeared_track(track: Track) -> SmearedTrack:
     The Ritz sleeper becomes its rigid half mass ``mu2 l / 2`` (bending of the sleeper is
     left out of the moving-load model); the ballast per rail seat ``per_seat(d, l/2)`` / d.
     """
-    from frequency import bay as _bay
-
     beam = _bay.beam_section(track.rail)
     sl = track.sleeper
     d = float(sl.spacing)

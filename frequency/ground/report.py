@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from frequency.formatting import fmt_number
+from frequency.outputs import code_version
 from frequency.report_html import md_table, provenance_markdown, write_report
 
 __all__ = ["markdown", "write", "FIGURES"]
@@ -46,8 +47,6 @@ def markdown(summary: dict[str, Any], figures: Sequence[str] = (), source: str |
     overrides : sequence of str
         The ``--set`` overrides applied.
     """
-    from frequency.outputs import code_version
-
     r = summary["rms"]
     d = list(summary["distances_m"])
     soil = summary["soil"]
