@@ -72,6 +72,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -753,7 +754,8 @@ class MovingPeriodicResult:
         out["line_hz"] = [float(k * self.speed / self.track_spacing()) for k in range(1, up + 1)]
         return out
 
-    def write(self, outdir: Any, provenance: dict[str, Any] | None = None) -> list[Any]:
+    def write(self, outdir: str | Path, provenance: dict[str, Any] | None = None
+              ) -> list[Path]:
         """Write ``moving_periodic.json`` (:meth:`summary`) and ``moving_periodic_psd.csv``.
 
         The CSV holds ``f [Hz]`` and the period-averaged PSD of every quantity under every
@@ -761,8 +763,6 @@ class MovingPeriodicResult:
         the JSON opens with ``provenance`` (:func:`frequency.outputs.provenance`) and lists the
         files.
         """
-        from pathlib import Path
-
         out = Path(outdir)
         out.mkdir(parents=True, exist_ok=True)
         names = list(self.continuous.psd)
