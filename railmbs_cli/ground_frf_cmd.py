@@ -21,6 +21,7 @@ from railmbs_cli.common import EXIT_OK, Subparsers, ensure_out_dir
 
 if TYPE_CHECKING:
     from frequency.scenario.ground import FitAssumptionsSection
+    from frequency.scenario import Scenario
 
 
 class GroundFrfInputError(ValueError):
@@ -92,8 +93,12 @@ def _column(text: str | None) -> int | str | None:
     return int(text) if text.lstrip("-").isdigit() else text
 
 
-def _soil_assumptions(args: argparse.Namespace) -> tuple[FitAssumptionsSection, str, list[str]]:
+def _soil_assumptions(
+        args: argparse.Namespace) -> tuple[FitAssumptionsSection, str, list[str], Scenario | None]:
     """Density [kg/m^3] and Poisson ratio [-] (None: fitted) of the fit, their source, notes.
+
+    The fourth item is the resolved scenario when ``--scenario`` gave them (recorded in the
+    summary's provenance), else None.
 
     The options map onto the keys of :class:`~frequency.scenario.ground.FitAssumptionsSection`
     (its defaults when not given); ``--scenario`` takes them from the scenario's ``[ground]``.
@@ -121,7 +126,7 @@ def _soil_assumptions(args: argparse.Namespace) -> tuple[FitAssumptionsSection, 
                                           ("poisson_ratio", args.poisson)) if v is not None}
         fit = FitAssumptionsSection(**given)
         return fit, "options" if fit.poisson_ratio is not None else \
-            "options; Poisson ratio fitted", notes
+            "options; Poisson ratio fitted", notes, None
     if args.density is not None or args.poisson is not None:
         raise GroundFrfInputError(
             "--density/--poisson and --scenario both given: the scenario's [ground] section "
@@ -130,7 +135,7 @@ def _soil_assumptions(args: argparse.Namespace) -> tuple[FitAssumptionsSection, 
     sc = load_scenario(args.scenario, args.overrides)
     if sc.ground is None:
         raise GroundFrfInputError(f"scenario {sc.name} has no [ground] section")
-    return fit_assumptions(sc.ground, sc.name)
+    return (*fit_assumptions(sc.ground, sc.name), sc)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -145,7 +150,7 @@ def run(args: argparse.Namespace) -> int:
     from railmbs_cli.tables import ground_frf_lines
 
     check_distances(*args.distances)
-    fit, source, notes = _soil_assumptions(args)
+    fit, source, notes, scenario = _soil_assumptions(args)
     rho, nu = fit.density, fit.poisson_ratio
     out = ensure_out_dir(args.out)
     col = _column(args.column)
@@ -162,7 +167,7 @@ def run(args: argparse.Namespace) -> int:
     cs, att, gr = res.spectra, res.bornitz, res.green
     moduli = soil_moduli(gr, rho)
     written = res.write(out, x, y, dist, args.unit, args.overlap, rho, source, notes,
-                        provenance=outputs.provenance(None, args.overrides, args.scenario))
+                        provenance=outputs.provenance(scenario, args.overrides, args.scenario))
     if not args.no_figures:
         from frequency.ground import plotting as gp  # matplotlib only when figures are drawn
 

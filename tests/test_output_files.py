@@ -172,6 +172,15 @@ def test_every_command_writes_strict_json_with_provenance(tmp_path):
     header = (tmp_path / "sweep" / "sweep.csv").read_text().splitlines()[0].split(",")
     assert header[:2] == ["speed [m/s]", "wheel [-]"] and "sigma_Q [N]" in header
     assert strict_json(tmp_path / "ground-frf" / "summary.json")["resolved_scenario"] is None
+    # with --scenario the fit's density and Poisson ratio come from it: it is recorded
+    assert main(["ground-frf", str(tmp_path / "near.csv"), str(tmp_path / "far.csv"),
+                 "--distances", "8", "24", "--scenario", "skoda_e699_r65_sb8",
+                 "--set", "ground.density=1850", "--no-figures",
+                 "-o", str(tmp_path / "ground-frf-sc")]) == 0
+    s = strict_json(tmp_path / "ground-frf-sc" / "summary.json")
+    assert s["resolved_scenario"]["name"] == "skoda_e699_r65_sb8"
+    assert s["resolved_scenario"]["ground"]["density"] == 1850
+    assert s["overrides"] == ["ground.density=1850"]
 
 
 def test_strict_json_writes_null_for_non_finite_and_the_parser_refuses_constants():
