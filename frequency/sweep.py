@@ -30,7 +30,7 @@ from frequency.scenario import (
 from frequency.status import status, tqdm_disable
 
 __all__ = ["sweep_cases", "run_sweep", "solve_case", "parse_param", "sweep_summary",
-           "sweep_table", "write_sweep", "coord_label"]
+           "sweep_table", "write_sweep", "coord_label", "sweep_coords"]
 
 
 def parse_param(text: str) -> tuple[str, list[Any]]:
@@ -162,6 +162,10 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
     from tqdm import tqdm
 
     base = scenario_from_dict(data)
+    if base.sweep.run != "frf":
+        raise ScenarioError(f"sweep.run = {base.sweep.run!r}: a time-domain sweep, run by "
+                            "`railmbs sweep` (validation.sweep.run_td_sweep), not by "
+                            "frequency.sweep.run_sweep (sweep.run = \"frf\")")
     params = parameters if parameters is not None else dict(base.sweep.parameters)
     if not params:
         raise ScenarioError("nothing to sweep: give [sweep.parameters] or --param path=values")
@@ -180,19 +184,7 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
         raise ScenarioError("all sweep cases must have the same number of wheels")
     names = [n for n in results[0].names if all(n in r.quantities for r in results)]
     keys = list(params)
-    coords: dict[str, Any]  # xarray coordinates: (dim, values, attrs) tuples or plain values
-    if mode == "grid":
-        dims = [k.replace(".", "__") for k in keys]
-        shape = [len(params[k]) for k in keys]
-        coords = {d: (d, list(params[k]), {"key": k, "units": key_unit(k) or "1"})
-                  for d, k in zip(dims, keys)}
-    else:
-        dims, shape = ["case"], [len(cases)]
-        coords = {"case": np.arange(len(cases))}
-        for k in keys:
-            coords[k.replace(".", "__")] = ("case", list(params[k]),
-                                            {"key": k, "units": key_unit(k) or "1"})
-    coords["wheel"] = ("wheel", wheel_coordinate(p), {"long_name": "wheel number, 1 leading"})
+    dims, shape, coords = sweep_coords(params, mode, len(cases), p)
 
     def stack(fn: Callable[[Any], Any]) -> np.ndarray:
         return np.array([fn(r) for r in results]).reshape(*shape, p)
@@ -218,6 +210,49 @@ def run_sweep(data: dict[str, Any], parameters: dict[str, list[Any]] | None = No
                              "schema_version": outputs.SCHEMA_VERSION,
                              "code_version": summary["code_version"],
                              "summary_json": outputs.dumps(summary, indent=None)})
+
+
+def sweep_coords(params: dict[str, list[Any]], mode: str, n_cases: int, n_wheels: int
+                 ) -> tuple[list[str], list[int], dict[str, Any]]:
+    """Dimensions, shape and coordinates of a sweep Dataset (FD and time-domain sweeps alike).
+
+    Parameters
+    ----------
+    params : dict
+        Swept key path -> values (SI).
+    mode : {"grid", "zip"}
+        Grid: one dimension per key (``track.railpad.stiffness`` -> ``track__railpad__stiffness``);
+        zip: one ``case`` dimension, the keys as coordinates along it.
+    n_cases : int
+        Number of cases [-].
+    n_wheels : int
+        Wheels p: the ``wheel`` coordinate 1..p (:func:`frequency.quantities.wheel_coordinate`).
+
+    Returns
+    -------
+    dims : list of str
+        Case dimensions (without ``wheel``).
+    shape : list of int
+        Their sizes.
+    coords : dict
+        xarray coordinates, each with its key path and unit (``units``; ``1`` if none).
+    """
+    keys = list(params)
+    coords: dict[str, Any]  # xarray coordinates: (dim, values, attrs) tuples or plain values
+    if mode == "grid":
+        dims = [k.replace(".", "__") for k in keys]
+        shape = [len(params[k]) for k in keys]
+        coords = {d: (d, list(params[k]), {"key": k, "units": key_unit(k) or "1"})
+                  for d, k in zip(dims, keys)}
+    else:
+        dims, shape = ["case"], [n_cases]
+        coords = {"case": np.arange(n_cases)}
+        for k in keys:
+            coords[k.replace(".", "__")] = ("case", list(params[k]),
+                                            {"key": k, "units": key_unit(k) or "1"})
+    coords["wheel"] = ("wheel", wheel_coordinate(n_wheels),
+                       {"long_name": "wheel number, 1 leading"})
+    return dims, shape, coords
 
 
 def sweep_summary(scenario_name: str, mode: str, assignments: list[dict[str, Any]],
