@@ -96,11 +96,16 @@ def sweep_figure(ds: xr.Dataset, names: Sequence[str] = ("Q", "Q1", "Q2", "v1"))
     """Sigma of some quantities (wheel 1) against the first swept key of a sweep Dataset.
 
     One curve per value of the other swept keys, labelled ``key = value unit``; the legend sits
-    below the panels, off the data.
+    below the panels, off the data. A time-domain sweep names its panels' variables in the
+    attribute ``figure_variables`` (comma-separated data variables; ``names`` is then unused).
     """
-    dim = [d for d in ds["sigma_Q"].dims if d != "wheel"][0]
-    names = [n for n in names if f"sigma_{n}" in ds]
-    fig, axes = plt.subplots(len(names), 1, sharex=True, figsize=(7.5, 2.3 * len(names)),
+    if ds.attrs.get("figure_variables"):
+        variables = [v for v in str(ds.attrs["figure_variables"]).split(",") if v in ds]
+    else:
+        variables = [f"sigma_{n}" for n in names if f"sigma_{n}" in ds]
+    dim = [d for d in ds[variables[0]].dims if d != "wheel"][0]
+    fig, axes = plt.subplots(len(variables), 1, sharex=True,
+                             figsize=(7.5, 2.3 * len(variables)),
                              squeeze=False)
     axes = axes[:, 0]
     if dim == "case":  # zip mode: plot against the first swept key's values
@@ -109,8 +114,8 @@ def sweep_figure(ds: xr.Dataset, names: Sequence[str] = ("Q", "Q1", "Q2", "v1"))
     else:
         x_dim = dim
     handles: list = []
-    for ax, n in zip(axes, names):
-        da = ds[f"sigma_{n}"].isel(wheel=0)
+    for ax, var in zip(axes, variables):
+        da = ds[var].isel(wheel=0)
         other = [d for d in da.dims if d != dim]
         if other:
             labels = []
@@ -126,10 +131,14 @@ def sweep_figure(ds: xr.Dataset, names: Sequence[str] = ("Q", "Q1", "Q2", "v1"))
         else:
             ax.plot(ds[x_dim].values, da.values, marker="o")
         unit = da.attrs.get("units", "")
-        ax.set_ylabel(f"sigma of {n} [{unit}]")
+        label = f"sigma of {var[6:]}" if var.startswith("sigma_") else var
+        ax.set_ylabel(f"{label} [{'-' if unit in ('1', '') else unit}]")
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel(coord_label(ds, x_dim))
-    fig.suptitle(f"Sweep of {ds.attrs.get('scenario', '')}: standard deviations under wheel 1")
+    run = ds.attrs.get("run", "frf")
+    what = "standard deviations" if run == "frf" else \
+        f"{run}, {ds.attrs.get('passages')} passage(s) per case,"
+    fig.suptitle(f"Sweep of {ds.attrs.get('scenario', '')}: {what} under wheel 1")
     fig.tight_layout()
     if handles:
         labels = [str(h.get_label()) for h in handles]

@@ -131,16 +131,26 @@ def _given(v: object) -> str:
 
 
 def sweep_table(ds: xr.Dataset) -> str:
-    """sigma_Q of wheel 1 over the swept keys (rows: first key; columns: the second, if any)."""
-    sig = ds["sigma_Q"].isel(wheel=0) / 1e3
+    """sigma_Q of wheel 1 over the swept keys (rows: first key; columns: the second, if any).
+
+    A time-domain sweep names its table variable in the attribute ``table_variable``
+    (``hertz_over_linear`` of a linearity sweep); forces are shown in kN.
+    """
+    var = str(ds.attrs.get("table_variable", "sigma_Q"))
+    unit = ds[var].attrs.get("units", "1")
+    scale, shown = (1e3, "kN") if unit == "N" else (1.0, "-" if unit in ("1", "") else unit)
+    sig = ds[var].isel(wheel=0) / scale
     dims = [d for d in sig.dims]
     n_cases = int(np.prod([ds.sizes[d] for d in dims]))
     keys = ds.attrs["keys"].split(",")
-    head = (f"sweep of {', '.join(keys)} ({ds.attrs['mode']}): {plural(n_cases, 'case')}; "
-            "sigma_Q of wheel 1 [kN]:")
+    run = ds.attrs.get("run", "frf")
+    head = (f"sweep of {', '.join(keys)} ({ds.attrs['mode']}"
+            + (f", {run}, {plural(int(ds.attrs['passages']), 'passage')} per case"
+               if run != "frf" else "")
+            + f"): {plural(n_cases, 'case')}; {var} of wheel 1 [{shown}]:")
     if dims == ["case"]:
         extra = [d for d in ds.coords if d not in ("case", "wheel") and ds[d].dims == ("case",)]
-        table_head = ["case"] + [coord_label(ds, d) for d in extra] + ["sigma_Q [kN]"]
+        table_head = ["case"] + [coord_label(ds, d) for d in extra] + [f"{var} [{shown}]"]
         rows = [[str(i)] + [_given(ds[d].values[i]) for d in extra]
                 + [fmt_number(float(sig.values[i]))] for i in range(n_cases)]
         return "\n".join([head, _columns(table_head, rows, left=1)])
@@ -148,7 +158,7 @@ def sweep_table(ds: xr.Dataset) -> str:
     if len(dims) == 1:
         rows = [[_given(x), fmt_number(float(v))]
                 for x, v in zip(ds[first].values, sig.values)]
-        return "\n".join([head, _columns([coord_label(ds, first), "sigma_Q [kN]"], rows,
+        return "\n".join([head, _columns([coord_label(ds, first), f"{var} [{shown}]"], rows,
                                          left=0)])
     second = dims[1]
     rest = dims[2:]

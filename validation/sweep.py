@@ -270,7 +270,7 @@ def run_td_sweep(data: dict[str, Any], out: str | Path,
     todo = [i for i in range(len(plan)) if i not in values]
     computed: list[int] = []
     failed: dict[int, str] = {}
-    status(f"sweep ({sw.run}): {plural(len(todo), 'point')} to run, "
+    status(f"sweep ({sw.run}): {plural(len(todo), 'case')} to run, "
            f"{plural(sw.passages, 'passage')} each"
            + (f"; {len(reused)} stored ones reused" if reused else ""), progress)
 
