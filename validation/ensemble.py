@@ -39,7 +39,16 @@ _T = TypeVar("_T")
 Task = Callable[[int, int], PassageRecord]
 
 __all__ = ["passage_seed", "passage_seeds", "EnsembleStore", "EnsembleRun", "make_executor",
-           "run_ensemble", "run_ensembles", "fingerprint", "BLAS_ENV"]
+           "run_ensemble", "run_ensembles", "fingerprint", "BLAS_ENV",
+           "SCHEDULER_CONNECT_TIMEOUT", "SchedulerUnreachable"]
+
+#: seconds to wait for a Dask scheduler at ``--scheduler`` before failing (Dask's default: 30)
+SCHEDULER_CONNECT_TIMEOUT = 5.0
+
+
+class SchedulerUnreachable(ValueError):
+    """No Dask scheduler answered at the ``--scheduler`` address."""
+
 
 #: environment variables limiting BLAS/OpenMP pools to one thread in each worker
 BLAS_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
@@ -191,6 +200,11 @@ def make_executor(kind: str = "process", workers: int | None = None,
         Number of workers (default: the number of CPUs).
     scheduler : str, optional
         Address of a running Dask scheduler (``tcp://host:8786``); implies ``kind="dask"``.
+
+    Raises
+    ------
+    SchedulerUnreachable
+        No scheduler answered at ``scheduler`` within :data:`SCHEDULER_CONNECT_TIMEOUT`.
     """
     import multiprocessing as mp
 
@@ -198,7 +212,13 @@ def make_executor(kind: str = "process", workers: int | None = None,
     if scheduler:
         from distributed import Client
 
-        client = Client(scheduler)
+        try:
+            client = Client(scheduler, timeout=SCHEDULER_CONNECT_TIMEOUT)
+        except OSError:  # refused, no route, no such host: after the timeout, not Dask's 30 s
+            raise SchedulerUnreachable(
+                f"--scheduler {scheduler}: no Dask scheduler answered within "
+                f"{SCHEDULER_CONNECT_TIMEOUT:g} s (is `dask scheduler` running there, the port "
+                "open?)") from None
         try:
             yield client.get_executor(), f"dask:{scheduler}"
         finally:
