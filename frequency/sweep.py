@@ -68,6 +68,9 @@ def sweep_cases(data: dict[str, Any], parameters: dict[str, list[Any]],
                 mode: str = "grid") -> list[tuple[dict[str, Any], Any]]:
     """Validated variants of a raw scenario mapping: list of (assignment dict, Scenario)."""
     keys = list(parameters)
+    for k in keys:
+        if k == "sweep" or k.startswith("sweep."):
+            raise ScenarioError(f"swept key {k}: the sweep section cannot sweep itself")
     if mode == "zip":
         lengths = {len(parameters[k]) for k in keys}
         if len(lengths) > 1:
