@@ -219,3 +219,35 @@ def test_unreachable_scheduler_fails_fast_with_one_line(tmp_path, capsys, monkey
         rc, _, err = _cli(cmd + ["--scheduler", address, "-o", str(tmp_path)], capsys)
         assert rc == 2 and len(err) == 1, err
         assert f"--scheduler {address}: no Dask scheduler answered within 1 s" in err[0]
+
+
+def failing_passage(scenario, index, seed, **kw):
+    """td_passage that fails at 20 m/s while ``_CALLS["fail"]`` is set."""
+    _CALLS["n"] += 1
+    if _CALLS.get("fail") and scenario.speed_ms == 20.0:
+        raise ValueError("solver diverged (stand-in)")
+    return td_passage(scenario, index, seed, **kw)
+
+
+def test_failed_point_is_nan_reported_and_computed_on_the_rerun(tmp_path, capsys):
+    d = _data('sweep.run="simulate"')
+    params = {"speed": [15.0, 20.0, 25.0]}
+    _CALLS.update(n=0, fail=True)
+    part = run_td_sweep(d, tmp_path, params, passage_fn=failing_passage)
+    assert part.computed == [0, 2] and list(part.failed) == [1]
+    assert "solver diverged" in part.failed[1]
+    assert np.isnan(part.dataset.sigma_Q.values[1]).all()
+    assert np.isfinite(part.dataset.sigma_Q.values[[0, 2]]).all()
+    _CALLS.update(n=0, fail=False)
+    rest = run_td_sweep(d, tmp_path, params, passage_fn=failing_passage)
+    assert (rest.computed, rest.reused, _CALLS["n"]) == ([1], [0, 2], 1)
+    np.testing.assert_array_equal(rest.dataset.sigma_Q.values[[0, 2]],
+                                  part.dataset.sigma_Q.values[[0, 2]])
+    # a point file of another code version is reused, with a warning naming it
+    key = json.loads(rest.dataset.attrs["summary_json"])["cases"][0]["hash"]
+    path = tmp_path / "points" / f"{key}.json"
+    content = json.loads(path.read_text())
+    path.write_text(json.dumps({**content, "code_version": "0.0.1+gold"}))
+    capsys.readouterr()
+    again = run_td_sweep(d, tmp_path, params, passage_fn=failing_passage)
+    assert again.computed == [] and "code version 0.0.1+gold" in capsys.readouterr().err

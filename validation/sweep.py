@@ -24,8 +24,9 @@ output folder, ``hash`` (:func:`validation.ensemble.fingerprint`) of the resolve
 (without its ``[sweep]`` section), the run kind, the passages, the seeds and the passage function.
 A rerun reuses the points whose file exists and computes only the missing ones; a changed
 definition (another value, contact, track, ...) changes the hash, so a stale point is never
-reused. The Dataset does not depend on the executor, on the order in which points finish, nor on
-which points were reused.
+reused. Each point file also records the code version; reusing points of another version is
+allowed (the code is not part of the hash) but reported with a warning. The Dataset does not
+depend on the executor, on the order in which points finish, nor on which points were reused.
 """
 from __future__ import annotations
 
@@ -183,7 +184,7 @@ def _write_point(path: Path, content: dict[str, Any]) -> None:
 
 
 def _read_point(path: Path, key: str) -> dict[str, Any] | None:
-    """The stored values of a point, or None if missing, unreadable or of another definition."""
+    """The stored point (``values``, ``code_version``, ...), or None if missing or unreadable."""
     if not path.is_file():
         return None
     try:
@@ -192,9 +193,9 @@ def _read_point(path: Path, key: str) -> dict[str, Any] | None:
         print(f"warning: sweep point file {path} is unreadable; it is computed again",
               file=sys.stderr)
         return None
-    if content.get("hash") != key:
+    if content.get("hash") != key or not isinstance(content.get("values"), dict):
         return None
-    return dict(content["values"])
+    return dict(content)
 
 
 def run_td_sweep(data: dict[str, Any], out: str | Path,
@@ -262,11 +263,18 @@ def run_td_sweep(data: dict[str, Any], out: str | Path,
         key = point_hash(sc, sw.run, seeds, engine)
         plan.append((assign, sc, ps, seeds, key))
     values: dict[int, dict[str, Any]] = {}
+    versions = set()
     for i, (_, _, _, _, key) in enumerate(plan):
         got = _read_point(store / f"{key}.json", key)
         if got is not None:
-            values[i] = got
+            values[i] = got["values"]
+            versions.add(got.get("code_version"))
     reused = sorted(values)
+    now = outputs.code_version()
+    if versions - {now}:
+        print(f"warning: {plural(len(reused), 'reused case')} of {store} include cases computed "
+              f"by code version {', '.join(sorted(str(v) for v in versions - {now}))} (now "
+              f"{now}); use a fresh output folder to recompute them", file=sys.stderr)
     todo = [i for i in range(len(plan)) if i not in values]
     computed: list[int] = []
     failed: dict[int, str] = {}
@@ -277,7 +285,7 @@ def run_td_sweep(data: dict[str, Any], out: str | Path,
     def finish(i: int, res: dict[str, Any]) -> None:
         assign, _, ps, seeds, key = plan[i]
         _write_point(store / f"{key}.json", {
-            "hash": key, "case": i, "run": sw.run, "engine": engine,
+            "hash": key, "case": i, "run": sw.run, "engine": engine, "code_version": now,
             "assignment": {k: (v.item() if hasattr(v, "item") else v) for k, v in assign.items()},
             "point_seed": ps, "passage_seeds": list(seeds), "values": res})
         values[i] = res
@@ -289,7 +297,7 @@ def run_td_sweep(data: dict[str, Any], out: str | Path,
             for i in todo:
                 try:
                     res = run_point(plan[i][1], sw.run, plan[i][3], passage_fn)
-                except (ValueError, ArithmeticError, RuntimeError) as exc:
+                except Exception as exc:  # noqa: BLE001 - reported, other points go on
                     failed[i] = f"{type(exc).__name__}: {exc}"
                 else:
                     finish(i, res)
