@@ -6,11 +6,19 @@ passage run directly by :func:`validation.passages.td_passage` with the seed the
 """
 import hashlib
 import json
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 import xarray as xr
 
+from frequency.formatting import plural
 from frequency.scenario import (
     ScenarioError,
     apply_overrides,
@@ -251,3 +259,85 @@ def test_failed_point_is_nan_reported_and_computed_on_the_rerun(tmp_path, capsys
     capsys.readouterr()
     again = run_td_sweep(d, tmp_path, params, passage_fn=failing_passage)
     assert again.computed == [] and "code version 0.0.1+gold" in capsys.readouterr().err
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _sweep_cmd(out, speeds):
+    return [sys.executable, "-m", "railmbs_cli.main", "sweep", "one_axle_uic60", "--run",
+            "simulate", "--param", f"speed={speeds}", "-o", str(out)] + \
+        [a for s in SHORT for a in ("--set", s)]
+
+
+@pytest.mark.slow
+def test_killed_cli_sweep_resumes_with_the_missing_points(tmp_path, capsys):
+    """SIGKILL after the first point file: the rerun computes exactly the points not on disk."""
+    speeds = "10,12,14,16,18,20,22,24"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.Popen(_sweep_cmd(tmp_path, speeds), env=env, cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    points = tmp_path / "points"
+    t0 = time.monotonic()
+    while not list(points.glob("*.json")) and time.monotonic() - t0 < 120:
+        time.sleep(0.05)
+    proc.kill()
+    proc.wait()
+    done = len(list(points.glob("*.json")))
+    assert 1 <= done < 8 and not (tmp_path / "sweep.nc").exists()
+    rc, out, _ = _cli(_sweep_cmd(tmp_path, speeds)[3:], capsys)
+    assert rc == 0 and f"{plural(8 - done, 'case')} computed, {done} reused" in out
+    rc, out, _ = _cli(_sweep_cmd(tmp_path / "fresh", speeds)[3:], capsys)
+    with xr.open_dataset(tmp_path / "sweep.nc") as a, \
+            xr.open_dataset(tmp_path / "fresh" / "sweep.nc") as b:
+        _same(a.load(), b.load())
+
+
+@pytest.mark.slow
+def test_td_sweep_on_a_started_dask_cluster_equals_serial(tmp_path, capsys):
+    """``dask scheduler`` + two ``dask worker`` processes: the sweep of the serial run."""
+    pytest.importorskip("distributed")
+    from distributed import Client
+
+    exe = shutil.which("dask") or str(Path(sys.executable).with_name("dask"))
+    if not Path(exe).exists():
+        pytest.skip("the dask command is not installed")
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    addr = f"tcp://127.0.0.1:{port}"
+    env = dict(os.environ, PYTHONPATH=str(ROOT), OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
+    log = open(tmp_path / "cluster.log", "w")
+    procs = [subprocess.Popen([exe, "scheduler", "--host", "127.0.0.1", "--port", str(port),
+                               "--no-dashboard"], env=env, stdout=log, stderr=subprocess.STDOUT)]
+    try:
+        for _ in range(2):
+            procs.append(subprocess.Popen(
+                [exe, "worker", addr, "--nworkers", "1", "--nthreads", "1", "--no-dashboard",
+                 "--memory-limit", "0"], env=env, stdout=log, stderr=subprocess.STDOUT))
+        t0 = time.monotonic()
+        while True:  # the scheduler needs a moment before it accepts connections
+            try:
+                with Client(addr, timeout=10) as c:
+                    c.wait_for_workers(2, timeout=240)
+                break
+            except OSError:
+                if time.monotonic() - t0 > 240:
+                    raise
+                time.sleep(1.0)
+        argv = _sweep_cmd(tmp_path / "dask", "15,20,25")[3:] + ["--scheduler", addr]
+        rc, out, _ = _cli(argv, capsys)
+        assert rc == 0 and "3 cases computed" in out
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+        for p in procs:
+            p.wait(timeout=60)
+        log.close()
+    rc, _, _ = _cli(_sweep_cmd(tmp_path / "serial", "15,20,25")[3:], capsys)
+    assert rc == 0
+    with xr.open_dataset(tmp_path / "serial" / "sweep.nc") as a, \
+            xr.open_dataset(tmp_path / "dask" / "sweep.nc") as b:
+        _same(a.load(), b.load())
+    summary = json.loads((tmp_path / "dask" / "summary.json").read_text())
+    assert summary["executor"] == f"dask:{addr}"
