@@ -13,7 +13,7 @@ from railmbs_cli.common import Subparsers, add_scenario_args, int_at_least, out_
 
 
 class ExecutorOptionError(ValueError):
-    """``--scheduler`` given with an executor other than Dask."""
+    """An option that does not fit the others (``--scheduler`` without Dask, ...)."""
 
 
 def add_parser(sub: Subparsers) -> None:
@@ -78,6 +78,9 @@ def run(args: argparse.Namespace) -> int:
     data = apply_overrides(read_toml(path), overrides)
     params = dict(parse_param(t) for t in args.param) or None
     run_kind = scenario_from_dict(data).sweep.run  # validated before any output folder
+    if run_kind == "frf" and args.passages is not None:
+        raise ExecutorOptionError(f"--passages {args.passages}: time-domain cases only (--run "
+                                  "simulate or linearity); sweep.run is frf")
     out = out_dir(args, str(data.get("name", "scenario")), "sweep")
     td_note = ""
     with sweep_executor(kind, args.workers, args.scheduler) as executor:

@@ -199,6 +199,7 @@ def test_cli_td_sweep_table_files_and_resume(tmp_path, capsys):
     (["--run", "simulate", "--param", "speed=20,-5"], "speed"),
     (["--run", "simulate", "--param", "sweep.passages=1,2"], "sweep"),
     (["--passages", "0"], "--passages"),
+    (["--passages", "2"], "--passages 2: time-domain cases only"),
     (["--run", "transient"], "--run"),
 ])
 def test_cli_bad_sweep_keys_exit_2_with_one_line(tmp_path, capsys, extra, needle):
