@@ -63,11 +63,14 @@ def counting_passage(scenario, index, seed, **kw):
 def test_point_seed_is_the_stated_seed_sequence_child():
     """Point seed: SeedSequence(sweep seed, spawn_key = SHA-256 words of the values)."""
     assign = {"speed": 20.0, "roughness.amplitude_scale": 2}
-    digest = hashlib.sha256(json.dumps(dict(sorted(assign.items()))).encode()).digest()
+    text = json.dumps({"roughness.amplitude_scale": 2.0, "speed": 20.0})
+    digest = hashlib.sha256(text.encode()).digest()
     key = (int.from_bytes(digest[:4], "little"), int.from_bytes(digest[4:8], "little"))
     ref = int(np.random.SeedSequence(7, spawn_key=key).generate_state(1, np.uint64)[0]) >> 1
     assert point_seed(7, assign) == ref
     assert point_seed(7, dict(reversed(list(assign.items())))) == ref  # key order irrelevant
+    assert point_seed(7, {"speed": 20, "roughness.amplitude_scale": 2.0}) == ref  # 20 = 20.0
+    assert point_seed(7, {"a": True}) != point_seed(7, {"a": 1.0})
     assert point_seed(8, assign) != ref and point_seed(7, {"speed": 21.0}) != ref
     assert point_seed(7, assign, common=True) == 7
 

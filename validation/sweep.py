@@ -64,10 +64,17 @@ _LAWS: dict[str, tuple[str | None, ...]] = {"simulate": (None,), "linearity": ("
 
 
 def point_seed(sweep_seed: int, assignment: dict[str, Any], common: bool = False) -> int:
-    """Seed of one sweep point [-] (module docstring); ``common``: the sweep seed itself."""
+    """Seed of one sweep point [-] (module docstring); ``common``: the sweep seed itself.
+
+    The point's values enter as JSON with sorted keys, numbers as floats (``20`` and ``20.0``
+    give one seed).
+    """
     if common:
         return int(sweep_seed)
-    text = json.dumps({k: assignment[k] for k in sorted(assignment)}, default=str)
+    # a number as a float: speed=20 and speed=20.0 are the same point
+    norm = {k: float(v) if isinstance(v, (int, float, np.number)) and not isinstance(v, bool)
+            else v for k, v in assignment.items()}
+    text = json.dumps({k: norm[k] for k in sorted(norm)}, default=str)
     digest = hashlib.sha256(text.encode()).digest()
     key = (int.from_bytes(digest[:4], "little"), int.from_bytes(digest[4:8], "little"))
     seq = np.random.SeedSequence(int(sweep_seed), spawn_key=key)
