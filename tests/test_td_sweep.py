@@ -345,3 +345,19 @@ def test_td_sweep_on_a_started_dask_cluster_equals_serial(tmp_path, capsys):
         _same(a.load(), b.load())
     summary = json.loads((tmp_path / "dask" / "summary.json").read_text())
     assert summary["executor"] == f"dask:{addr}"
+
+
+def test_zip_sweep_reuses_the_grid_points_it_shares(tmp_path):
+    """Zip mode: a ``case`` dimension; its cases are grid points, so stored ones are reused."""
+    d = _data('sweep.run="simulate"')
+    grid = run_td_sweep(d, tmp_path, {"speed": [15.0, 20.0],
+                                      "roughness.amplitude_scale": [1.0, 2.0]}).dataset
+    zipped = run_td_sweep(d, tmp_path, {"speed": [15.0, 20.0],
+                                        "roughness.amplitude_scale": [1.0, 2.0]}, mode="zip")
+    assert (zipped.computed, zipped.reused) == ([], [0, 1])
+    ds = zipped.dataset
+    assert ds.sigma_Q.dims == ("case", "wheel") and ds.attrs["mode"] == "zip"
+    assert list(ds.speed.values) == [15.0, 20.0] and ds.speed.attrs["units"] == "m/s"
+    for i in range(2):
+        np.testing.assert_array_equal(ds.sigma_Q.values[i], grid.sigma_Q.values[i, i])
+        assert int(ds.point_seed[i]) == int(grid.point_seed[i, i])
