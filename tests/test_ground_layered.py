@@ -213,10 +213,31 @@ def test_layered_table_tolerance_is_met_and_warned_when_not():
         assert err.max() <= tol and tab.error_estimate.max() <= tol, (tol, err.max())
         samples.append(tab.samples.sum())
     assert samples[0] < 0.8 * samples[1], samples
+    # below the rounding floor of the wavenumber sums (1e-15 is reached: 2.3e-16 at 8 Hz)
     with pytest.warns(UserWarning, match="interpolation error estimate"):
-        tab = LayeredGreenTable(layers, hs, f[:1], 4.0, 32.0, tol=1e-15)
-    assert tab.error_estimate.max() > 1e-15
+        tab = LayeredGreenTable(layers, hs, f[:1], 4.0, 32.0, tol=1e-18)
+    assert tab.error_estimate.max() > 1e-18
     with pytest.raises(ValueError, match="tol"):
         LayeredGreenTable(layers, hs, f, 4.0, 32.0, tol=0.0)
     with pytest.raises(ValueError, match="increasing"):
         LayeredGreenTable(layers, hs, f[::-1], 4.0, 32.0)
+
+
+def test_layered_table_outer_form_equals_pointwise():
+    """The per-frequency path for outer-product arguments equals the general sorted path.
+
+    footprint_green asks in the outer form; same arithmetic, other ordering (1e-15).
+    """
+    from frequency.ground.layered import LayeredGreenTable
+
+    layers, hs, _ = TABLE_CASES["loam 3.5 m over gravel"]
+    f = np.array([3.0, 40.0, 150.0])
+    tab = LayeredGreenTable(layers, hs, f, 5.0, 40.0)
+    r = np.random.default_rng(3).uniform(5.0, 40.0, (4, 3, 5))
+    outer = tab(f[:, None, None, None], r[None])
+    fb, rb = np.broadcast_arrays(f[:, None, None, None], r[None])
+    flat = tab(fb.ravel(), rb.ravel()).reshape(fb.shape)
+    assert np.abs(outer - flat).max() <= 1e-15 * np.abs(flat).max()
+    # frequencies along the last axis
+    across = tab(f[None, :], r[:, 0, 0][:, None])
+    assert np.abs(across - outer[:, :, 0, 0].T).max() <= 1e-15 * np.abs(across).max()

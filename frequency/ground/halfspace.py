@@ -518,8 +518,7 @@ class GreenInterpolator:
         w = normalized_green(grid, hs2, hp2)
         env = w * np.exp(1j * self._kern.xi_r * grid)
         self._x = np.log(grid)
-        self._re = CubicSpline(self._x, env.real)
-        self._im = CubicSpline(self._x, env.imag)
+        self._env = CubicSpline(self._x, env)  # one complex spline (real and imaginary parts)
         self._a0_min, self._a0_max = a0_min, float(grid[-1])
 
     def normalized(self, a0: ArrayLike) -> np.ndarray:
@@ -528,7 +527,7 @@ class GreenInterpolator:
         if np.any(a0 > self._a0_max * (1 + 1e-12)):
             raise ValueError(f"a0 = {a0.max():.4g} beyond the table (a0_max = {self._a0_max:.4g})")
         x = np.log(np.maximum(a0, self._a0_min))
-        env = self._re(x) + 1j * self._im(x)
+        env = self._env(x)
         return env * np.exp(-1j * self._kern.xi_r * a0)
 
     def __call__(self, f_hz: ArrayLike, r: ArrayLike) -> np.ndarray:

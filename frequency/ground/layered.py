@@ -43,6 +43,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -245,11 +246,16 @@ def layered_surface_green(layers: list[Layer], halfspace: Soil, f_hz: ArrayLike,
 
 
 def _real_axis_nodes(omega: float, layers: list[Layer], halfspace: Soil, r_max: float,
-                     accuracy: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
-    """Real-axis Gauss nodes for damped soils [rad/m].
+                     accuracy: float = 1.0, n_pole: int = 12, n_uniform: int = 12,
+                     uniform_scale: float = 1.0, tail: float = 20.0
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """Real-axis Gauss nodes and weights for damped soils [rad/m].
 
-    Geometric panels (width zeta x) where the poles and branch points lie, uniform panels of
-    width <= min(4 / r_max, 0.5 / h_1) elsewhere; 12 Gauss points per panel.
+    Between ``0.9 omega / c_p,max`` and ``1.25 omega / (0.85 c_s,min)`` (the poles and branch
+    points) geometric panels of width ``zeta x / accuracy`` (at most ``w``) with ``n_pole``
+    Gauss points; below and above it uniform panels of width ``uniform_scale * w`` with
+    ``n_uniform`` points, to ``tail / h_1`` beyond the pole region (the remainder decays like
+    ``exp(-2 k h_1)``); ``w = min(4 / r_max, 0.5 / h_1) / accuracy``.
     """
     soils = [lay.soil for lay in layers] + [halfspace]
     zeta = min(min(s.shear_damping, s.compression_damping) for s in soils)
@@ -257,21 +263,31 @@ def _real_axis_nodes(omega: float, layers: list[Layer], halfspace: Soil, r_max: 
     c_s_min = min(s.shear_wave_speed for s in soils)
     h1 = layers[0].thickness
     wmax = min(4.0 / r_max, 0.5 / h1) / accuracy
+    wu = wmax * uniform_scale
     xa = 0.9 * omega / c_p_max
     xb = 1.25 * omega / (0.85 * c_s_min)
     ratio = 1 + zeta / accuracy
     geo = xa * ratio ** np.arange(int(np.ceil(np.log(xb / xa) / np.log(ratio))) + 1)
-    geo = geo[np.concatenate([[True], np.diff(geo) < wmax])]
-    edges = np.concatenate([np.linspace(0, xa, max(2, int(np.ceil(xa / wmax)) + 1))[:-1],
-                            geo])
-    # fill any gap wider than wmax, then the uniform tail to xb + 20 / h1
-    tail = np.arange(edges[-1], max(xb, edges[-1]) + 20.0 / h1 + wmax, wmax)
-    edges = np.unique(np.concatenate([edges, tail]))
-    gaps = np.ceil(np.diff(edges) / wmax).astype(int)
+    geo = _fill(geo, wmax)
+    low = np.linspace(0, xa, max(2, int(np.ceil(xa / wu)) + 1))
+    high = _fill(np.array([geo[-1], geo[-1] + tail / h1]), wu)
+    k_p, w_p = _panels(geo, n_pole)
+    k_l, w_l = _panels(low, n_uniform)
+    k_h, w_h = _panels(high, n_uniform)
+    return np.concatenate([k_l, k_p, k_h]), np.concatenate([w_l, w_p, w_h])
+
+
+def _fill(edges: np.ndarray, width: float) -> np.ndarray:
+    """Panel edges with every gap wider than ``width`` split evenly [rad/m]."""
+    gaps = np.ceil(np.diff(edges) / width).astype(int)
     sub = np.arange(gaps.sum()) - np.repeat(np.cumsum(gaps) - gaps, gaps)  # 0..n-1 per gap
-    edges = np.append(np.repeat(edges[:-1], gaps)
-                      + sub * np.repeat(np.diff(edges) / gaps, gaps), edges[-1])
-    g, w = gauss_legendre(12)
+    return np.append(np.repeat(edges[:-1], gaps)
+                     + sub * np.repeat(np.diff(edges) / gaps, gaps), edges[-1])
+
+
+def _panels(edges: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre nodes and weights of ``n`` points on each panel between ``edges``."""
+    g, w = gauss_legendre(n)
     lo, hi = edges[:-1, None], edges[1:, None]
     return (lo + (hi - lo) * (g + 1) / 2).ravel(), ((hi - lo) / 2 * w).ravel()
 
@@ -287,14 +303,32 @@ def _chebyshev_matrix(degree: int) -> tuple[np.ndarray, np.ndarray]:
     return x, np.linalg.inv(np.polynomial.chebyshev.chebvander(x, degree))
 
 
-def _clenshaw(c: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Chebyshev series ``sum_n c[n] T_n(x)`` by Clenshaw's recurrence (``c`` (p+1, ...))."""
-    b1 = np.zeros_like(c[0])
-    b2 = np.zeros_like(b1)
-    x2 = 2 * x
-    for cj in c[:0:-1]:
-        b1, b2 = cj + x2 * b1 - b2, b1
-    return c[0] + x * b1 - b2
+def _chebyshev_values(c: np.ndarray, x: np.ndarray, panel: np.ndarray) -> np.ndarray:
+    """Chebyshev series ``sum_n c[n, panel_j] T_n(x_j)`` -> (nx,) complex.
+
+    ``c`` (p+1, npanels) complex coefficients, ``x`` (nx,) in [-1, 1], ``panel`` (nx,) indices.
+    The real matrix ``T_n(x_j)`` (three-term recurrence) is multiplied by each panel's
+    coefficients (BLAS), the points sorted by panel: no complex arithmetic per term.
+    """
+    order = np.argsort(panel, kind="stable")
+    xs = x[order]
+    t = np.empty((c.shape[0], xs.size))
+    t[0] = 1.0
+    if c.shape[0] > 1:
+        t[1] = xs
+    x2 = 2 * xs
+    for n in range(2, c.shape[0]):
+        np.multiply(x2, t[n - 1], out=t[n])
+        t[n] -= t[n - 2]
+    ps, start = np.unique(panel[order], return_index=True)
+    stop = np.append(start[1:], xs.size)
+    ri = np.column_stack([c.real, c.imag])  # (p+1, 2 npanels)
+    npan = c.shape[1]
+    out = np.empty(x.size, dtype=complex)
+    for p_, a, b in zip(ps, start, stop):
+        v = ri[:, [p_, npan + p_]].T @ t[:, a:b]
+        out[order[a:b]] = v[0] + 1j * v[1]
+    return out
 
 
 def _j0_sums(r: np.ndarray, k: np.ndarray, w: np.ndarray, block: int = 2**22) -> np.ndarray:
@@ -309,7 +343,7 @@ def _j0_sums(r: np.ndarray, k: np.ndarray, w: np.ndarray, block: int = 2**22) ->
     return out
 
 
-#: Chebyshev degree of the panels of :class:`LayeredGreenTable` [-]
+#: largest Chebyshev degree of the panels of :class:`LayeredGreenTable` [-]
 _TABLE_DEGREE = 32
 
 
@@ -326,8 +360,9 @@ def _panel_argument(tol: float, degree: int = _TABLE_DEGREE) -> float:
     return float(k[tail <= 100 * tol].max(initial=1.0))
 
 
-#: node density of the table's real-axis quadrature (measured error <= 5e-8 of max(|G|, |G_top|))
-_TABLE_QUADRATURE = 0.5
+#: the table's real-axis quadrature (measured error <= 5e-8 of max(|G|, |G_top|))
+_TABLE_NODES: dict[str, Any] = {"accuracy": 0.5, "tail": 10.0, "n_uniform": 24,
+                                  "uniform_scale": 3.0}
 #: panel bisections allowed below the a priori width (then 33 nodes on about 0.18 shear wavelength)
 _TABLE_MAX_SPLITS = 6
 
@@ -438,7 +473,7 @@ class LayeredGreenTable:
         """One frequency's panels: edges (np+1,) [m], coefficients (<= p+1, np), error, samples."""
         omega = 2 * np.pi * f_hz
         r_lo, r_hi = self._r_range
-        k, dk = _real_axis_nodes(omega, layers, halfspace, r_hi, accuracy=_TABLE_QUADRATURE)
+        k, dk = _real_axis_nodes(omega, layers, halfspace, r_hi, **_TABLE_NODES)
         rem = (surface_kernel(k, layers, halfspace, omega)
                - surface_kernel(k, [], layers[0].soil, omega)) * k * dk
         rem2 = np.column_stack([rem.real, rem.imag])
@@ -477,21 +512,41 @@ class LayeredGreenTable:
 
     def __call__(self, f_hz: ArrayLike, r: ArrayLike) -> np.ndarray:
         """Receptance [m/N] broadcast over ``f_hz`` (values of the table) and ``r`` [m]."""
-        f, rr = np.broadcast_arrays(np.asarray(f_hz, dtype=float), np.asarray(r, dtype=float))
+        f0, r0 = np.asarray(f_hz, dtype=float), np.asarray(r, dtype=float)
+        f, rr = np.broadcast_arrays(f0, r0)
         if rr.min() < self._r_range[0] or rr.max() > self._r_range[1]:
             raise ValueError(f"distances {rr.min():.4g}..{rr.max():.4g} m outside the table "
                              f"{self._r_range[0]:.4g}..{self._r_range[1]:.4g} m")
-        idx = np.clip(np.searchsorted(self.f_hz, f.ravel()), 0, self.f_hz.size - 1)
-        if not np.allclose(self.f_hz[idx], f.ravel(), rtol=1e-12, atol=0):
+        idx = np.clip(np.searchsorted(self.f_hz, f0.ravel()), 0, self.f_hz.size - 1)
+        if not np.allclose(self.f_hz[idx], f0.ravel(), rtol=1e-12, atol=0):
             raise ValueError("LayeredGreenTable: frequency not in the table")
-        out = self._top(f, rr).astype(complex).ravel()
+        out = self._top(f, rr).astype(complex)
+        if f0.size * r0.size == rr.size and f0.ndim == r0.ndim and r0.size > 1:
+            # outer form (frequencies along some axes, distances along the others, as
+            # footprint_green asks): one row per frequency, no sorting of the points
+            fa, ra = np.broadcast_to(f0, f0.shape), np.broadcast_to(r0, r0.shape)
+            f_ax = tuple(a for a in range(f0.ndim) if f0.shape[a] > 1)
+            if not any(r0.shape[a] > 1 for a in f_ax):
+                of = np.moveaxis(out, f_ax, tuple(range(len(f_ax)))).reshape(f0.size, -1)
+                fr = np.moveaxis(fa, f_ax, tuple(range(len(f_ax)))).reshape(f0.size, -1)[:, 0]
+                r_row = np.moveaxis(ra, f_ax, tuple(range(len(f_ax)))).reshape(-1)
+                idx = np.clip(np.searchsorted(self.f_hz, fr), 0, self.f_hz.size - 1)
+                for row, i in enumerate(idx):
+                    of[row] += self._delta(i, r_row)
+                return np.moveaxis(of.reshape(np.moveaxis(out, f_ax, tuple(
+                    range(len(f_ax)))).shape), tuple(range(len(f_ax))), f_ax)
+        out = out.ravel()
+        idx = np.clip(np.searchsorted(self.f_hz, f.ravel()), 0, self.f_hz.size - 1)
         r_flat = rr.ravel()
         order = np.argsort(idx, kind="stable")
         rows, start = np.unique(idx[order], return_index=True)
         for i, sel in zip(rows, np.split(order, start[1:])):
-            ri = r_flat[sel]
-            e = self._edges[i]
-            j = np.clip(np.searchsorted(e, ri, side="right") - 1, 0, e.size - 2)
-            x = (2 * ri - e[j] - e[j + 1]) / (e[j + 1] - e[j])
-            out[sel] += _clenshaw(self._coef[i][:, j], x) * np.exp(-1j * self._kc[i] * ri)
+            out[sel] += self._delta(i, r_flat[sel])
         return out.reshape(rr.shape)
+
+    def _delta(self, i: int, r: np.ndarray) -> np.ndarray:
+        """The layering correction dG of table row ``i`` at distances ``r`` (nr,) [m/N]."""
+        e = self._edges[i]
+        j = np.clip(np.searchsorted(e, r, side="right") - 1, 0, e.size - 2)
+        x = (2 * r - e[j] - e[j + 1]) / (e[j + 1] - e[j])
+        return _chebyshev_values(self._coef[i], x, j) * np.exp(-1j * self._kc[i] * r)
