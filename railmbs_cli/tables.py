@@ -187,7 +187,9 @@ def moving_ground_lines(moving: Any, speed: float) -> str:
     third-octave level.
     """
     cr = moving.critical
-    out = [f"moving loads (smeared track on the half-space): critical speed "
+    bound = "" if cr.get("below_rayleigh", 1.0) else ">= "
+    soil = getattr(moving, "soil_model", "homogeneous half-space").replace("homogeneous ", "")
+    out = [f"moving loads (smeared track on the {soil}): critical speed {bound}"
            f"{fmt_number(cr['speed_m_s'], 'm/s')} ({fmt_number(cr['speed_m_s'] * 3.6, 'km/h')}, "
            f"c_R {fmt_number(cr['rayleigh_speed_m_s'], 'm/s')}); the train runs at "
            f"{speed / cr['speed_m_s']:.2f} of it"]

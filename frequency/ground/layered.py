@@ -57,7 +57,8 @@ from frequency.ground.halfspace import (
     surface_green,
 )
 
-__all__ = ["Layer", "surface_kernel", "layered_surface_green", "LayeredGreenTable"]
+__all__ = ["Layer", "LayeredSoil", "surface_kernel", "fourier_kernel", "layered_surface_green",
+           "LayeredGreenTable"]
 
 
 @dataclass(frozen=True)
@@ -78,6 +79,116 @@ class Layer:
     def __post_init__(self) -> None:
         if not (np.isfinite(self.thickness) and self.thickness > 0):
             raise ValueError(f"layer thickness must be > 0 [m], got {self.thickness}")
+
+
+@dataclass(frozen=True)
+class LayeredSoil:
+    """Layers over a half-space, as the moving-load model (:mod:`.moving`) sees a soil.
+
+    The speeds and damping ratios that set its wavenumber nodes are the extremes over the
+    materials: ``shear_wave_speed`` and ``rayleigh_speed`` the slowest (the largest
+    wavenumbers of the surface waves, and the speed below which the elastic kernel along
+    ``w = k v`` is real), ``fastest_rayleigh_speed`` the fastest (the smallest pole
+    wavenumbers), the damping ratios the smallest (the poles closest to the real axis).
+
+    Parameters
+    ----------
+    layers : tuple of Layer
+        From the surface down (at least one).
+    halfspace : Soil
+        The underlying half-space.
+    """
+
+    layers: tuple[Layer, ...]
+    halfspace: Soil
+
+    def __post_init__(self) -> None:
+        if not self.layers:
+            raise ValueError("LayeredSoil needs at least one layer")
+
+    @property
+    def materials(self) -> list[Soil]:
+        """The layers' and the half-space's materials, top down."""
+        return [lay.soil for lay in self.layers] + [self.halfspace]
+
+    @property
+    def top(self) -> Soil:
+        """The top layer's material (the kernel's static asymptote at large wavenumber)."""
+        return self.layers[0].soil
+
+    @property
+    def shear_wave_speed(self) -> float:
+        """Slowest shear-wave speed [m/s]."""
+        return min(s.shear_wave_speed for s in self.materials)
+
+    @property
+    def rayleigh_speed(self) -> float:
+        """Slowest Rayleigh-wave speed of the materials [m/s]."""
+        return min(s.rayleigh_speed for s in self.materials)
+
+    @property
+    def fastest_rayleigh_speed(self) -> float:
+        """Fastest Rayleigh-wave speed of the materials [m/s]."""
+        return max(s.rayleigh_speed for s in self.materials)
+
+    @property
+    def shear_damping(self) -> float:
+        """Smallest shear damping ratio [-]."""
+        return min(s.shear_damping for s in self.materials)
+
+    @property
+    def compression_damping(self) -> float:
+        """Smallest compression damping ratio [-]."""
+        return min(s.compression_damping for s in self.materials)
+
+    def elastic(self) -> LayeredSoil:
+        """The same stack with every damping ratio zero."""
+        import dataclasses
+
+        def el(s: Soil) -> Soil:
+            return dataclasses.replace(s, shear_damping=0.0, compression_damping=0.0)
+
+        return LayeredSoil(tuple(Layer(lay.thickness, el(lay.soil)) for lay in self.layers),
+                           el(self.halfspace))
+
+
+def fourier_kernel(soil: LayeredSoil, kappa2: ArrayLike, omega: ArrayLike) -> np.ndarray:
+    """2-D Fourier transform of the layered soil's vertical surface receptance [m^3/N].
+
+    ``H(kappa, w) = 2 pi U_z(kappa, |w|)`` (:func:`surface_kernel`), conjugated for ``w < 0``
+    (the damping sign(w) convention of :mod:`.moving`: a real response, dissipation at both
+    signs); ``w = 0`` takes the elastic moduli at ``|w| = 1e-9`` rad/s (the static limit is
+    continuous).
+
+    Parameters
+    ----------
+    soil : LayeredSoil
+    kappa2 : array_like (..., n)
+        Squared horizontal wavenumbers > 0 [rad^2/m^2].
+    omega : array_like
+        Circular frequencies of any sign, broadcast with ``kappa2`` and constant along its
+        last axis (one frequency per row) [rad/s].
+
+    Returns
+    -------
+    ndarray complex, the broadcast shape
+    """
+    u = np.asarray(kappa2, dtype=float)
+    om = np.asarray(omega, dtype=float)
+    shape = np.broadcast_shapes(u.shape, om.shape)
+    ub = np.broadcast_to(u, shape).reshape(-1, shape[-1] if shape else 1)
+    ob = np.broadcast_to(om, shape).reshape(-1, shape[-1] if shape else 1)
+    out = np.empty(ub.shape, dtype=complex)
+    elastic = soil.elastic()
+    for i in range(ub.shape[0]):
+        w = float(ob[i, 0])
+        if np.any(ob[i] != w):
+            raise ValueError("fourier_kernel: omega must be constant along the last axis")
+        st = elastic if w == 0 else soil
+        h = 2 * np.pi * surface_kernel(np.sqrt(ub[i]), list(st.layers), st.halfspace,
+                                       max(abs(w), 1e-9))
+        out[i] = np.conj(h) if w < 0 else h
+    return out.reshape(shape)
 
 
 def _moduli(soil: Soil, omega: float) -> tuple[complex, complex, complex]:

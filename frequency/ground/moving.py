@@ -98,6 +98,7 @@ from scipy import special
 from frequency import bay as _bay
 from frequency.coupling import output_psd
 from frequency.ground.halfspace import Soil, gauss_legendre
+from frequency.ground.layered import LayeredSoil, fourier_kernel
 
 if TYPE_CHECKING:
     from frequency.scenario import Track
@@ -106,6 +107,8 @@ __all__ = [
     "SmearedTrack",
     "smeared_track",
     "halfspace_kernel",
+    "soil_kernel",
+    "SoilModel",
     "strip_compliance",
     "track_stiffness",
     "receiver_transfer",
@@ -119,6 +122,10 @@ __all__ = [
 
 
 # ------------------------------------------------------------------------------- the soil
+#: a soil of the moving-load model: the homogeneous half-space or layers over one
+SoilModel = Soil | LayeredSoil
+
+
 def _moduli(soil: Soil, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """mu*(w), s_s^2, s_p^2 with the damping sign(w) convention [Pa, s^2/m^2, s^2/m^2]."""
     sgn = np.sign(omega)
@@ -174,6 +181,36 @@ def _static_coefficient(soil: Soil, omega: np.ndarray) -> np.ndarray:
     return -ss2 / (2 * mu * (sp2 - ss2))
 
 
+def soil_kernel(soil: SoilModel, kappa2: ArrayLike, omega: ArrayLike) -> np.ndarray:
+    """``H(kappa, w)`` of the half-space or of layered soil [m^3/N].
+
+    :func:`halfspace_kernel`, or :func:`frequency.ground.layered.fourier_kernel` (one
+    frequency per row).
+    """
+    if isinstance(soil, LayeredSoil):
+        return fourier_kernel(soil, kappa2, omega)
+    return halfspace_kernel(soil, kappa2, omega)
+
+
+def _surface(soil: SoilModel) -> Soil:
+    """The material at the surface (the kernel's large-wavenumber asymptote)."""
+    return soil.top if isinstance(soil, LayeredSoil) else soil
+
+
+def _fastest_rayleigh(soil: SoilModel) -> float:
+    """Fastest Rayleigh speed of the materials [m/s] (the smallest pole wavenumbers)."""
+    return soil.fastest_rayleigh_speed if isinstance(soil, LayeredSoil) else soil.rayleigh_speed
+
+
+def _elastic(soil: SoilModel) -> SoilModel:
+    """The soil with its damping ratios set to zero."""
+    import dataclasses
+
+    if isinstance(soil, LayeredSoil):
+        return soil.elastic()
+    return dataclasses.replace(soil, shear_damping=0.0, compression_damping=0.0)
+
+
 def _strip_static(kk: np.ndarray, y: np.ndarray, b: float) -> np.ndarray:
     """(1/pi) int_0^inf sinc(k_y b) cos(k_y y) / sqrt(k_y^2 + kk^2) dk_y, kk > 0 [1/1].
 
@@ -208,7 +245,7 @@ def _ky_nodes(k_top: float, step: float, cap: float, k_end: float
     return _panels(edges, 6)
 
 
-def strip_compliance(soil: Soil, k: ArrayLike, omega: ArrayLike, y: ArrayLike,
+def strip_compliance(soil: SoilModel, k: ArrayLike, omega: ArrayLike, y: ArrayLike,
                      half_width: float, accuracy: float = 1.0, block: int = 32
                      ) -> np.ndarray:
     """Surface displacement at distance ``y`` per unit line load on the strip [m/N per N/m].
@@ -245,13 +282,14 @@ def strip_compliance(soil: Soil, k: ArrayLike, omega: ArrayLike, y: ArrayLike,
     out = np.empty((kk.size, yy.size), dtype=complex)
     cs = soil.shear_wave_speed
     cr = soil.rayleigh_speed
+    c_fast = _fastest_rayleigh(soil)
     order = np.argsort(np.abs(om) + 1e-3 * kk * cs)    # blocks of similar |w|: tight nodes
     for s in range(0, kk.size, block):
         idx = order[s:s + block]
         kb, ob = kk[idx], om[idx]
         ks = np.abs(ob) / cs
         a = ks
-        c_inf = _static_coefficient(soil, ob)
+        c_inf = _static_coefficient(_surface(soil), ob)
         static = c_inf[:, None] * _strip_static(np.sqrt(kb * kb + a * a), yy, b)
         ks_max = float(ks.max())
         kr = np.abs(ob) / cr
@@ -260,7 +298,7 @@ def strip_compliance(soil: Soil, k: ArrayLike, omega: ArrayLike, y: ArrayLike,
         # the pole the kernel varies on the scale sqrt(k^2 - k_R^2) (the moving constant load)
         step = np.inf
         if has_pole.any():
-            step = zeta * float(kr[has_pole].min()) / 2
+            step = zeta * float(kr[has_pole].min()) * cr / c_fast / 2
         if (~has_pole).any():
             gap = np.sqrt(np.abs(kb[~has_pole] ** 2 - kr[~has_pole] ** 2))
             step = min(step, 0.1 * max(float(gap.min()), zeta * float(kb.max())))
@@ -277,7 +315,7 @@ def strip_compliance(soil: Soil, k: ArrayLike, omega: ArrayLike, y: ArrayLike,
                 20.0 / max(b, 1e-3) if on_axis else 4.0 / ymax)
             t, w = _ky_nodes(max(k_top, step), step, cap, k_end * accuracy)
             kap2 = kb[:, None] ** 2 + t[None, :] ** 2
-            rem = (halfspace_kernel(soil, kap2, ob[:, None])
+            rem = (soil_kernel(soil, kap2, ob[:, None])
                    - c_inf[:, None] / np.sqrt(kap2 + (a * a)[:, None]))
             wt = (w * np.sinc(t * b / np.pi))[:, None] * np.cos(np.outer(t, yy[cols]))
             res[:, cols] = (rem @ wt) / np.pi
@@ -363,7 +401,7 @@ def track_stiffness(tr: SmearedTrack, k: np.ndarray, omega: np.ndarray,
     return d, kbg * kp / ((kp + s) * d)
 
 
-def receiver_transfer(tr: SmearedTrack, soil: Soil, k: ArrayLike, omega: ArrayLike,
+def receiver_transfer(tr: SmearedTrack, soil: SoilModel, k: ArrayLike, omega: ArrayLike,
                       y: ArrayLike, accuracy: float = 1.0) -> np.ndarray:
     """Receiver displacement per wheel load (both rails loaded alike), H_rec(k, y, w) [m^2/N].
 
@@ -380,7 +418,7 @@ def receiver_transfer(tr: SmearedTrack, soil: Soil, k: ArrayLike, omega: ArrayLi
     return 2.0 * tg[:, None] * c[:, 1:]
 
 
-def moving_rail_receptance(tr: SmearedTrack, soil: Soil | None, Omega: ArrayLike,
+def moving_rail_receptance(tr: SmearedTrack, soil: SoilModel | None, Omega: ArrayLike,
                            speed: float, k_max: float = 25.0, nk: int = 4001) -> np.ndarray:
     """Rail deflection under a moving harmonic wheel load, alpha_v(W) [m/N].
 
@@ -423,7 +461,7 @@ class QuasiStaticPassage:
     spectrum: np.ndarray
 
 
-def quasi_static_passage(tr: SmearedTrack | None, soil: Soil, loads: ArrayLike,
+def quasi_static_passage(tr: SmearedTrack | None, soil: SoilModel, loads: ArrayLike,
                          positions: ArrayLike, speed: float, y: ArrayLike, f_max: float,
                          duration: float | None = None, accuracy: float = 1.0
                          ) -> QuasiStaticPassage:
@@ -488,7 +526,7 @@ def quasi_static_passage(tr: SmearedTrack | None, soil: Soil, loads: ArrayLike,
                               velocity=np.roll(vel, n // 2, axis=0), f_hz=f, spectrum=spec)
 
 
-def dynamic_passage_psd(tr: SmearedTrack, soil: Soil, f_force: ArrayLike, s_force: np.ndarray,
+def dynamic_passage_psd(tr: SmearedTrack, soil: SoilModel, f_force: ArrayLike, s_force: np.ndarray,
                         positions: ArrayLike, speed: float, y: ArrayLike, f_hz: ArrayLike,
                         duration: float, accuracy: float = 1.0) -> np.ndarray:
     """Equivalent PSD of the dynamic wheel forces moving with the train [m^2/Hz].
@@ -533,7 +571,7 @@ def dynamic_passage_psd(tr: SmearedTrack, soil: Soil, f_force: ArrayLike, s_forc
     for i, fi in enumerate(ff):
         om = 2 * np.pi * fi
         k_max = 1.6 * om / cr + 6.0 / max(float(yy.min()), 1.0)
-        dk = min(0.6 / span, zeta * om / cr / 2) / accuracy
+        dk = min(0.6 / span, zeta * om / _fastest_rayleigh(soil) / 2) / accuracy
         nk = int(np.ceil(2 * k_max / dk)) | 1
         k = np.linspace(-k_max, k_max, nk + 1)
         dk = float(k[1] - k[0])
@@ -561,7 +599,7 @@ def dynamic_passage_psd(tr: SmearedTrack, soil: Soil, f_force: ArrayLike, s_forc
 
 
 # ------------------------------------------------------------------------------- critical speed
-def critical_speed(tr: SmearedTrack, soil: Soil, k_range: tuple[float, float] = (0.02, 12.0),
+def critical_speed(tr: SmearedTrack, soil: SoilModel, k_range: tuple[float, float] = (0.02, 12.0),
                    nk: int = 100, rtol: float = 2e-3) -> dict[str, float]:
     """Lowest speed at which the line w = k v touches the dispersion curve of track and soil.
 
@@ -593,11 +631,15 @@ def critical_speed(tr: SmearedTrack, soil: Soil, k_range: tuple[float, float] = 
     -------
     dict
         ``speed_m_s`` v_cr, ``wavenumber_rad_m`` and ``frequency_hz`` of the touching point,
-        ``rayleigh_speed_m_s`` c_R.
+        ``rayleigh_speed_m_s`` c_R (of layered soil: the slowest material's), and
+        ``below_rayleigh`` 1.0 when the line touches below c_R; 0.0 when it does not (then
+        ``speed_m_s`` is c_R, a lower bound: over a soft layer on a stiffer half-space the
+        track-soil branch can stay above the layer's c_R, where the kernel radiates and this
+        real-kernel criterion does not apply).
     """
     import dataclasses
 
-    el = dataclasses.replace(soil, shear_damping=0.0, compression_damping=0.0)
+    el = _elastic(soil)
     tre = dataclasses.replace(tr, c_pad=0.0, c_ballast=0.0)
     k = np.geomspace(k_range[0], k_range[1], nk)
     cr = el.rayleigh_speed
@@ -612,7 +654,8 @@ def critical_speed(tr: SmearedTrack, soil: Soil, k_range: tuple[float, float] = 
         return float(dr[i]), float(k[i])
 
     lo, hi = 0.0, cr * (1 - 1e-6)
-    if d_min(hi)[0] > 0:
+    found = d_min(hi)[0] <= 0
+    if not found:
         hi = cr
     else:
         while hi - lo > rtol * cr:
@@ -623,10 +666,11 @@ def critical_speed(tr: SmearedTrack, soil: Soil, k_range: tuple[float, float] = 
                 hi = mid
     kc = d_min(hi)[1]
     return {"speed_m_s": float(hi), "wavenumber_rad_m": kc,
-            "frequency_hz": float(kc * hi / (2 * np.pi)), "rayleigh_speed_m_s": float(cr)}
+            "frequency_hz": float(kc * hi / (2 * np.pi)), "rayleigh_speed_m_s": float(cr),
+            "below_rayleigh": float(found)}
 
 
-def quasi_static_amplification(tr: SmearedTrack, soil: Soil, speeds: ArrayLike,
+def quasi_static_amplification(tr: SmearedTrack, soil: SoilModel, speeds: ArrayLike,
                                k_max: float = 12.0, nk: int = 1201) -> np.ndarray:
     """Rail deflection under a constant moving wheel load relative to the static one [-].
 

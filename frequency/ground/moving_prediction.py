@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from frequency.ground import moving as _mv
+from frequency.ground.layered import Layer, LayeredSoil
 from frequency.ground.source import rail_factor
 from frequency.ground.track_to_ground import analysis_band, soil_from_section
 from frequency.ground.levels import (
@@ -72,6 +73,7 @@ class MovingPrediction:
     quasi_static : :class:`frequency.ground.moving.QuasiStaticPassage`
     f_dynamic, psd_v_dynamic : receiver frequencies [Hz], dynamic velocity PSD [m^2/s^2/Hz]
     notes, warnings : list of str
+    soil_model : what the soil is ("homogeneous half-space" or "layered soil")
     """
 
     distances: np.ndarray
@@ -88,6 +90,7 @@ class MovingPrediction:
     psd_v_dynamic: np.ndarray
     notes: list[str] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
+    soil_model: str = "homogeneous half-space"
 
     def levels(self) -> dict[str, np.ndarray]:
         """One-third-octave velocity levels per part, (nb, ny) [dB re 1e-9 m/s]."""
@@ -105,7 +108,7 @@ class MovingPrediction:
         """JSON-ready summary (units in the keys)."""
         lv = self.levels()
         return {
-            "model": "smeared track on the homogeneous half-space, frequency-wavenumber "
+            "model": f"smeared track on the {self.soil_model}, frequency-wavenumber "
                      "domain (docs/ground.md section 6)",
             "speed_m_s": self.speed,
             "passage_time_s": self.duration,
@@ -113,6 +116,7 @@ class MovingPrediction:
             "critical_speed_wavenumber_rad_m": self.critical["wavenumber_rad_m"],
             "critical_speed_frequency_hz": self.critical["frequency_hz"],
             "rayleigh_speed_m_s": self.critical["rayleigh_speed_m_s"],
+            "critical_speed_below_rayleigh": bool(self.critical.get("below_rayleigh", 1.0)),
             "speed_over_critical": self.speed / self.critical["speed_m_s"],
             "warning_fraction": CRITICAL_FRACTION,
             "distances_m": self.distances,
@@ -146,7 +150,7 @@ def predict_moving(res: Any, ground: Any, track: Any, seed: int = 0,
     accuracy : float
         Node density of the wavenumber integrals [-].
     """
-    soil = soil_from_section(ground)
+    soil: _mv.SoilModel = soil_from_section(ground)
     tr = _mv.smeared_track(track)
     y = np.asarray(ground.distances, dtype=float)
     v = float(res.speed)
@@ -155,9 +159,12 @@ def predict_moving(res: Any, ground: Any, track: Any, seed: int = 0,
     f_all = np.asarray(res.f_hz, dtype=float)
     fq = f_all[band]
     duration = (a.max() - a.min() + 2 * float(ground.passage_margin)) / v
-    if getattr(ground, "layers", None):
-        notes.append("moving-load model: the half-space of the [ground] section; the layers "
-                     "are not included")
+    layers = list(getattr(ground, "layers", None) or [])
+    if layers:
+        soil = LayeredSoil(tuple(Layer(lay.thickness, soil_from_section(lay)) for lay in layers),
+                           soil_from_section(ground))
+        notes.append("moving-load model: the layered soil ([[ground.layers]] over the "
+                     "[ground] half-space) through its frequency-wavenumber kernel")
     bands = third_octave_bands(float(fq[0]), float(fq[-1]))
     lo, hi = bands["lower"], bands["upper"]
     # quasi-static: deterministic passage (the wheel loads are per rail, both rails alike)
@@ -205,6 +212,11 @@ def predict_moving(res: Any, ground: Any, track: Any, seed: int = 0,
     kb_f = {"quasi_static": kb_f_max(kb_qs, dt), "dynamic": kb_f_max(kb_dyn, dt),
             "total": kb_f_max(kb_qs + kb_dyn, dt)}
     crit = _mv.critical_speed(tr, soil)
+    if not crit["below_rayleigh"]:
+        notes.append(f"critical speed: the line w = k v does not touch the track-soil "
+                     f"dispersion curve below c_R = {crit['rayleigh_speed_m_s']:.4g} m/s (the "
+                     "slowest material's); the critical speed lies above it (not computed); "
+                     "the warning takes c_R as the bound")
     warns = []
     msg = speed_warning(v, crit["speed_m_s"])
     if msg:
@@ -212,4 +224,5 @@ def predict_moving(res: Any, ground: Any, track: Any, seed: int = 0,
     return MovingPrediction(distances=y, speed=v, duration=duration, critical=crit,
                             bands=bands, band_ms=ms, kb_eff=kb, kb_f_max=kb_f, v_rms=vr,
                             quasi_static=qs, f_dynamic=f_dyn, psd_v_dynamic=psd_dyn,
-                            notes=notes, warnings=warns)
+                            notes=notes, warnings=warns,
+                            soil_model="layered soil" if layers else "homogeneous half-space")
