@@ -112,6 +112,8 @@ def test_ground_command_with_layers(tmp_path, capsys):
              "density=1850.0, shear_damping=0.03, compression_damping=0.03}]")
     base = ["ground", "-o", str(tmp_path), "--no-figures", "--set", "frequency.count=256",
             "--set", "ground.max_hz=60.0", "--set", "ground.shear_wave_speed=300.0"]
+    # the moving-load part on the layers: test_ground_moving_layered.py (slow)
+    base.append("--no-moving")
     assert main(base + ["--set", layer]) == 0
     s = json.loads((tmp_path / "summary.json").read_text())
     assert s["assumptions"]["soil_model"] == "1 layer(s) over a half-space"

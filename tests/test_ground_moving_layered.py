@@ -94,3 +94,26 @@ def test_critical_speed_of_a_thick_soft_layer_is_its_halfspace_value():
     six = _crit(LayeredSoil((Layer(6.0, SOFT),), STIFF))
     assert ten["speed_m_s"] == pytest.approx(soft["speed_m_s"], rel=3e-3)
     assert six["speed_m_s"] < mid["speed_m_s"] < SOFT.rayleigh_speed
+
+
+@pytest.mark.slow
+def test_ground_command_runs_the_moving_loads_on_the_layers(tmp_path):
+    """`railmbs ground` with [[ground.layers]]: the moving-load part on the layered soil.
+
+    Loam 180 m/s, 3.5 m over 300 m/s: the line touches below the layer's c_R (167.8 m/s),
+    above the critical speed of the loam half-space (161.9 m/s); measured 163.5 m/s on the
+    default band.
+    """
+    import json
+
+    from railmbs_cli.main import main
+
+    layer = ("ground.layers=[{thickness=3.5, shear_wave_speed=180.0, poisson_ratio=0.33, "
+             "density=1850.0, shear_damping=0.03, compression_damping=0.03}]")
+    assert main(["ground", "-o", str(tmp_path), "--no-figures", "--set", "frequency.count=256",
+                 "--set", "ground.max_hz=60.0", "--set", "ground.shear_wave_speed=300.0",
+                 "--set", layer]) == 0
+    m = json.loads((tmp_path / "summary.json").read_text())["moving_loads"]
+    assert m["model"].startswith("smeared track on the layered soil")
+    assert m["critical_speed_below_rayleigh"]
+    assert 161.9 < m["critical_speed_m_s"] < m["rayleigh_speed_m_s"]
