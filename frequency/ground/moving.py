@@ -311,8 +311,14 @@ def strip_compliance(soil: SoilModel, k: ArrayLike, omega: ArrayLike, y: ArrayLi
                 continue
             ymax = float(yy[cols].max())
             cap = (2.0 / max(b, 1e-3) if on_axis else 3.0 / max(ymax, b, 1e-3)) / accuracy
-            k_end = (10.0 if on_axis else 6.0) * ks_max + 2.0 * float(kb.max()) + (
-                20.0 / max(b, 1e-3) if on_axis else 4.0 / ymax)
+            # off the strip the remainder's truncated tail, O(K^-3), sets the error of the
+            # field where it is exponentially small (k y >> 1): three times the reach of the
+            # axis (Eason's subsonic field at 0.3-0.8 c_R: 1.4-6e-2 of the peak velocity with
+            # 6 ks + 2 k + 4 / y, <= 2.5e-3 with three times it)
+            if on_axis:
+                k_end = 10.0 * ks_max + 2.0 * float(kb.max()) + 20.0 / max(b, 1e-3)
+            else:
+                k_end = 3.0 * (6.0 * ks_max + 2.0 * float(kb.max()) + 4.0 / ymax)
             t, w = _ky_nodes(max(k_top, step), step, cap, k_end * accuracy)
             kap2 = kb[:, None] ** 2 + t[None, :] ** 2
             rem = (soil_kernel(soil, kap2, ob[:, None])
