@@ -9,6 +9,10 @@ gravel sand, the docs/ground.md example) over its ground band 1-250 Hz: wall and
 (the machine may be shared). With ``--moving`` it times the moving-load prediction of the default
 scenario (:func:`frequency.ground.moving_prediction.predict_moving`: quasi-static, dynamic and
 total levels, critical speed) and prints its levels and the quasi-static amplification sweep.
+
+Measured (issue 19, docs/ground.md): ``--layered`` 8.0 s CPU (11.6 s wall, load 0.2) before,
+4.8-5.7 s CPU after (10-12 s wall at load 6-9); v_rms 3.5149, 1.6812, 1.0916 mm/s and the
+table error estimate 9.3e-7 unchanged. ``--moving`` 9.4 s CPU (load 8.4).
 """
 from __future__ import annotations
 
