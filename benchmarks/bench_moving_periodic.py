@@ -54,7 +54,7 @@ def main() -> None:
     assert res is not None
     om_max = 2 * np.pi * float(f.max()) + N * sy.passing
     kap, _, kend = mp.wavenumber_nodes(sy, om_max, N)
-    kc, K1 = per._scales(sy.track, om_max, sy.speed, N)
+    kc, K1 = per.wavenumber_scales(sy.track, om_max, sy.speed, N)
     table = mp.TransferTable(sy.track, om_max + kend * sy.speed)
     w0 = time.perf_counter()
     Nl, _ = mp.converged_nharm(sy, tol=1e-3, lines_upto=6, max_nharm=16)

@@ -273,6 +273,8 @@ def periodic_flexibility(beam: BeamSection, omega: np.ndarray, kappa: np.ndarray
     """
     om = np.asarray(omega)
     kap = np.asarray(kappa)
+    if not (np.iscomplexobj(om) or np.iscomplexobj(kap)):
+        return _periodic_flexibility_real(beam, om, kap, d)
     b = beam.rhoI * om**2
     c = beam.m * om**2
     disc = np.sqrt((b * b + 4.0 * beam.EI * c).astype(complex))
@@ -283,6 +285,41 @@ def periodic_flexibility(beam: BeamSection, omega: np.ndarray, kappa: np.ndarray
     pq = p - q
     tiny = np.abs(pq) * d**2 < 1e-12
     # static limit (w = 0): sum_m kappa_m^-4 = -dF/dp at p = 0 by the series of F
+    out = (Fp - Fq) / (beam.EI * np.where(tiny, 1.0, pq))
+    if np.any(tiny):
+        kd = kap * d
+        stat = d**4 * (2.0 + np.cos(kd)) / (12.0 * (1.0 - np.cos(kd)) ** 2) / beam.EI
+        out = np.where(tiny, stat, out)
+    return out
+
+
+def _periodic_flexibility_real(beam: BeamSection, om: np.ndarray, kap: np.ndarray,
+                               d: float) -> np.ndarray:
+    """:func:`periodic_flexibility` for real ``omega`` and ``kappa``, in real arithmetic.
+
+    For real w the roots are p >= 0 and q <= 0: with a = sqrt(p) and s = sqrt(-q),
+    F(p) = (d/2) sin(a d) / (a (cos(a d) - cos(kappa d))) and
+    F(q) = (d/2) sinh(s d) / (s (cosh(s d) - cos(kappa d))), the same expressions as the
+    complex ones (sin(i s d) / (i s) = sinh(s d) / s, cos(i s d) = cosh(s d)); the functions
+    of w alone are evaluated on the shape of ``omega``, before it is broadcast against ``kappa``.
+    """
+    w2 = om**2
+    b = beam.rhoI * w2
+    c = beam.m * w2
+    disc = np.sqrt(b * b + 4.0 * beam.EI * c)
+    p = (b + disc) / (2.0 * beam.EI)
+    q = (b - disc) / (2.0 * beam.EI)
+    a = np.sqrt(p)
+    s = np.sqrt(-q)
+    ad, sd = a * d, s * d
+    small_a, small_s = np.abs(ad) < 1e-4, np.abs(sd) < 1e-4
+    sinc_a = np.where(small_a, d * (1.0 - ad**2 / 6.0), np.sin(ad) / np.where(small_a, 1.0, a))
+    sinc_s = np.where(small_s, d * (1.0 + sd**2 / 6.0), np.sinh(sd) / np.where(small_s, 1.0, s))
+    ck = np.cos(kap * d)
+    Fp = 0.5 * d * sinc_a / (np.cos(ad) - ck)
+    Fq = 0.5 * d * sinc_s / (np.cosh(sd) - ck)
+    pq = p - q
+    tiny = np.abs(pq) * d**2 < 1e-12
     out = (Fp - Fq) / (beam.EI * np.where(tiny, 1.0, pq))
     if np.any(tiny):
         kd = kap * d

@@ -163,6 +163,23 @@ def moving_system(scenario: Any, speed: float | None = None,
 
 
 # ------------------------------------------------------------------------------ operators
+def _real_times(r: np.ndarray, z: np.ndarray, out: np.ndarray) -> None:
+    """Write r z to ``out`` for real ``r`` and complex ``z`` (broadcast), in real arithmetic.
+
+    Multiplies the real and imaginary parts of ``z`` by ``r`` (numpy's mixed real-complex
+    multiply first converts ``r`` to complex); ``out`` complex, C-contiguous in its last axis.
+    """
+    zf = np.ascontiguousarray(z).view(np.float64).reshape(z.shape + (2,))
+    of = out.view(np.float64).reshape(out.shape + (2,))
+    np.multiply(r[..., None], zf, out=of)
+
+
+def _free_kernel(g: np.ndarray, wq: np.ndarray, out: np.ndarray) -> None:
+    """Write the real free-rail kernel g wq (quadrature weights ``wq``) to the complex ``out``."""
+    np.multiply(g, wq, out=out.real)
+    out.imag[...] = 0.0
+
+
 def _sinc2(x: np.ndarray) -> np.ndarray:
     """(sin x / x)^2."""
     return np.sinc(x / np.pi) ** 2
@@ -241,7 +258,8 @@ class TransferTable:
         grid = np.linspace(-wm, wm, npts)
         vals = self._exact(grid)
         sp = CubicSpline(grid, vals, axis=0)
-        self._c = np.ascontiguousarray(np.moveaxis(sp.c, 0, -1))  # (n-1, 3, 4)
+        # per interval the 4 polynomial coefficients of the 3 complex values as 4 x 6 reals
+        self._c = np.ascontiguousarray(np.moveaxis(sp.c, 0, 1)).view(np.float64)  # (n-1, 4, 6)
         mid = 0.5 * (grid[:-1] + grid[1:])
         ex = self._exact(mid)
         self.error = float(np.max(np.abs(self(mid) - ex) / np.max(np.abs(ex), axis=0)))
@@ -255,8 +273,9 @@ class TransferTable:
         w = np.asarray(w, dtype=float)
         i = np.clip(((w - self.w0) / self.step).astype(np.int64), 0, self._c.shape[0] - 1)
         t = (w - (self.w0 + i * self.step))[..., None]
-        c = self._c[i]
-        out = ((c[..., 0] * t + c[..., 1]) * t + c[..., 2]) * t + c[..., 3]
+        c = self._c[i]  # (..., 4, 6): Horner in real arithmetic on the real and imaginary parts
+        out = ((c[..., 0, :] * t + c[..., 1, :]) * t + c[..., 2, :]) * t + c[..., 3, :]
+        out = out.view(np.complex128)
         far = np.abs(w) > self.wmax
         if np.any(far):
             out[far] = self._exact(w[far])
@@ -306,14 +325,30 @@ def hill_operator(sy: MovingSystem, omega: np.ndarray, nharm: int,
     kap, wk, kend = nodes
     nk = kap.size
     beta = kap[None, :] - 2.0 * np.pi * n[:, None] / d  # (nh, nk)
-    E = np.exp(-1j * beta[:, None, :] * x[None, :, None])  # (nh, p, nk): e^{-i beta_n x_j}
-    Ec = np.conj(E)
     wq = wk / (2.0 * np.pi)
-    cen = rows == "centre"
-    out: dict[str, list[np.ndarray]] = {name: [] for name in ("v1",) + tuple(outputs)}
-    chunk = max(1, int(2e6 // (nk * nh)))
+    rn = [nharm] if rows == "centre" else list(range(nh))  # row harmonics of the outputs
     hat = d * _sinc2(0.5 * d * beta)  # (nh, nk)
-    cblk = slice(nharm * p, (nharm + 1) * p)  # row block n = 0
+    # e^{-i beta_n x_j} e^{i beta_m x_k} = ph_nj conj(ph_mk) e^{-i kappa (x_j - x_k)}: the
+    # wavenumber sums run over the distinct wheel distances x_j - x_k only, in one product
+    # with a frequency-independent matrix
+    ph = np.exp(2j * np.pi * n[:, None] * x[None, :] / d)  # (nh, p)
+    du, dinv = np.unique(np.round(x[:, None] - x[None, :], 12), return_inverse=True)
+    dinv = dinv.reshape(p, p)
+    Ek = np.exp(-1j * kap[:, None] * du[None, :])  # (nk, nd)
+    names = ("v1",) + tuple(o for o in outputs if o != "v1")
+    out: dict[str, list[np.ndarray]] = {name: [] for name in names}
+    # kernels per output, kernel-major: v1 the pairs n <= m (G_n G_m is symmetric) and the
+    # free rail n; M1 the rows x all m and the free rail; the support outputs rows x all m
+    iu, ju = np.triu_indices(nh)
+    sym = np.zeros((nh, nh), dtype=int)
+    sym[iu, ju] = sym[ju, iu] = np.arange(iu.size)
+    ri = {name: list(range(nh)) if name == "v1" else rn for name in names}
+    size = {name: iu.size + nh if name == "v1" else len(ri[name]) * (nh + (name in _RAIL))
+            for name in names}
+    start = dict(zip(names, np.cumsum([0] + [size[o] for o in names])[:-1].tolist()))
+    n_kern = sum(size.values())
+    chunk = max(1, int(2e5 // (nk * n_kern)))  # P of a chunk stays in the L2 cache
+    tau = b.EI * beta**2  # (nh, nk): moment per deflection of the free-rail wave
     for s0 in range(0, om.size, chunk):
         omf = om[s0:s0 + chunk, None] + kap[None, :] * v  # (nc, nk)
         nc = omf.shape[0]
@@ -328,33 +363,49 @@ def hill_operator(sy: MovingSystem, omega: np.ndarray, nharm: int,
             Gr = pt.foundation.sleeper.ground(omf) if "Q2" in out else None
         S = _bay.periodic_flexibility(b, omf, kap[None, :], d)
         Cw = K / (d + K * S) * wq  # (nc, nk): C(kappa) with the quadrature weight
-        G = 1.0 / _bay.beam_stiffness(b, beta[None], omf[:, None, :])  # (nc, nh, nk)
-        # columns (k, m): C e^{i beta_m x_k} G(beta_m)
-        CW = np.swapaxes((G[:, :, None, :] * Ec[None]).reshape(nc, M, nk) * Cw[:, None, :], 1, 2)
-        hU = (hat[:, None, :] * E).reshape(M, nk)
-        if cen:
-            hU = hU[cblk]
-        for name in out:
-            if name in _RAIL:
-                tau = np.ones_like(beta) if name == "v1" else b.EI * beta**2  # (nh, nk)
-                Gt = G * tau[None]
-                full = name == "v1" or not cen
-                if full:
-                    U = (Gt[:, :, None, :] * E[None]).reshape(nc, M, nk)
-                else:  # row block n = 0 only
-                    U = Gt[:, nharm, None, :] * E[None, nharm]
-                a = -np.matmul(U, CW)
-                for i in (range(nh) if full else [nharm]):  # free rail: diagonal in n
-                    free = np.matmul((Gt[:, i] * wq)[:, None, :] * E[None, i],
-                                     np.swapaxes(Ec[None, i], 1, 2))  # (nc, p, p)
-                    r0 = i * p if full else 0
-                    a[:, r0:r0 + p, i * p:(i + 1) * p] += free
-                out[name].append(a)
+        G = 1.0 / _bay.beam_stiffness(b, beta[:, None, :], omf[None])  # (nh, nc, nk), real
+        ncol = np.empty((nh, nc, nk), dtype=complex)
+        _real_times(G, -Cw, ncol)  # minus the column factor C G(beta_m)
+        P = np.empty((n_kern, nc, nk), dtype=complex)
+        for name in names:
+            i, r = start[name], ri[name]
+            nr = len(r)
+            if name == "v1":
+                _real_times(G[iu], ncol[ju], P[i:i + iu.size])
+                _free_kernel(G, wq, P[i + iu.size:i + iu.size + nh])
+                continue
+            blk = P[i:i + nr * nh].reshape(nr, nh, nc, nk)
+            if name == "M1":
+                rf = G[r] * tau[r][:, None, :]  # (nr, nc, nk)
+                _real_times(rf[:, None], ncol[None], blk)
+                _free_kernel(rf, wq, P[i + nr * nh:i + nr * nh + nr])
+                continue
+            tr = {"Q1": None, "v2": W2, "Q2": Gr,
+                  "a2": None if W2 is None else -(omf**2) * W2}[name]
+            if tr is None:
+                _real_times(np.broadcast_to(-hat[r][:, None, None, :], (nr, nh, nc, nk)),
+                            ncol[None], blk)
             else:
-                tr = {"Q1": None, "v2": W2, "Q2": Gr,
-                      "a2": None if W2 is None else -(omf**2) * W2}[name]
-                Zr = hU if tr is None else hU[None] * tr[:, None, :]  # transfer on the rows
-                out[name].append(np.matmul(Zr, CW))
+                np.multiply((hat[r][:, None, :] * -tr[None])[:, None], ncol[None], out=blk)
+        R = (P.reshape(-1, nk) @ Ek).reshape(n_kern, nc, du.size)
+        for name in names:
+            i, r = start[name], ri[name]
+            nr = len(r)
+            if name == "v1":
+                Rc = R[i + sym]  # (nh, nh, nc, nd)
+                Rf = R[i + iu.size:i + iu.size + nh]  # (nh, nc, nd)
+            else:
+                Rc = R[i:i + nr * nh].reshape(nr, nh, nc, du.size)
+                Rf = R[i + nr * nh:i + nr * nh + nr] if name in _RAIL else None
+            # (n, m, c, j, k) -> (c, n, j, m, k) with the phases ph_nj conj(ph_mk)
+            phase = ph[r][:, None, None, :, None] * np.conj(ph)[None, :, None, None, :]
+            Rc = Rc[..., dinv] * phase
+            a = np.ascontiguousarray(Rc.transpose(2, 0, 3, 1, 4)).reshape(nc, nr * p, M)
+            if Rf is not None:  # free rail: diagonal in n
+                Rf = Rf[..., dinv] * (ph[r][:, None, :, None] * np.conj(ph[r])[:, None, None, :])
+                for k, m in enumerate(r):
+                    a[:, k * p:(k + 1) * p, m * p:(m + 1) * p] += Rf[k]
+            out[name].append(a)
     res = {name: np.concatenate(parts, axis=0) for name, parts in out.items()}
     # analytic tails of the free rail at zero offset (diagonal elements of the diagonal blocks)
     for name, tail in (("v1", _tail_v1(pt, v, kend)), ("M1", _tail_m1(pt, v, kend))):
