@@ -43,8 +43,8 @@ import numpy as np
 
 __all__ = [
     "BeamSection", "beam_section", "state_matrix", "transfer_matrix", "dynamic_stiffness",
-    "bloch_stiffness", "periodic_flexibility", "beam_stiffness", "free_wavenumber",
-    "foundation_wavenumber",
+    "dynamic_stiffnesses", "stiffness_entries", "bloch_stiffness", "periodic_flexibility",
+    "beam_stiffness", "free_wavenumber", "foundation_wavenumber",
 ]
 
 
@@ -133,13 +133,14 @@ def _expm(A: np.ndarray) -> np.ndarray:
     return E
 
 
-def _expm_companion(alpha: np.ndarray, beta: np.ndarray) -> np.ndarray:
-    """exp(X) of the bay's companion matrix X (last row [alpha, 0, beta, 0]), shape (..., 4, 4).
+def _expm_coefficients(alpha: np.ndarray, beta: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Coefficients (c0, k1, k2, k3) of exp(X) = c0 I + k1 X + k2 X^2 + k3 X^3 (companion X).
 
     By Cayley-Hamilton, X^4 = alpha I + beta X^2, so every power of Y = X / 2^s, and exp(Y),
     is c0 I + c1 Y + c2 Y^2 + c3 Y^3 with scalar coefficients: the Taylor series (order 18,
     spectral radius of Y <= 0.71) and the s squarings act on four numbers per frequency
-    instead of 4 x 4 matrices (about 10x faster than :func:`_expm`, same result to rounding).
+    instead of 4 x 4 matrices (about 10x faster than :func:`_expm`, same result to rounding);
+    k_j = c_j 2^-sj.
     """
     alpha = np.asarray(alpha)
     beta = np.asarray(beta)
@@ -162,19 +163,50 @@ def _expm_companion(alpha: np.ndarray, beta: np.ndarray) -> np.ndarray:
               d[2] + b * d[4] + a_b2 * d[6], d[3] + b * d[5]]
         need = s > i
         c = [np.where(need, q, ci) for q, ci in zip(sq, c)]
-    # exp(X) = sum_k c_k Y^k = sum_k (c_k 2^-sk) X^k; X^k by the companion structure
-    X = np.zeros(a.shape + (4, 4), dtype=dt)
-    X[..., 0, 1] = X[..., 1, 2] = X[..., 2, 3] = 1.0
-    X[..., 3, 0] = alpha
-    X[..., 3, 2] = beta
-    X2 = X @ X
-    X3 = X2 @ X
     sc = 2.0 ** -s
-    E = ((c[1] * sc)[..., None, None] * X + (c[2] * sc**2)[..., None, None] * X2
-         + (c[3] * sc**3)[..., None, None] * X3)
-    idx = np.arange(4)
-    E[..., idx, idx] += c[0][..., None]
-    return E
+    return c[0], c[1] * sc, c[2] * sc**2, c[3] * sc**3
+
+
+def _expm_entries(alpha: np.ndarray, beta: np.ndarray) -> list[list[np.ndarray]]:
+    """exp(X) of the companion matrix X (last row [alpha, 0, beta, 0]) as 4 x 4 nested entries.
+
+    The entries of X, X^2 and X^3 are written out from the companion structure (X^3 has the
+    last row [alpha beta, 0, alpha + beta^2, 0]); each entry has the shape of ``alpha``.
+    """
+    c0, k1, k2, k3 = _expm_coefficients(alpha, beta)
+    k3a = k3 * alpha
+    k1b = k1 + k3 * beta
+    k2a = k2 * alpha
+    c0b = c0 + k2 * beta
+    return [[c0, k1, k2, k3],
+            [k3a, c0, k1b, k2],
+            [k2a, k3a, c0b, k1b],
+            [k1 * alpha + k3a * beta, k2a, k1 * beta + k3 * (alpha + beta * beta), c0b]]
+
+
+def _expm_companion(alpha: np.ndarray, beta: np.ndarray) -> np.ndarray:
+    """exp(X) of the bay's companion matrix X (last row [alpha, 0, beta, 0]), shape (..., 4, 4).
+
+    :func:`_expm_coefficients` (the series on four numbers per frequency) and the written-out
+    powers of :func:`_expm_entries`.
+    """
+    return np.moveaxis(np.array(_expm_entries(np.asarray(alpha), np.asarray(beta))),
+                       (0, 1), (-2, -1))
+
+
+def _transfer_entries(beam: BeamSection, om: np.ndarray, lengths: np.ndarray
+                      ) -> list[list[np.ndarray]]:
+    """Transfer matrices of bays of ``lengths`` (nl,) [m] at ``om`` (nf,): 4 x 4 entries (nl, nf).
+
+    The dimensionless state matrix of :func:`state_matrix` has the last row [alpha, 0, beta, 0];
+    every bay length and frequency is one element of the batched series; z_dimless = scale * z
+    with scale = [1, l, l^2, l^3].
+    """
+    ell = np.asarray(lengths, dtype=float).reshape(-1, 1)
+    w2 = om**2
+    E = _expm_entries(beam.m * w2 * ell**4 / beam.EI, -beam.rhoI * w2 * ell**2 / beam.EI)
+    scale = [np.ones_like(ell), ell, ell**2, ell**3]
+    return [[E[i][j] * scale[j] / scale[i] for j in range(4)] for i in range(4)]
 
 
 def transfer_matrix(beam: BeamSection, omega: np.ndarray, length: float) -> np.ndarray:
@@ -182,24 +214,48 @@ def transfer_matrix(beam: BeamSection, omega: np.ndarray, length: float) -> np.n
 
     z(length) = T z(0); shape (nf, 4, 4); ``omega`` [rad/s] real or complex.
     """
-    A = state_matrix(beam, omega, length)
-    E = _expm_companion(A[..., 3, 0], A[..., 3, 2])
-    scale = length ** np.arange(4.0)  # z_dimless = scale * z
-    return E * scale[None, :] / scale[:, None]
+    T = _transfer_entries(beam, np.atleast_1d(np.asarray(omega)), np.array([length]))
+    return np.moveaxis(np.array(T)[:, :, 0], (0, 1), (-2, -1))
 
 
-def _end_states(beam: BeamSection, omega: np.ndarray, length: float
-                ) -> tuple[np.ndarray, np.ndarray]:
-    """Maps E0, Ed (nf, 4, 4) from nodal displacements u to the states z(0), z(length)."""
-    T = transfer_matrix(beam, omega, length)
-    P = T[..., :2, 2:]
-    Pinv = np.linalg.inv(P)
-    nf = T.shape[0]
-    E0 = np.zeros((nf, 4, 4), dtype=T.dtype)
-    E0[:, 0, 0] = E0[:, 1, 1] = 1.0
-    E0[:, 2:, :2] = -Pinv @ T[..., :2, :2]
-    E0[:, 2:, 2:] = Pinv
-    return E0, T @ E0
+def stiffness_entries(beam: BeamSection, omega: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """Exact dynamic stiffnesses of bays of ``lengths`` (nl,) [m], entry-major (4, 4, nl, nf).
+
+    :func:`dynamic_stiffness` of every length in one batch, each of the 16 entries a contiguous
+    (nl, nf) array (the layout of the frequency-vectorised chain solver). With the transfer
+    matrix T, P = T[:2, 2:] and A = -P^-1 T[:2, :2], the nodal displacements u map to the end
+    states by E0 = [[I, 0], [A, P^-1]] and Ed = T E0; the forces on the bay are
+    f = [V(0), -E I w''(0), -V(d), E I w''(d)], V = E I w''' + rho I w^2 w'.
+    """
+    om = np.atleast_1d(np.asarray(omega))
+    T = _transfer_entries(beam, om, np.asarray(lengths, dtype=float))
+    r = 1.0 / (T[0][2] * T[1][3] - T[0][3] * T[1][2])
+    Pi = [[T[1][3] * r, -T[0][3] * r], [-T[1][2] * r, T[0][2] * r]]
+    A = [[-(Pi[i][0] * T[0][j] + Pi[i][1] * T[1][j]) for j in range(2)] for i in range(2)]
+    E0 = [A[0] + Pi[0], A[1] + Pi[1]]  # rows 2 and 3 of E0 (rows 0, 1: the identity)
+
+    def ed(i: int) -> list[np.ndarray]:  # row i of Ed = T E0
+        return [T[i][j] + T[i][2] * A[0][j] + T[i][3] * A[1][j] for j in range(2)] + \
+               [T[i][2] * Pi[0][j] + T[i][3] * Pi[1][j] for j in range(2)]
+
+    rot = beam.rhoI * om**2
+    EI = beam.EI
+    Ed1, Ed2, Ed3 = ed(1), ed(2), ed(3)
+    K = np.empty((4, 4) + r.shape, dtype=r.dtype)
+    for j in range(4):
+        K[0, j] = EI * E0[1][j] + (rot if j == 1 else 0.0)
+        K[1, j] = -EI * E0[0][j]
+        K[2, j] = -(EI * Ed3[j] + rot * Ed1[j])
+        K[3, j] = EI * Ed2[j]
+    return K
+
+
+def dynamic_stiffnesses(beam: BeamSection, omega: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """Exact dynamic stiffnesses of bays of several ``lengths`` (nl,) [m], shape (nl, nf, 4, 4).
+
+    :func:`dynamic_stiffness` of every length, evaluated in one batch [N/m, N, N m].
+    """
+    return np.moveaxis(stiffness_entries(beam, omega, lengths), (0, 1), (-2, -1))
 
 
 def dynamic_stiffness(beam: BeamSection, omega: np.ndarray, length: float) -> np.ndarray:
@@ -222,15 +278,7 @@ def dynamic_stiffness(beam: BeamSection, omega: np.ndarray, length: float) -> np
         Singular at the clamped-clamped natural frequencies of the bay (exactly, not
         approximately).
     """
-    om = np.atleast_1d(np.asarray(omega))
-    E0, Ed = _end_states(beam, om, length)
-    rot = (beam.rhoI * om**2)[:, None]
-    K = np.empty_like(E0, dtype=complex if np.iscomplexobj(E0) else float)
-    K[:, 0] = beam.EI * E0[:, 3] + rot * E0[:, 1]
-    K[:, 1] = -beam.EI * E0[:, 2]
-    K[:, 2] = -(beam.EI * Ed[:, 3] + rot * Ed[:, 1])
-    K[:, 3] = beam.EI * Ed[:, 2]
-    return K
+    return dynamic_stiffnesses(beam, omega, np.array([length]))[0]
 
 
 def bloch_stiffness(Kb: np.ndarray, lam: np.ndarray) -> np.ndarray:

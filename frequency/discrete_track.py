@@ -166,29 +166,33 @@ def _join(t1: _TwoPort, t2: _TwoPort, D: np.ndarray | None) -> _TwoPort:
                     t2.K22 - _mul(_tr(t2.K12), Y))
 
 
-def _power(cell: _TwoPort, r: int, D: np.ndarray | None) -> _TwoPort:
+def _power(squares: list[_TwoPort], r: int, D: np.ndarray | None) -> _TwoPort:
     """R identical pieces in series with the support ``D`` at each of the r - 1 inner nodes.
 
-    Binary powering: O(log r) joins instead of r - 1.
+    Binary powering: O(log r) joins instead of r - 1. ``squares`` holds the piece joined
+    with itself 2^k times, k = 0, 1, ... (extended here as needed and shared by every run of
+    the same piece, so a chain's far-field runs square the cell once).
     """
     out: _TwoPort | None = None
-    base = cell
+    k = 0
     while True:
+        if k == len(squares):
+            squares.append(_join(squares[-1], squares[-1], D))
         if r & 1:
-            out = base if out is None else _join(out, base, D)
+            out = squares[k] if out is None else _join(out, squares[k], D)
         r >>= 1
         if not r:
             assert out is not None
             return out
-        base = _join(base, base, D)
+        k += 1
 
 
 def _segment(bays: list[_TwoPort], kinds: np.ndarray, supported: np.ndarray,
-             D: np.ndarray) -> _TwoPort:
+             D: np.ndarray, squares: dict[tuple[int, bool], list[_TwoPort]]) -> _TwoPort:
     """Two-port of consecutive bays (``kinds``), the inner nodes condensed.
 
     ``supported[i]``: inner node i (between bays i and i + 1) carries a sleeper. Runs of equal
-    (support, bay) cells are joined by :func:`_power`.
+    (support, bay) cells are joined by :func:`_power` (``squares``: its powers per cell).
     """
     out = bays[kinds[0]]
     i, m = 1, kinds.size
@@ -197,7 +201,8 @@ def _segment(bays: list[_TwoPort], kinds: np.ndarray, supported: np.ndarray,
         while j + 1 < m and kinds[j + 1] == kinds[i] and supported[j] == supported[i - 1]:
             j += 1
         Di = D if supported[i - 1] else None
-        out = _join(out, _power(bays[kinds[i]], j - i + 1, Di), Di)
+        sq = squares.setdefault((int(kinds[i]), bool(supported[i - 1])), [bays[kinds[i]]])
+        out = _join(out, _power(sq, j - i + 1, Di), Di)
         i = j + 1
     return out
 
@@ -218,8 +223,9 @@ def _assemble(Kt: np.ndarray, chain: BayChain, K_support: np.ndarray,
     nk = keep.size
     A = np.zeros((nk, 2, 2, nf), dtype=complex)
     B = np.empty((nk - 1, 2, 2, nf), dtype=complex)
+    squares: dict[tuple[int, bool], list[_TwoPort]] = {}
     for m, (a, b) in enumerate(zip(keep[:-1], keep[1:])):  # segments, not frequencies
-        seg = _segment(bays, chain.bay_kind[a:b], supported[a + 1:b], K_support)
+        seg = _segment(bays, chain.bay_kind[a:b], supported[a + 1:b], K_support, squares)
         A[m] += seg.K11
         A[m + 1] += seg.K22
         B[m] = seg.K12
@@ -257,17 +263,16 @@ def _thomas(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.ndarray:
     return u
 
 
-def _solve_chain(Kb: np.ndarray, chain: BayChain, K_support: np.ndarray,
+def _solve_chain(Kt: np.ndarray, chain: BayChain, K_support: np.ndarray,
                  read: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
     """Deflections for unit loads at the wheels, and the rail moment at the wheels.
 
-    ``Kb`` (nl, nf, 4, 4) bay stiffnesses. ``read``: the nodes whose deflection is wanted (the
-    rest is condensed out first); None: every node. Returns ``w`` (n_read, p, nf) [m/N] and the
-    moment -E I w'' at the wheels (p, p, nf) [N m/N] (row: wheel where it acts, column: loaded
-    wheel), the end moment of the bay to the right of each wheel node.
+    ``Kt`` (nl, 4, 4, nf) bay stiffnesses, frequency last. ``read``: the nodes whose deflection
+    is wanted (the rest is condensed out first); None: every node. Returns ``w`` (n_read, p, nf)
+    [m/N] and the moment -E I w'' at the wheels (p, p, nf) [N m/N] (row: wheel where it acts,
+    column: loaded wheel), the end moment of the bay to the right of each wheel node.
     """
     n = chain.nodes.size
-    Kt = np.moveaxis(Kb, 1, -1)                     # (nl, 4, 4, nf), frequency last
     wn = chain.wheel_node
     if read is None:
         keep = np.arange(n)
@@ -332,9 +337,9 @@ def rail_discrete_exact(rail: Rail, L: float, x: np.ndarray, omega: np.ndarray,
     for i0 in range(0, omega.size, block):  # memory blocks of frequencies
         om = omega[i0:i0 + block]
         ks = K_support[i0:i0 + block]
-        Kb = np.stack([_bay.dynamic_stiffness(beam, om, float(ell)) for ell in chain.lengths])
+        Kt = np.moveaxis(_bay.stiffness_entries(beam, om, chain.lengths), 2, 0)  # (nl,4,4,nf)
         nodes = np.concatenate([chain.wheel_node, chain.sleeper_node[sl_read]])
-        w, M = _solve_chain(Kb, chain, ks, None if read is None else nodes)
+        w, M = _solve_chain(Kt, chain, ks, None if read is None else nodes)
         if read is None:
             w = w[nodes]
         Ws.append(np.moveaxis(w[:x.size], -1, 0))                     # (nf, p, p)

@@ -184,9 +184,8 @@ def sleeper_frf(track: Track, omega: np.ndarray, modes: int | None = None) -> Sl
     the dynamic and the static moment, which converges fast because the inertia and damping
     loads are smooth; the plain Ritz moment under a point load converges only like 1/n.
     """
-    r = ritz_matrices(track, modes)
     omega = np.asarray(omega, dtype=float)
-    alpha = _ritz_coordinates(r, omega)
+    r, alpha = _seat_coordinates(track, modes, omega)
     W2 = alpha @ r.seat
     ground = alpha @ r.ground_force + 1j * omega * (alpha @ r.ground_force_damping)
     if r.curvature_seat is None:
@@ -197,6 +196,63 @@ def sleeper_frf(track: Track, omega: np.ndarray, modes: int | None = None) -> Sl
     ms = ms0 - EI * ((alpha - alpha0) @ r.curvature_seat)
     mc = mc0 - EI * ((alpha - alpha0) @ r.curvature_centre)
     return SleeperFRF(W2, ground, ms, mc, r.n - 1)
+
+
+#: largest condition number of the modal matrix for which :func:`_seat_coordinates` uses the
+#: modal form (beyond it, the batched solve) [-]
+_MODAL_COND = 1e10
+
+
+@functools.lru_cache(maxsize=32)
+def _modal_system(track: Track, modes: int | None
+                  ) -> tuple[SleeperRitz, np.ndarray, np.ndarray, np.ndarray] | None:
+    """Ritz matrices and the modal form of their first-order system (cached per track, n).
+
+    x = [alpha, alpha'], x' = A x + [0, M^-1 f], A = V diag(lam) V^-1: alpha(w) =
+    V_top diag(1 / (i w - lam)) (V^-1)_right M^-1 f. Returns (r, lam, V_top, R) with
+    R = (V^-1)_right M^-1, or None when V is too ill-conditioned for the modal form.
+    """
+    r = ritz_matrices(track, modes)
+    n = r.n
+    Minv = np.linalg.inv(r.M)
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -Minv @ r.K
+    A[n:, n:] = -Minv @ r.C
+    lam, V = np.linalg.eig(A)
+    if not np.linalg.cond(V) < _MODAL_COND:
+        return None
+    return r, lam, V[:n], np.linalg.inv(V)[:, n:] @ Minv
+
+
+def _seat_coordinates(track: Track, modes: int | None, omega: np.ndarray
+                      ) -> tuple[SleeperRitz, np.ndarray]:
+    """Ritz matrices and the coordinates alpha (nf, n) per unit rail-seat force.
+
+    ``(K + i w C - w^2 M) alpha = seat`` solved through the modal form of
+    :func:`_modal_system` (a few small matrix products per frequency instead of a
+    factorisation) with one step of iterative refinement on the residual, which brings the
+    modal form's rounding (of the order of cond(V) times the machine epsilon) down to that of a
+    direct solve; the batched solve :func:`_ritz_coordinates` when the modal matrix is
+    ill-conditioned.
+
+    References: Golub, G. H. & Van Loan, C. F. (2013). Matrix Computations, 4th ed., section
+    3.5.3 (iterative improvement).
+    """
+    ms = _modal_system(track, modes)
+    if ms is None:
+        r = ritz_matrices(track, modes)
+        return r, _ritz_coordinates(r, omega)
+    r, lam, Vt, R = ms
+    g = 1.0 / (1j * omega[:, None] - lam[None, :])  # (nf, 2n)
+    alpha = (g * (R @ r.seat)) @ Vt.T
+    w = omega[:, None]
+    res = r.seat - (alpha @ r.K + 1j * w * (alpha @ r.C) - w**2 * (alpha @ r.M))  # symmetric
+    alpha = alpha + (g * (res @ R.T)) @ Vt.T
+    static = omega == 0.0
+    if np.any(static):  # the system is real at w = 0: drop the conjugate pairs' rounding
+        alpha[static] = alpha[static].real
+    return r, alpha
 
 
 def _ritz_coordinates(r: SleeperRitz, omega: np.ndarray) -> np.ndarray:
