@@ -107,7 +107,7 @@ def bay_chain(L: float, x: np.ndarray, xs: np.ndarray, max_bay: float = np.inf) 
         parts = [nodes[:1]]
         for a, b in zip(nodes[:-1], nodes[1:]):  # bays, not frequencies
             m = int(np.ceil((b - a) / max_bay - 1e-12))
-            parts.append(np.linspace(a, b, m + 1)[1:])
+            parts.append(np.linspace(a, b, m + 1)[1:] if m > 1 else np.array([b]))
         nodes = np.concatenate(parts)
     lens = np.diff(nodes)
     lengths, kind = np.unique(np.round(lens, 12), return_inverse=True)
@@ -132,7 +132,12 @@ def _inv2(G: np.ndarray) -> np.ndarray:
     """Inverse of 2 x 2 blocks (2, 2, nf) by the adjugate."""
     a, b, c, d = G[0, 0], G[0, 1], G[1, 0], G[1, 1]
     r = 1.0 / (a * d - b * c)
-    return np.stack([np.stack([d * r, -b * r]), np.stack([-c * r, a * r])])
+    out = np.empty(G.shape, dtype=r.dtype)
+    np.multiply(d, r, out=out[0, 0])
+    np.multiply(b, -r, out=out[0, 1])
+    np.multiply(c, -r, out=out[1, 0])
+    np.multiply(a, r, out=out[1, 1])
+    return out
 
 
 @dataclass
