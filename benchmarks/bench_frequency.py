@@ -5,7 +5,8 @@ the exact spectral bays and the paper's Ritz modes), the wall time of ``frequenc
 of ``--repeat``), the CPU time of this process for the same run, the mode counts chosen by
 ``modes = auto`` (converged to 1 % up to 500 Hz; the exact method has none) and the sigma of the
 wheel force, with the load average of the machine (timings on a loaded machine are slower; the
-CPU time is less affected). Speed is reported, never asserted.
+CPU time is less affected), on one core (BLAS threads set to 1 before numpy is imported,
+unless the environment sets them). Speed is reported, never asserted.
 
 Targets (issue 16, idle 2-core machine): discrete E 699 default <= 0.05 s, ten-wheel train
 (``train_e699_wagons``) <= 0.3 s.
@@ -14,11 +15,15 @@ Run: ``python benchmarks/bench_frequency.py [--repeat 5] [--scenario NAME ...]``
 """
 from __future__ import annotations
 
-import argparse
 import os
-import time
 
-from frequency import load_scenario, solve
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")  # one core: threaded BLAS only slows the small solves
+
+import argparse  # noqa: E402
+import time  # noqa: E402
+
+from frequency import load_scenario, solve  # noqa: E402
 
 
 def main() -> None:

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
+from scipy.sparse.csgraph import connected_components
 
 from frequency import contact as _contact
 from frequency.scenario import (
@@ -248,11 +249,31 @@ def wheel_receptance(vm: VehicleMatrices, omega: np.ndarray) -> np.ndarray:
         Displacement of wheel i per unit downward force on wheel j [m/N].
     """
     w = np.asarray(omega, dtype=float)[:, None, None]
-    D = vm.K[None] + 1j * w * vm.B[None] - w**2 * vm.M[None]
-    E = np.zeros((vm.n_dof, vm.wheel_dofs.size))
-    E[vm.wheel_dofs, np.arange(vm.wheel_dofs.size)] = 1.0
-    X = np.linalg.solve(D, np.broadcast_to(E, D.shape[:1] + E.shape))
-    return X[:, vm.wheel_dofs, :]
+    blocks = _uncoupled_blocks(vm)
+    if len(blocks) == 1:
+        D = vm.K[None] + 1j * w * vm.B[None] - w**2 * vm.M[None]
+        E = np.zeros((vm.n_dof, vm.wheel_dofs.size))
+        E[vm.wheel_dofs, np.arange(vm.wheel_dofs.size)] = 1.0
+        X = np.linalg.solve(D, np.broadcast_to(E, D.shape[:1] + E.shape))
+        return X[:, vm.wheel_dofs, :]
+    p = vm.wheel_dofs.size
+    out = np.zeros((w.shape[0], p, p), dtype=complex)
+    for dofs in blocks:  # the vehicles of a train are uncoupled: one small solve each
+        mine = np.flatnonzero(np.isin(vm.wheel_dofs, dofs))
+        ix = np.ix_(dofs, dofs)
+        D = vm.K[ix][None] + 1j * w * vm.B[ix][None] - w**2 * vm.M[ix][None]
+        E = np.zeros((dofs.size, mine.size))
+        E[np.searchsorted(dofs, vm.wheel_dofs[mine]), np.arange(mine.size)] = 1.0
+        X = np.linalg.solve(D, np.broadcast_to(E, D.shape[:1] + E.shape))
+        out[:, mine[:, None], mine[None, :]] = X[:, np.searchsorted(dofs, vm.wheel_dofs[mine])]
+    return out
+
+
+def _uncoupled_blocks(vm: VehicleMatrices) -> list[np.ndarray]:
+    """DOF sets (sorted) not coupled by M, B or K: the vehicles of a train (block diagonal)."""
+    coupled = (vm.M != 0) | (vm.B != 0) | (vm.K != 0)
+    n, label = connected_components(coupled, directed=False)
+    return [np.flatnonzero(label == i) for i in range(n)]
 
 
 def wheel_radii(scenario: Scenario) -> np.ndarray:
