@@ -222,50 +222,58 @@ def _build_model(scenario: Scenario) -> _Model:
     return _Model(scenario, vm, loads, k_lin, kH, L, x, rail_conv, sl_conv)
 
 
-def _transfers(model: _Model, f: np.ndarray) -> tuple[dict[str, np.ndarray], np.ndarray, Any,
-                                                        Any, np.ndarray]:
-    """Chained transfers T (eq. 2.9) and the contact FRF H (eq. 2.6) at ``f`` [Hz].
-
-    Returns ``(transfer, H, sleeper_frf, rail_frf, alpha_w)``; the FRF of quantity q from the
-    roughness at every wheel is ``transfer[q] @ H`` [unit/m].
-    """
-    scenario = model.scenario
+def _receptances(model: _Model, f: np.ndarray) -> tuple[Any, Any, np.ndarray, np.ndarray]:
+    """Sleeper and rail FRFs, wheel receptance and contact FRF H (eq. 2.6) at ``f`` [Hz]."""
     omega = 2.0 * np.pi * f
-    p = model.a.size
-    tr = scenario.track
+    tr = model.scenario.track
     sl_full = _sleeper.sleeper_frf(tr, omega, model.sleeper_modes)
-    sl, rl = track_receptances(scenario, f, model.x, model.L, model.rail.modes, sl_full,
+    sl, rl = track_receptances(model.scenario, f, model.x, model.L, model.rail.modes, sl_full,
                                support_forces=False)
     alpha_w = _vehicle.wheel_receptance(model.vm, omega)
-    alpha_r = rl.receptance
-    H = _coupling.contact_force_frf(alpha_w, alpha_r, model.k_lin)  # (nf, p, p)
+    H = _coupling.contact_force_frf(alpha_w, rl.receptance, model.k_lin)  # (nf, p, p)
+    return sl, rl, alpha_w, H
 
-    w2 = -(omega**2)[:, None, None]
-    seat = rl.seat_force
-    transfer = {
-        "Q": np.broadcast_to(np.eye(p), H.shape),
-        "Q1": seat,
-        "Q2": sl.ground[:, None, None] * seat,
-        "v1": alpha_r,
-        "v2": sl.W2[:, None, None] * seat,
-        "z": -alpha_w,
-        "M1": rl.moment,
-    }
+
+def _chain_rules(sl: Any, rl: Any, alpha_w: np.ndarray, omega: np.ndarray
+                 ) -> list[tuple[str, str | None, np.ndarray | None]]:
+    """Eq. 2.9 as rules, in output order: (name, base, x).
+
+    ``base`` None: the quantity's transfer is the matrix ``x`` (nf, p, p) (``Q``: x None, the
+    identity); otherwise it is the scalar ``x`` (nf,) per frequency times the transfer of
+    ``base`` (sleeper transfers of the railpad force, -w^2 of a displacement). The FRFs and the
+    phasors of the sigma quadrature both follow them (a derived phasor is one product per
+    frequency and wheel, not a (p, p) product).
+    """
+    w2 = -(omega**2)
+    rules: list[tuple[str, str | None, np.ndarray | None]] = [
+        ("Q", None, None),
+        ("Q1", None, rl.seat_force),
+        ("Q2", "Q1", sl.ground),
+        ("v1", None, rl.receptance),
+        ("v2", "Q1", sl.W2),
+        ("z", None, -alpha_w),
+        ("M1", None, rl.moment),
+    ]
     if sl.moment_seat is not None and sl.moment_centre is not None:
-        transfer["M2_seat"] = sl.moment_seat[:, None, None] * seat
-        transfer["M2_centre"] = sl.moment_centre[:, None, None] * seat
-    transfer["a1"] = w2 * alpha_r
-    transfer["a2"] = w2 * transfer["v2"]
-    transfer["az"] = w2 * transfer["z"]
-    return transfer, H, sl, rl, alpha_w
+        rules += [("M2_seat", "Q1", sl.moment_seat), ("M2_centre", "Q1", sl.moment_centre)]
+    return rules + [("a1", "v1", w2), ("a2", "v2", w2), ("az", "z", w2)]
 
 
 def _phasors(model: _Model, f: np.ndarray) -> dict[str, np.ndarray]:
     """Response of every quantity to the common roughness, (T H) rho, shape (nf, p) [unit/m]."""
-    c = model.scenario.speed_ms
-    transfer, H, _, _, _ = _transfers(model, f)
-    hr = _coupling.apply_frf(H, _coupling.roughness_phasors(f, model.a, c))
-    return {name: _coupling.apply_frf(T, hr) for name, T in transfer.items()}
+    sl, rl, alpha_w, H = _receptances(model, f)
+    hr = _coupling.apply_frf(H, _coupling.roughness_phasors(f, model.a, model.scenario.speed_ms))
+    u: dict[str, np.ndarray] = {}
+    for name, base, x in _chain_rules(sl, rl, alpha_w, 2.0 * np.pi * f):
+        if name == "Q":
+            u[name] = hr
+        elif base is None:
+            assert x is not None
+            u[name] = _coupling.apply_frf(x, hr)
+        else:
+            assert x is not None
+            u[name] = x[:, None] * u[base]
+    return u
 
 
 def sigma_quadrature(model: _Model, names: list[str],
@@ -316,17 +324,23 @@ def solve(scenario: Scenario) -> FrequencyResult:
     c = scenario.speed_ms
     model = _build_model(scenario)
     a = model.a
-    transfer, H, sl, rl, alpha_w = _transfers(model, f)
+    sl, rl, alpha_w, H = _receptances(model, f)
     alpha_r = rl.receptance
     S_xi = _rough.temporal_psd(scenario.roughness, f, c)
     rho = _coupling.roughness_phasors(f, a, c)  # (nf, p)
-    names = list(transfer)
+    rules = _chain_rules(sl, rl, alpha_w, 2.0 * np.pi * f)
+    names = [name for name, _, _ in rules]
     band, integral = sigma_quadrature(model, names)
     var = integral.value.reshape(len(names), a.size)
-    quantities = {}
-    for k, (name, T) in enumerate(transfer.items()):
-        frf = T @ H
-        u = _coupling.apply_frf(frf, rho)
+    quantities: dict[str, Quantity] = {}
+    for k, (name, base, x) in enumerate(rules):
+        if base is None:  # T H, with T = the identity for Q
+            frf = H if x is None else x @ H
+            u = _coupling.apply_frf(frf, rho)
+        else:  # a scalar per frequency times the FRF of the base quantity
+            assert x is not None
+            frf = x[:, None, None] * quantities[base].frf
+            u = x[:, None] * quantities[base].phasor
         psd = _coupling.output_psd(S_xi, u)
         qi = quantity_info(name)
         quantities[name] = Quantity(name, qi.unit, qi.description, frf, psd, np.sqrt(var[k]), u)
