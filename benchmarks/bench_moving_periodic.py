@@ -70,7 +70,7 @@ def main() -> None:
         "quadrature": {"wavenumber_nodes": int(kap.size), "gauss_order": 8,
                        "fine_panel_rad_m": mp.PANEL_PER_KC * kc, "fine_range_rad_m": K1,
                        "tail_panels_per_side": mp.TAIL_PANELS, "cutoff_rad_m": kend,
-                       "sleeper_table_points": int(table._c.shape[0] + 1),
+                       "sleeper_table_points": int(table.points),
                        "sleeper_table_step_rad_s": table.step,
                        "sleeper_table_error": table.error},
         "continuous_wall_s": best_wall, "continuous_cpu_s": best_cpu,

@@ -163,23 +163,6 @@ def moving_system(scenario: Any, speed: float | None = None,
 
 
 # ------------------------------------------------------------------------------ operators
-def _real_times(r: np.ndarray, z: np.ndarray, out: np.ndarray) -> None:
-    """Write r z to ``out`` for real ``r`` and complex ``z`` (broadcast), in real arithmetic.
-
-    Multiplies the real and imaginary parts of ``z`` by ``r`` (numpy's mixed real-complex
-    multiply first converts ``r`` to complex); ``out`` complex, C-contiguous in its last axis.
-    """
-    zf = np.ascontiguousarray(z).view(np.float64).reshape(z.shape + (2,))
-    of = out.view(np.float64).reshape(out.shape + (2,))
-    np.multiply(r[..., None], zf, out=of)
-
-
-def _free_kernel(g: np.ndarray, wq: np.ndarray, out: np.ndarray) -> None:
-    """Write the real free-rail kernel g wq (quadrature weights ``wq``) to the complex ``out``."""
-    np.multiply(g, wq, out=out.real)
-    out.imag[...] = 0.0
-
-
 def _sinc2(x: np.ndarray) -> np.ndarray:
     """(sin x / x)^2."""
     return np.sinc(x / np.pi) ** 2
@@ -241,6 +224,15 @@ class TransferTable:
         Largest |w_f| tabulated [rad/s]; beyond it the exact sums are used.
     max_points : int
         Most grid points (the step grows beyond it).
+
+    Attributes
+    ----------
+    points : int
+        Grid points of the table.
+    step : float
+        Grid step [rad/s].
+    error : float
+        Largest relative error at the grid mid-points [-].
     """
 
     def __init__(self, track: _per.PeriodicTrack, omega_max: float,
@@ -258,8 +250,9 @@ class TransferTable:
         grid = np.linspace(-wm, wm, npts)
         vals = self._exact(grid)
         sp = CubicSpline(grid, vals, axis=0)
-        # per interval the 4 polynomial coefficients of the 3 complex values as 4 x 6 reals
-        self._c = np.ascontiguousarray(np.moveaxis(sp.c, 0, 1)).view(np.float64)  # (n-1, 4, 6)
+        # the 4 polynomial coefficients of the 3 complex values per interval, as 6 reals
+        self._c = np.ascontiguousarray(sp.c).view(np.float64)  # (4, n-1, 6)
+        self.points = npts
         mid = 0.5 * (grid[:-1] + grid[1:])
         ex = self._exact(mid)
         self.error = float(np.max(np.abs(self(mid) - ex) / np.max(np.abs(ex), axis=0)))
@@ -271,11 +264,14 @@ class TransferTable:
     def __call__(self, w: np.ndarray) -> np.ndarray:
         """K_s, W2, Q2/Q1 at ``w`` [rad/s], shape w.shape + (3,)."""
         w = np.asarray(w, dtype=float)
-        i = np.clip(((w - self.w0) / self.step).astype(np.int64), 0, self._c.shape[0] - 1)
-        t = (w - (self.w0 + i * self.step))[..., None]
-        c = self._c[i]  # (..., 4, 6): Horner in real arithmetic on the real and imaginary parts
-        out = ((c[..., 0, :] * t + c[..., 1, :]) * t + c[..., 2, :]) * t + c[..., 3, :]
-        out = out.view(np.complex128)
+        i = np.clip(((w - self.w0) / self.step).astype(np.int64), 0, self._c.shape[1] - 1)
+        t = (w - (self.w0 + i * self.step)).reshape(-1, 1)
+        i = i.ravel()
+        out = np.take(self._c[0], i, axis=0)  # Horner on the real and imaginary parts
+        for k in (1, 2, 3):
+            out *= t
+            out += np.take(self._c[k], i, axis=0)
+        out = out.view(np.complex128).reshape(w.shape + (3,))
         far = np.abs(w) > self.wmax
         if np.any(far):
             out[far] = self._exact(w[far])
@@ -364,29 +360,28 @@ def hill_operator(sy: MovingSystem, omega: np.ndarray, nharm: int,
         S = _bay.periodic_flexibility(b, omf, kap[None, :], d)
         Cw = K / (d + K * S) * wq  # (nc, nk): C(kappa) with the quadrature weight
         G = 1.0 / _bay.beam_stiffness(b, beta[:, None, :], omf[None])  # (nh, nc, nk), real
-        ncol = np.empty((nh, nc, nk), dtype=complex)
-        _real_times(G, -Cw, ncol)  # minus the column factor C G(beta_m)
+        ncol = np.multiply(G, -Cw[None])  # minus the column factor C G(beta_m), (nh, nc, nk)
         P = np.empty((n_kern, nc, nk), dtype=complex)
+        # one multiply per kernel on views (fancy-indexed or broadcast operands cost copies)
         for name in names:
             i, r = start[name], ri[name]
             nr = len(r)
             if name == "v1":
-                _real_times(G[iu], ncol[ju], P[i:i + iu.size])
-                _free_kernel(G, wq, P[i + iu.size:i + iu.size + nh])
+                for k, (n1, n2) in enumerate(zip(iu, ju)):
+                    np.multiply(G[n1], ncol[n2], out=P[i + k])
+                np.multiply(G, wq, out=P[i + iu.size:i + iu.size + nh])  # free rail
                 continue
             blk = P[i:i + nr * nh].reshape(nr, nh, nc, nk)
             if name == "M1":
                 rf = G[r] * tau[r][:, None, :]  # (nr, nc, nk)
-                _real_times(rf[:, None], ncol[None], blk)
-                _free_kernel(rf, wq, P[i + nr * nh:i + nr * nh + nr])
-                continue
-            tr = {"Q1": None, "v2": W2, "Q2": Gr,
-                  "a2": None if W2 is None else -(omf**2) * W2}[name]
-            if tr is None:
-                _real_times(np.broadcast_to(-hat[r][:, None, None, :], (nr, nh, nc, nk)),
-                            ncol[None], blk)
+                np.multiply(rf, wq, out=P[i + nr * nh:i + nr * nh + nr])  # free rail
             else:
-                np.multiply((hat[r][:, None, :] * -tr[None])[:, None], ncol[None], out=blk)
+                tr = {"Q1": None, "v2": W2, "Q2": Gr,
+                      "a2": None if W2 is None else -(omf**2) * W2}[name]
+                # the sign of ncol undone on the rows (the support outputs are + C G)
+                rf = -hat[r][:, None, :] if tr is None else hat[r][:, None, :] * -tr[None]
+            for m in range(nh):
+                np.multiply(rf, ncol[m], out=blk[:, m])
         R = (P.reshape(-1, nk) @ Ek).reshape(n_kern, nc, du.size)
         for name in names:
             i, r = start[name], ri[name]
