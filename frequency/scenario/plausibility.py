@@ -19,6 +19,7 @@ Earthquake Engineering*, Prentice Hall 1996, tables 6-1 and 6-2.
 from __future__ import annotations
 
 import fnmatch
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -116,8 +117,12 @@ def _leaves(obj: Any, path: str = "") -> list[tuple[str, float]]:
     return []
 
 
+@functools.lru_cache(maxsize=4096)
 def typical_range(path: str) -> TypicalRange | None:
-    """The entry of :data:`TYPICAL_RANGES` for a key path (list indices or ``*``), if any."""
+    """The entry of :data:`TYPICAL_RANGES` for a key path (list indices or ``*``), if any.
+
+    Cached: every solve checks the same key paths (the patterns are fixed).
+    """
     generic = ".".join("*" if part.isdigit() else part for part in path.split("."))
     return next((r for r in TYPICAL_RANGES if fnmatch.fnmatchcase(generic, r.pattern)), None)
 
