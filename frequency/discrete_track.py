@@ -353,7 +353,7 @@ def rail_discrete_exact(rail: Rail, L: float, x: np.ndarray, omega: np.ndarray,
     W = np.concatenate(Ws)
     M = np.concatenate(Ms)
     F = np.concatenate(Fs)
-    seat = np.einsum("as,fsb->fab", interp[:, sl_read], F)
+    seat = np.matmul(interp[:, sl_read], F)  # (p, ns) @ (nf, ns, p): einsum is ~10x slower
     if support_forces:
         return RailFRF(W, M, seat, 0, F, xs)
     return RailFRF(W, M, seat, 0)

@@ -273,7 +273,7 @@ def rail_discrete(rail: Rail, L: float, N: int, x: np.ndarray, omega: np.ndarray
     F = np.linalg.solve(C, Wsx.astype(complex))  # (nf, ns, p): pad forces per unit load
     W = Wxx - Wxs @ F
     M = Mxx - Mxs @ F
-    seat = np.einsum("as,fsb->fab", interp_matrix(x, xs), F)
+    seat = np.matmul(interp_matrix(x, xs), F)  # (p, ns) @ (nf, ns, p): einsum is ~10x slower
     return RailFRF(W, M, seat, N, F, xs)
 
 
