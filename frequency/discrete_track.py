@@ -49,7 +49,7 @@ _CC_EIGEN = 22.3733
 #: positions closer than this are one node [m]
 _NODE_TOL = 1e-9
 #: frequency block of one elimination (bounds the stored (nodes, nf, 2, p) arrays) [-]
-_BLOCK_ENTRIES = 2**21
+_BLOCK_ENTRIES = 2**22
 
 
 @dataclass(frozen=True)
@@ -248,24 +248,28 @@ def _thomas(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.ndarray:
     """Block-Thomas solution u (n, 2, p, nf) for unit forces (on w) at the nodes ``load_node``."""
     n, _, _, nf = A.shape
     p = load_node.size
+    order = np.argsort(load_node, kind="stable")  # columns by node: the loads met so far
+    node_sorted = load_node[order]                # are the first ones in the forward sweep
     load_of = np.full(n, -1)
-    load_of[load_node] = np.arange(p)
-    first = int(load_node.min())
+    load_of[node_sorted] = np.arange(p)
     Ginv = np.empty_like(A)
     y = np.zeros((n, 2, p, nf), dtype=complex)
     Ginv[0] = _inv2(A[0])
     for i in range(1, n):  # nodes, not frequencies
         Mi = _mul(_tr(B[i - 1]), Ginv[i - 1])
         Ginv[i] = _inv2(A[i] - _mul(Mi, B[i - 1]))
-        if i > first:
-            y[i] = -_mul(Mi, y[i - 1])
+        k = int(np.searchsorted(node_sorted, i - 1, side="right"))  # columns not zero yet
+        if k:
+            y[i, :, :k] = -_mul(Mi, y[i - 1, :, :k])
         if load_of[i] >= 0:
             y[i, 0, load_of[i]] += 1.0
     u = np.empty_like(y)
     u[-1] = _mul(Ginv[-1], y[-1])
     for i in range(n - 2, -1, -1):
         u[i] = _mul(Ginv[i], y[i] - _mul(B[i], u[i + 1]))
-    return u
+    out = np.empty_like(u)
+    out[:, :, order] = u
+    return out
 
 
 def _solve_chain(Kt: np.ndarray, chain: BayChain, K_support: np.ndarray,
