@@ -16,7 +16,9 @@ It tends to the static beam stiffness matrix as w -> 0 and its w^2 coefficient t
 consistent mass matrix (the Euler-Bernoulli result of Paz / Banerjee; tested). ``expm`` is
 evaluated by scaling and squaring of the Taylor series, batched over frequency, on the
 dimensionless state [w, d w', d^2 w'', d^3 w''']: well conditioned at w -> 0, where the
-exponential form sum a_r exp(-i k_r y) degenerates.
+exponential form sum a_r exp(-i k_r y) degenerates. :func:`stiffness_entries` evaluates every
+bay length of a chain in one batch, entry by entry (frequency-last arrays, no small-matrix
+products), the layout of the chain solver of :mod:`frequency.discrete_track`.
 
 For the infinite periodic track (Floquet-Bloch waves u_{s+1} = lam u_s, lam = exp(-i kappa d)),
 the bay stiffness condenses to the 2 x 2 Bloch stiffness at a node

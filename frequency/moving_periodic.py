@@ -20,10 +20,14 @@ the Fourier-transform solution of :mod:`frequency.periodic` is separable:
                               - C(kappa) e^{-i beta_n x_j} G(beta_n) e^{i beta_m x_k} G(beta_m) ],
 
 G(k) = 1/D(k, w_f) the free rail (:func:`frequency.bay.beam_stiffness`), C = K_s/(d + K_s S)
-(:func:`frequency.bay.periodic_flexibility`, K_s the rail-seat impedance), all at w_f. So the
-whole (2N+1) p square operator is one product U diag(c) W^T per frequency over the quadrature
-nodes of :func:`frequency.periodic.quadrature`. The contact equation q/k_lin = z - v1 + r with
-z = -alpha_w q (:func:`frequency.vehicle.wheel_receptance`) gives the Hill system
+(:func:`frequency.bay.periodic_flexibility`, K_s the rail-seat impedance), all at w_f. With
+e^{-i beta_n x_j} e^{i beta_m x_k} = ph_nj conj(ph_mk) e^{-i kappa (x_j - x_k)},
+ph_nj = e^{2 pi i n x_j / d}, every element is a phase times a wavenumber sum over one of the
+distinct wheel distances x_j - x_k: per frequency, the kernels C G(beta_n) G(beta_m) (and the
+free rail's G(beta_n)) at the quadrature nodes of :func:`wavenumber_nodes`, multiplied in one
+matrix product by the frequency-independent matrix e^{-i kappa (x_j - x_k)}. The contact
+equation q/k_lin = z - v1 + r with z = -alpha_w q (:func:`frequency.vehicle.wheel_receptance`)
+gives the Hill system
 
     [ blockdiag_n(alpha_w(Omega_n) + diag(1/k_lin)) + A(Omega) ] q = r,
 
