@@ -248,25 +248,33 @@ def _thomas(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.ndarray:
     """Block-Thomas solution u (n, 2, p, nf) for unit forces (on w) at the nodes ``load_node``."""
     n, _, _, nf = A.shape
     p = load_node.size
-    order = np.argsort(load_node, kind="stable")  # columns by node: the loads met so far
-    node_sorted = load_node[order]                # are the first ones in the forward sweep
+    # the forward sweep carries only the columns of the loads already met: a prefix of the
+    # columns when the loads are in ascending node order, a suffix when descending (a train's
+    # wheels), else the columns are permuted to ascending order
+    desc = bool(np.all(np.diff(load_node) <= 0))
+    order = None if desc or np.all(np.diff(load_node) >= 0) else np.argsort(load_node)
+    nodes = load_node if order is None else load_node[order]
+    met = np.sort(nodes)
     load_of = np.full(n, -1)
-    load_of[node_sorted] = np.arange(p)
+    load_of[nodes] = np.arange(p)
     Ginv = np.empty_like(A)
     y = np.zeros((n, 2, p, nf), dtype=complex)
     Ginv[0] = _inv2(A[0])
     for i in range(1, n):  # nodes, not frequencies
         Mi = _mul(_tr(B[i - 1]), Ginv[i - 1])
         Ginv[i] = _inv2(A[i] - _mul(Mi, B[i - 1]))
-        k = int(np.searchsorted(node_sorted, i - 1, side="right"))  # columns not zero yet
+        k = int(np.searchsorted(met, i - 1, side="right"))  # columns not zero any more
         if k:
-            y[i, :, :k] = -_mul(Mi, y[i - 1, :, :k])
+            cols = slice(p - k, p) if desc else slice(0, k)
+            y[i, :, cols] = -_mul(Mi, y[i - 1, :, cols])
         if load_of[i] >= 0:
             y[i, 0, load_of[i]] += 1.0
     u = np.empty_like(y)
     u[-1] = _mul(Ginv[-1], y[-1])
     for i in range(n - 2, -1, -1):
         u[i] = _mul(Ginv[i], y[i] - _mul(B[i], u[i + 1]))
+    if order is None:
+        return u
     out = np.empty_like(u)
     out[:, :, order] = u
     return out
