@@ -1,0 +1,153 @@
+"""The fast paths of the frequency-domain solvers against direct evaluations written here.
+
+Issue 16 target 1 / issue 18 item 4 replaced several evaluations by faster ones with the same
+mathematics; each is checked against the straightforward form (dense solves, the matrix
+exponential by its Taylor series, the separable moving operator element by element):
+
+* the block-Thomas sweep of :mod:`frequency.discrete_track` (loads in ascending, descending and
+  mixed node order) against a dense solve of the assembled block-tridiagonal matrix;
+* the bay stiffnesses of :func:`frequency.bay.stiffness_entries` against the weak-form
+  definition with ``expm`` by the matrix Taylor series and a LAPACK inverse;
+* the Ritz sleeper through its modal form (:func:`frequency.sleeper.sleeper_frf`) against a
+  dense solve of (K + i w C - w^2 M) alpha = seat, 3 to 96 sine terms and w = 0;
+* the wheel receptance of a train solved vehicle by vehicle against the whole block-diagonal
+  matrix;
+* :func:`frequency.moving_periodic.hill_operator` (sums over the distinct wheel distances)
+  against the separable operator evaluated with e^{-i beta_n x_j} per element.
+"""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from frequency import bay, load_scenario, vehicle
+from frequency import discrete_track as dt
+from frequency import moving_periodic as mp
+from frequency import sleeper as fsl
+
+
+def _rel(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
+
+
+@pytest.mark.parametrize("loads", [[2, 5, 7], [7, 5, 2], [5, 2, 7], [4]])
+def test_thomas_equals_a_dense_solve(loads: list[int]) -> None:
+    rng = np.random.default_rng(3)
+    n, nf = 9, 4
+    A = rng.standard_normal((n, 2, 2, nf)) + 1j * rng.standard_normal((n, 2, 2, nf))
+    A = A + np.swapaxes(A, 1, 2) + 8.0 * np.eye(2)[None, :, :, None]
+    B = rng.standard_normal((n - 1, 2, 2, nf)) + 0j
+    ln = np.array(loads)
+    u = dt._thomas(A, B, ln)
+    for f in range(nf):
+        K = np.zeros((2 * n, 2 * n), dtype=complex)
+        for i in range(n):
+            K[2 * i:2 * i + 2, 2 * i:2 * i + 2] = A[i, :, :, f]
+            if i < n - 1:
+                K[2 * i:2 * i + 2, 2 * i + 2:2 * i + 4] = B[i, :, :, f]
+                K[2 * i + 2:2 * i + 4, 2 * i:2 * i + 2] = B[i, :, :, f].T
+        R = np.zeros((2 * n, ln.size))
+        R[2 * ln, np.arange(ln.size)] = 1.0
+        ref = np.linalg.solve(K, R).reshape(n, 2, ln.size)
+        assert _rel(u[..., f], ref) < 1e-12
+
+
+def _stiffness_reference(beam: bay.BeamSection, om: np.ndarray, ell: float) -> np.ndarray:
+    """Weak-form bay stiffness with expm by the matrix Taylor series (bay._expm)."""
+    T = bay._expm(bay.state_matrix(beam, om, ell))
+    sc = ell ** np.arange(4.0)
+    T = T * sc[None, :] / sc[:, None]
+    Pinv = np.linalg.inv(T[:, :2, 2:])
+    E0 = np.zeros(T.shape, dtype=T.dtype)
+    E0[:, 0, 0] = E0[:, 1, 1] = 1.0
+    E0[:, 2:, :2] = -Pinv @ T[:, :2, :2]
+    E0[:, 2:, 2:] = Pinv
+    Ed = T @ E0
+    rot = (beam.rhoI * om**2)[:, None]
+    return np.stack([beam.EI * E0[:, 3] + rot * E0[:, 1], -beam.EI * E0[:, 2],
+                     -(beam.EI * Ed[:, 3] + rot * Ed[:, 1]), beam.EI * Ed[:, 2]], axis=1)
+
+
+def test_batched_bay_stiffness_equals_the_taylor_reference() -> None:
+    beam = bay.beam_section(load_scenario("skoda_e699_r65_sb8").track.rail)
+    lengths = np.array([0.05, 0.3, 0.6])
+    for om in (2 * np.pi * np.linspace(0.0, 1500.0, 61),
+               2 * np.pi * np.linspace(1.0, 900.0, 23) * (1 + 0.03j)):
+        K = bay.dynamic_stiffnesses(beam, om, lengths)
+        for i, ell in enumerate(lengths):
+            ref = _stiffness_reference(beam, om, float(ell))
+            err = np.max(np.abs(K[i] - ref) / np.max(np.abs(ref), axis=(1, 2))[:, None, None])
+            assert err < 1e-12, (ell, err)
+
+
+@pytest.mark.parametrize("modes", [3, 24, 96])
+def test_modal_sleeper_equals_a_dense_solve(modes: int) -> None:
+    tr = load_scenario("skoda_e699_r65_sb8").track
+    om = 2 * np.pi * np.concatenate([[0.0], np.geomspace(0.1, 2000.0, 400)])
+    got = fsl.sleeper_frf(tr, om, modes)
+    r = fsl.ritz_matrices(tr, modes)
+    D = r.K[None] + 1j * om[:, None, None] * r.C[None] - om[:, None, None] ** 2 * r.M[None]
+    alpha = np.linalg.solve(D, np.broadcast_to(r.seat, (om.size, r.n))[..., None])[..., 0]
+    assert _rel(got.W2, alpha @ r.seat) < 1e-12
+    ground = alpha @ r.ground_force + 1j * om * (alpha @ r.ground_force_damping)
+    assert _rel(got.ground, ground) < 1e-12
+    assert got.W2[0].imag == 0.0  # real at w = 0
+
+
+def test_train_wheel_receptance_equals_the_whole_matrix_solve() -> None:
+    vm = vehicle.train_matrices(load_scenario("train_e699_wagons"))
+    om = 2 * np.pi * np.geomspace(0.5, 500.0, 200)
+    D = vm.K[None] + 1j * om[:, None, None] * vm.B[None] - om[:, None, None] ** 2 * vm.M[None]
+    E = np.zeros((vm.n_dof, vm.wheel_dofs.size))
+    E[vm.wheel_dofs, np.arange(vm.wheel_dofs.size)] = 1.0
+    ref = np.linalg.solve(D, np.broadcast_to(E, D.shape[:1] + E.shape))[:, vm.wheel_dofs]
+    assert len(vehicle._uncoupled_blocks(vm)) > 1
+    assert _rel(vehicle.wheel_receptance(vm, om), ref) < 1e-12
+
+
+def _hill_reference(sy: mp.MovingSystem, om: np.ndarray, N: int,
+                    nodes: tuple[np.ndarray, np.ndarray, float]) -> dict[str, np.ndarray]:
+    """v1 and Q1 operators (all rows) element by element from the separable formula."""
+    pt, v, x = sy.track, sy.speed, sy.positions
+    d, b = pt.spacing, pt.beam
+    kap, wk, kend = nodes
+    n = np.arange(-N, N + 1)
+    p, nh = x.size, n.size
+    wq = wk / (2 * np.pi)
+    beta = kap[None, :] - 2 * np.pi * n[:, None] / d
+    E = np.exp(-1j * beta[:, None, :] * x[None, :, None])  # (nh, p, nk)
+    hat = d * np.sinc(0.5 * d * beta / np.pi) ** 2
+    out = {"v1": np.zeros((om.size, nh * p, nh * p), complex), "Q1": None}
+    out["Q1"] = np.zeros_like(out["v1"])
+    for f, w in enumerate(om):
+        omf = w + kap * v
+        K = pt.seat_impedance(omf)
+        C = K / (d + K * bay.periodic_flexibility(b, omf, kap, d)) * wq
+        G = 1.0 / bay.beam_stiffness(b, beta, omf[None, :])  # (nh, nk)
+        U = (G[:, None, :] * E).reshape(nh * p, -1)
+        W = (G[:, None, :] * np.conj(E)).reshape(nh * p, -1)
+        Z = (hat[:, None, :] * E).reshape(nh * p, -1)
+        out["v1"][f] = -(U * C) @ W.T
+        out["Q1"][f] = (Z * C) @ W.T
+        for i in range(nh):
+            blk = slice(i * p, (i + 1) * p)
+            out["v1"][f][blk, blk] += (G[i] * wq * E[i]) @ np.conj(E[i]).T
+    out["v1"][:, np.arange(nh * p), np.arange(nh * p)] += mp._tail_v1(pt, v, kend)
+    return out
+
+
+def test_hill_operator_equals_the_separable_formula_element_by_element() -> None:
+    sc = load_scenario("one_axle_uic60", ['track.support="discrete"'])
+    sy = mp.moving_system(sc, 20.0)
+    sy = dataclasses.replace(sy, positions=np.array([0.13, 0.13 - 2.5, 0.13 - 4.1]),
+                             k_lin=np.repeat(sy.k_lin, 3),
+                             static_loads=np.repeat(sy.static_loads, 3))
+    N = 1
+    om = 2 * np.pi * np.array([3.0, 37.0, 180.0])
+    nodes = mp.wavenumber_nodes(sy, float(om.max()) + N * sy.passing, N)
+    got = mp.hill_operator(sy, om, N, ("Q1",), rows="all", nodes=nodes)
+    ref = _hill_reference(sy, om, N, nodes)
+    for name in ("v1", "Q1"):
+        assert _rel(got[name], ref[name]) < 1e-10, name
