@@ -362,9 +362,14 @@ def _periodic_flexibility_real(beam: BeamSection, om: np.ndarray, kap: np.ndarra
     a = np.sqrt(p)
     s = np.sqrt(-q)
     ad, sd = a * d, s * d
-    small_a, small_s = np.abs(ad) < 1e-4, np.abs(sd) < 1e-4
-    sinc_a = np.where(small_a, d * (1.0 - ad**2 / 6.0), np.sin(ad) / np.where(small_a, 1.0, a))
-    sinc_s = np.where(small_s, d * (1.0 + sd**2 / 6.0), np.sinh(sd) / np.where(small_s, 1.0, s))
+    small_a, small_s = ad < 1e-4, sd < 1e-4  # a, s >= 0
+    if np.any(small_a) or np.any(small_s):  # the series near w = 0
+        sinc_a = np.where(small_a, d * (1.0 - ad**2 / 6.0),
+                          np.sin(ad) / np.where(small_a, 1.0, a))
+        sinc_s = np.where(small_s, d * (1.0 + sd**2 / 6.0),
+                          np.sinh(sd) / np.where(small_s, 1.0, s))
+    else:
+        sinc_a, sinc_s = np.sin(ad) / a, np.sinh(sd) / s
     ck = np.cos(kap * d)
     Fp = 0.5 * d * sinc_a / (np.cos(ad) - ck)
     Fq = 0.5 * d * sinc_s / (np.cosh(sd) - ck)
