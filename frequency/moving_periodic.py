@@ -314,14 +314,47 @@ def hill_operator(sy: MovingSystem, omega: np.ndarray, nharm: int,
         X: (nb, M or p, M) [unit/N] per force harmonic q_{k,m}.
     """
     om = np.atleast_1d(np.asarray(omega, dtype=float))
+    pt, v = sy.track, sy.speed
+    p = sy.positions.size
+    M = (2 * nharm + 1) * p
+    if nodes is None:
+        nodes = wavenumber_nodes(sy, float(np.max(np.abs(om))) + nharm * sy.passing, nharm,
+                                   panel)
+    kend = nodes[2]
+    if rows == "centre":
+        out = _operators_centre(sy, om, nharm, outputs, nodes, table)
+    else:
+        out = _operators_all_rows(sy, om, nharm, outputs, nodes, table)
+    res = {name: np.concatenate(parts, axis=0) for name, parts in out.items()}
+    # analytic tails of the free rail at zero offset (diagonal elements of the diagonal blocks)
+    for name, tail in (("v1", _tail_v1(pt, v, kend)), ("M1", _tail_m1(pt, v, kend))):
+        if name in res:
+            a = res[name]
+            if a.shape[1] == M:
+                idx = np.arange(M)
+                a[:, idx, idx] += tail
+            else:
+                idx = np.arange(p)
+                a[:, idx, nharm * p + idx] += tail
+    return res
+
+
+def _operators_centre(sy: MovingSystem, om: np.ndarray, nharm: int, outputs: tuple[str, ...],
+                      nodes: tuple[np.ndarray, np.ndarray, float], table: TransferTable | None
+                      ) -> dict[str, list[np.ndarray]]:
+    """Operator blocks of :func:`hill_operator` (output rows n = 0) by distinct-distance sums.
+
+    The kernels C G(beta_n) G(beta_m) (v1), C tau_0 G(beta_0) G(beta_m) (M1) and
+    C hat_0 T_X G(beta_m) (support outputs), and the free rail's, in one product with the
+    frequency-independent e^{-i kappa (x_j - x_k)} over the distinct wheel distances: fewer
+    operations than the outer products when the row block is one harmonic.
+    """
     pt, v, x = sy.track, sy.speed, sy.positions
     d, b = pt.spacing, pt.beam
     n = np.arange(-nharm, nharm + 1)
     nh, p = n.size, x.size
     M = nh * p
-    if nodes is None:
-        nodes = wavenumber_nodes(sy, float(np.max(np.abs(om))) + nharm * sy.passing, nharm,
-                                   panel)
+    rows = "centre"
     kap, wk, kend = nodes
     nk = kap.size
     beta = kap[None, :] - 2.0 * np.pi * n[:, None] / d  # (nh, nk)
@@ -405,18 +438,76 @@ def hill_operator(sy: MovingSystem, omega: np.ndarray, nharm: int,
                 for k, m in enumerate(r):
                     a[:, k * p:(k + 1) * p, m * p:(m + 1) * p] += Rf[k]
             out[name].append(a)
-    res = {name: np.concatenate(parts, axis=0) for name, parts in out.items()}
-    # analytic tails of the free rail at zero offset (diagonal elements of the diagonal blocks)
-    for name, tail in (("v1", _tail_v1(pt, v, kend)), ("M1", _tail_m1(pt, v, kend))):
-        if name in res:
-            a = res[name]
-            if a.shape[1] == M:
-                idx = np.arange(M)
-                a[:, idx, idx] += tail
+    return out
+
+
+def _operators_all_rows(sy: MovingSystem, om: np.ndarray, nharm: int,
+                        outputs: tuple[str, ...], nodes: tuple[np.ndarray, np.ndarray, float],
+                        table: TransferTable | None) -> dict[str, list[np.ndarray]]:
+    """Operator blocks of :func:`hill_operator` for every row block n, as products U C W^T.
+
+    With many harmonics in the rows the (M, nk) x (nk, M) products per frequency cost fewer
+    operations than the distinct-distance kernels of :func:`_operators_centre`.
+    """
+    pt, v, x = sy.track, sy.speed, sy.positions
+    d, b = pt.spacing, pt.beam
+    n = np.arange(-nharm, nharm + 1)
+    nh, p = n.size, x.size
+    M = nh * p
+    rows = "all"
+    kap, wk, kend = nodes
+    nk = kap.size
+    beta = kap[None, :] - 2.0 * np.pi * n[:, None] / d  # (nh, nk)
+    E = np.exp(-1j * beta[:, None, :] * x[None, :, None])  # (nh, p, nk): e^{-i beta_n x_j}
+    Ec = np.conj(E)
+    wq = wk / (2.0 * np.pi)
+    cen = rows == "centre"
+    out: dict[str, list[np.ndarray]] = {name: [] for name in ("v1",) + tuple(outputs)}
+    chunk = max(1, int(2e6 // (nk * nh)))
+    hat = d * _sinc2(0.5 * d * beta)  # (nh, nk)
+    cblk = slice(nharm * p, (nharm + 1) * p)  # row block n = 0
+    for s0 in range(0, om.size, chunk):
+        omf = om[s0:s0 + chunk, None] + kap[None, :] * v  # (nc, nk)
+        nc = omf.shape[0]
+        W2: np.ndarray | None
+        Gr: np.ndarray | None
+        if table is not None:
+            tab = table(omf)
+            K, W2, Gr = tab[..., 0], tab[..., 1], tab[..., 2]
+        else:
+            K = pt.seat_impedance(omf)
+            W2 = pt.foundation.sleeper.W2(omf) if {"v2", "a2"} & set(out) else None
+            Gr = pt.foundation.sleeper.ground(omf) if "Q2" in out else None
+        S = _bay.periodic_flexibility(b, omf, kap[None, :], d)
+        Cw = K / (d + K * S) * wq  # (nc, nk): C(kappa) with the quadrature weight
+        G = 1.0 / _bay.beam_stiffness(b, beta[None], omf[:, None, :])  # (nc, nh, nk)
+        # columns (k, m): C e^{i beta_m x_k} G(beta_m)
+        CW = np.swapaxes((G[:, :, None, :] * Ec[None]).reshape(nc, M, nk) * Cw[:, None, :], 1, 2)
+        hU = (hat[:, None, :] * E).reshape(M, nk)
+        if cen:
+            hU = hU[cblk]
+        for name in out:
+            if name in _RAIL:
+                tau = np.ones_like(beta) if name == "v1" else b.EI * beta**2  # (nh, nk)
+                Gt = G * tau[None]
+                full = name == "v1" or not cen
+                if full:
+                    U = (Gt[:, :, None, :] * E[None]).reshape(nc, M, nk)
+                else:  # row block n = 0 only
+                    U = Gt[:, nharm, None, :] * E[None, nharm]
+                a = -np.matmul(U, CW)
+                for i in (range(nh) if full else [nharm]):  # free rail: diagonal in n
+                    free = np.matmul((Gt[:, i] * wq)[:, None, :] * E[None, i],
+                                     np.swapaxes(Ec[None, i], 1, 2))  # (nc, p, p)
+                    r0 = i * p if full else 0
+                    a[:, r0:r0 + p, i * p:(i + 1) * p] += free
+                out[name].append(a)
             else:
-                idx = np.arange(p)
-                a[:, idx, nharm * p + idx] += tail
-    return res
+                tr = {"Q1": None, "v2": W2, "Q2": Gr,
+                      "a2": None if W2 is None else -(omf**2) * W2}[name]
+                Zr = hU if tr is None else hU[None] * tr[:, None, :]  # transfer on the rows
+                out[name].append(np.matmul(Zr, CW))
+    return out
 
 
 def _wheel_blocks(sy: MovingSystem, omega_n: np.ndarray) -> np.ndarray:

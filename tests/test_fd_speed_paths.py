@@ -12,8 +12,9 @@ exponential by its Taylor series, the separable moving operator element by eleme
   dense solve of (K + i w C - w^2 M) alpha = seat, 3 to 96 sine terms and w = 0;
 * the wheel receptance of a train solved vehicle by vehicle against the whole block-diagonal
   matrix;
-* :func:`frequency.moving_periodic.hill_operator` (sums over the distinct wheel distances)
-  against the separable operator evaluated with e^{-i beta_n x_j} per element.
+* :func:`frequency.moving_periodic.hill_operator` (the centre rows by sums over the distinct
+  wheel distances, all rows by outer products) against the separable operator evaluated with
+  e^{-i beta_n x_j} per element.
 """
 from __future__ import annotations
 
@@ -147,7 +148,10 @@ def test_hill_operator_equals_the_separable_formula_element_by_element() -> None
     N = 1
     om = 2 * np.pi * np.array([3.0, 37.0, 180.0])
     nodes = mp.wavenumber_nodes(sy, float(om.max()) + N * sy.passing, N)
-    got = mp.hill_operator(sy, om, N, ("Q1",), rows="all", nodes=nodes)
     ref = _hill_reference(sy, om, N, nodes)
-    for name in ("v1", "Q1"):
-        assert _rel(got[name], ref[name]) < 1e-10, name
+    p = sy.positions.size
+    for rows in ("all", "centre"):  # outer products / distinct-distance kernels
+        got = mp.hill_operator(sy, om, N, ("Q1",), rows=rows, nodes=nodes)
+        assert _rel(got["v1"], ref["v1"]) < 1e-10, rows
+        q1 = ref["Q1"] if rows == "all" else ref["Q1"][:, N * p:(N + 1) * p]
+        assert _rel(got["Q1"], q1) < 1e-10, rows
