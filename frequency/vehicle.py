@@ -23,7 +23,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
-from scipy.sparse.csgraph import connected_components
 
 from frequency import contact as _contact
 from frequency.scenario import (
@@ -270,10 +269,20 @@ def wheel_receptance(vm: VehicleMatrices, omega: np.ndarray) -> np.ndarray:
 
 
 def _uncoupled_blocks(vm: VehicleMatrices) -> list[np.ndarray]:
-    """DOF sets (sorted) not coupled by M, B or K: the vehicles of a train (block diagonal)."""
+    """Consecutive DOF ranges not coupled by M, B or K: the vehicles of a train.
+
+    The train's matrices are block diagonal (:func:`train_matrices`); a split after DOF k is a
+    block boundary when no entry couples DOFs <= k with DOFs > k.
+    """
     coupled = (vm.M != 0) | (vm.B != 0) | (vm.K != 0)
-    n, label = connected_components(coupled, directed=False)
-    return [np.flatnonzero(label == i) for i in range(n)]
+    coupled = coupled | coupled.T
+    n = coupled.shape[0]
+    # rows reach their last coupled column; a boundary after k when no row <= k reaches past k
+    last = np.where(coupled.any(axis=1), n - 1 - np.argmax(coupled[:, ::-1], axis=1), 0)
+    reach = np.maximum.accumulate(np.maximum(last, np.arange(n)))
+    ends = np.flatnonzero(reach == np.arange(n))
+    starts = np.concatenate([[0], ends[:-1] + 1])
+    return [np.arange(a, b + 1) for a, b in zip(starts, ends)]
 
 
 def wheel_radii(scenario: Scenario) -> np.ndarray:
