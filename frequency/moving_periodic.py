@@ -263,7 +263,10 @@ class TransferTable:
 
     def _exact(self, w: np.ndarray) -> np.ndarray:
         sl = self.track.foundation.sleeper
-        return np.stack([self.track.seat_impedance(w), sl.W2(w), sl.ground(w)], axis=-1)
+        W2, ground = sl.transfers(w)
+        # the rail-seat impedance of PeriodicTrack.seat_impedance, from the same W2
+        K = self.track.foundation.transfer("Q1", w, W2=W2)
+        return np.stack([K, W2, ground], axis=-1)
 
     def __call__(self, w: np.ndarray) -> np.ndarray:
         """K_s, W2, Q2/Q1 at ``w`` [rad/s], shape w.shape + (3,)."""

@@ -446,6 +446,19 @@ class ModalSleeper:
         s = 1j * np.asarray(omega)[..., None]
         return np.sum((self.g_res + s * self.gd_res) / (s - self.lam), axis=-1)
 
+    def transfers(self, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """W2 [m/N] and Q2/Q1 [-] at ``omega`` [rad/s] together: one 1 / (i w - lam) table.
+
+        The sums of :meth:`W2` and :meth:`ground` as products with the residues (same values
+        to rounding, a third of the divisions).
+        """
+        w = np.asarray(omega)
+        s = 1j * w.reshape(-1, 1)
+        g = 1.0 / (s - self.lam)
+        W2 = g @ self.seat_res
+        ground = g @ self.g_res + s[:, 0] * (g @ self.gd_res)
+        return W2.reshape(w.shape), ground.reshape(w.shape)
+
 
 def modal_sleeper(track: Track, modes: int | None = None) -> ModalSleeper:
     """State-space modal form of the Ritz (or rigid) sleeper of a ``[track]`` section.
