@@ -54,7 +54,7 @@ def main() -> None:
     assert res is not None
     om_max = 2 * np.pi * float(f.max()) + N * sy.passing
     kap, _, kend = mp.wavenumber_nodes(sy, om_max, N)
-    kc, K1 = per._scales(sy.track, om_max, sy.speed, N)
+    kc, K1 = per.wavenumber_scales(sy.track, om_max, sy.speed, N)
     table = mp.TransferTable(sy.track, om_max + kend * sy.speed)
     w0 = time.perf_counter()
     Nl, _ = mp.converged_nharm(sy, tol=1e-3, lines_upto=6, max_nharm=16)
@@ -70,7 +70,7 @@ def main() -> None:
         "quadrature": {"wavenumber_nodes": int(kap.size), "gauss_order": 8,
                        "fine_panel_rad_m": mp.PANEL_PER_KC * kc, "fine_range_rad_m": K1,
                        "tail_panels_per_side": mp.TAIL_PANELS, "cutoff_rad_m": kend,
-                       "sleeper_table_points": int(table._c.shape[0] + 1),
+                       "sleeper_table_points": int(table.points),
                        "sleeper_table_step_rad_s": table.step,
                        "sleeper_table_error": table.error},
         "continuous_wall_s": best_wall, "continuous_cpu_s": best_cpu,

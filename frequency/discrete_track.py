@@ -49,7 +49,7 @@ _CC_EIGEN = 22.3733
 #: positions closer than this are one node [m]
 _NODE_TOL = 1e-9
 #: frequency block of one elimination (bounds the stored (nodes, nf, 2, p) arrays) [-]
-_BLOCK_ENTRIES = 2**21
+_BLOCK_ENTRIES = 2**22
 
 
 @dataclass(frozen=True)
@@ -107,7 +107,7 @@ def bay_chain(L: float, x: np.ndarray, xs: np.ndarray, max_bay: float = np.inf) 
         parts = [nodes[:1]]
         for a, b in zip(nodes[:-1], nodes[1:]):  # bays, not frequencies
             m = int(np.ceil((b - a) / max_bay - 1e-12))
-            parts.append(np.linspace(a, b, m + 1)[1:])
+            parts.append(np.linspace(a, b, m + 1)[1:] if m > 1 else np.array([b]))
         nodes = np.concatenate(parts)
     lens = np.diff(nodes)
     lengths, kind = np.unique(np.round(lens, 12), return_inverse=True)
@@ -132,7 +132,12 @@ def _inv2(G: np.ndarray) -> np.ndarray:
     """Inverse of 2 x 2 blocks (2, 2, nf) by the adjugate."""
     a, b, c, d = G[0, 0], G[0, 1], G[1, 0], G[1, 1]
     r = 1.0 / (a * d - b * c)
-    return np.stack([np.stack([d * r, -b * r]), np.stack([-c * r, a * r])])
+    out = np.empty(G.shape, dtype=r.dtype)
+    np.multiply(d, r, out=out[0, 0])
+    np.multiply(b, -r, out=out[0, 1])
+    np.multiply(c, -r, out=out[1, 0])
+    np.multiply(a, r, out=out[1, 1])
+    return out
 
 
 @dataclass
@@ -166,29 +171,33 @@ def _join(t1: _TwoPort, t2: _TwoPort, D: np.ndarray | None) -> _TwoPort:
                     t2.K22 - _mul(_tr(t2.K12), Y))
 
 
-def _power(cell: _TwoPort, r: int, D: np.ndarray | None) -> _TwoPort:
+def _power(squares: list[_TwoPort], r: int, D: np.ndarray | None) -> _TwoPort:
     """R identical pieces in series with the support ``D`` at each of the r - 1 inner nodes.
 
-    Binary powering: O(log r) joins instead of r - 1.
+    Binary powering: O(log r) joins instead of r - 1. ``squares`` holds the piece joined
+    with itself 2^k times, k = 0, 1, ... (extended here as needed and shared by every run of
+    the same piece, so a chain's far-field runs square the cell once).
     """
     out: _TwoPort | None = None
-    base = cell
+    k = 0
     while True:
+        if k == len(squares):
+            squares.append(_join(squares[-1], squares[-1], D))
         if r & 1:
-            out = base if out is None else _join(out, base, D)
+            out = squares[k] if out is None else _join(out, squares[k], D)
         r >>= 1
         if not r:
             assert out is not None
             return out
-        base = _join(base, base, D)
+        k += 1
 
 
 def _segment(bays: list[_TwoPort], kinds: np.ndarray, supported: np.ndarray,
-             D: np.ndarray) -> _TwoPort:
+             D: np.ndarray, squares: dict[tuple[int, bool], list[_TwoPort]]) -> _TwoPort:
     """Two-port of consecutive bays (``kinds``), the inner nodes condensed.
 
     ``supported[i]``: inner node i (between bays i and i + 1) carries a sleeper. Runs of equal
-    (support, bay) cells are joined by :func:`_power`.
+    (support, bay) cells are joined by :func:`_power` (``squares``: its powers per cell).
     """
     out = bays[kinds[0]]
     i, m = 1, kinds.size
@@ -197,7 +206,8 @@ def _segment(bays: list[_TwoPort], kinds: np.ndarray, supported: np.ndarray,
         while j + 1 < m and kinds[j + 1] == kinds[i] and supported[j] == supported[i - 1]:
             j += 1
         Di = D if supported[i - 1] else None
-        out = _join(out, _power(bays[kinds[i]], j - i + 1, Di), Di)
+        sq = squares.setdefault((int(kinds[i]), bool(supported[i - 1])), [bays[kinds[i]]])
+        out = _join(out, _power(sq, j - i + 1, Di), Di)
         i = j + 1
     return out
 
@@ -218,8 +228,9 @@ def _assemble(Kt: np.ndarray, chain: BayChain, K_support: np.ndarray,
     nk = keep.size
     A = np.zeros((nk, 2, 2, nf), dtype=complex)
     B = np.empty((nk - 1, 2, 2, nf), dtype=complex)
+    squares: dict[tuple[int, bool], list[_TwoPort]] = {}
     for m, (a, b) in enumerate(zip(keep[:-1], keep[1:])):  # segments, not frequencies
-        seg = _segment(bays, chain.bay_kind[a:b], supported[a + 1:b], K_support)
+        seg = _segment(bays, chain.bay_kind[a:b], supported[a + 1:b], K_support, squares)
         A[m] += seg.K11
         A[m + 1] += seg.K22
         B[m] = seg.K12
@@ -237,37 +248,48 @@ def _thomas(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.ndarray:
     """Block-Thomas solution u (n, 2, p, nf) for unit forces (on w) at the nodes ``load_node``."""
     n, _, _, nf = A.shape
     p = load_node.size
+    # the forward sweep carries only the columns of the loads already met: a prefix of the
+    # columns when the loads are in ascending node order, a suffix when descending (a train's
+    # wheels), else the columns are permuted to ascending order
+    desc = bool(np.all(np.diff(load_node) <= 0))
+    order = None if desc or np.all(np.diff(load_node) >= 0) else np.argsort(load_node)
+    nodes = load_node if order is None else load_node[order]
+    met = np.sort(nodes)
     load_of = np.full(n, -1)
-    load_of[load_node] = np.arange(p)
-    first = int(load_node.min())
+    load_of[nodes] = np.arange(p)
     Ginv = np.empty_like(A)
     y = np.zeros((n, 2, p, nf), dtype=complex)
     Ginv[0] = _inv2(A[0])
     for i in range(1, n):  # nodes, not frequencies
         Mi = _mul(_tr(B[i - 1]), Ginv[i - 1])
         Ginv[i] = _inv2(A[i] - _mul(Mi, B[i - 1]))
-        if i > first:
-            y[i] = -_mul(Mi, y[i - 1])
+        k = int(np.searchsorted(met, i - 1, side="right"))  # columns not zero any more
+        if k:
+            cols = slice(p - k, p) if desc else slice(0, k)
+            y[i, :, cols] = -_mul(Mi, y[i - 1, :, cols])
         if load_of[i] >= 0:
             y[i, 0, load_of[i]] += 1.0
     u = np.empty_like(y)
     u[-1] = _mul(Ginv[-1], y[-1])
     for i in range(n - 2, -1, -1):
         u[i] = _mul(Ginv[i], y[i] - _mul(B[i], u[i + 1]))
-    return u
+    if order is None:
+        return u
+    out = np.empty_like(u)
+    out[:, :, order] = u
+    return out
 
 
-def _solve_chain(Kb: np.ndarray, chain: BayChain, K_support: np.ndarray,
+def _solve_chain(Kt: np.ndarray, chain: BayChain, K_support: np.ndarray,
                  read: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
     """Deflections for unit loads at the wheels, and the rail moment at the wheels.
 
-    ``Kb`` (nl, nf, 4, 4) bay stiffnesses. ``read``: the nodes whose deflection is wanted (the
-    rest is condensed out first); None: every node. Returns ``w`` (n_read, p, nf) [m/N] and the
-    moment -E I w'' at the wheels (p, p, nf) [N m/N] (row: wheel where it acts, column: loaded
-    wheel), the end moment of the bay to the right of each wheel node.
+    ``Kt`` (nl, 4, 4, nf) bay stiffnesses, frequency last. ``read``: the nodes whose deflection
+    is wanted (the rest is condensed out first); None: every node. Returns ``w`` (n_read, p, nf)
+    [m/N] and the moment -E I w'' at the wheels (p, p, nf) [N m/N] (row: wheel where it acts,
+    column: loaded wheel), the end moment of the bay to the right of each wheel node.
     """
     n = chain.nodes.size
-    Kt = np.moveaxis(Kb, 1, -1)                     # (nl, 4, 4, nf), frequency last
     wn = chain.wheel_node
     if read is None:
         keep = np.arange(n)
@@ -332,9 +354,9 @@ def rail_discrete_exact(rail: Rail, L: float, x: np.ndarray, omega: np.ndarray,
     for i0 in range(0, omega.size, block):  # memory blocks of frequencies
         om = omega[i0:i0 + block]
         ks = K_support[i0:i0 + block]
-        Kb = np.stack([_bay.dynamic_stiffness(beam, om, float(ell)) for ell in chain.lengths])
+        Kt = np.moveaxis(_bay.stiffness_entries(beam, om, chain.lengths), 2, 0)  # (nl,4,4,nf)
         nodes = np.concatenate([chain.wheel_node, chain.sleeper_node[sl_read]])
-        w, M = _solve_chain(Kb, chain, ks, None if read is None else nodes)
+        w, M = _solve_chain(Kt, chain, ks, None if read is None else nodes)
         if read is None:
             w = w[nodes]
         Ws.append(np.moveaxis(w[:x.size], -1, 0))                     # (nf, p, p)
@@ -343,7 +365,7 @@ def rail_discrete_exact(rail: Rail, L: float, x: np.ndarray, omega: np.ndarray,
     W = np.concatenate(Ws)
     M = np.concatenate(Ms)
     F = np.concatenate(Fs)
-    seat = np.einsum("as,fsb->fab", interp[:, sl_read], F)
+    seat = np.matmul(interp[:, sl_read], F)  # (p, ns) @ (nf, ns, p): einsum is ~10x slower
     if support_forces:
         return RailFRF(W, M, seat, 0, F, xs)
     return RailFRF(W, M, seat, 0)

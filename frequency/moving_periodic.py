@@ -20,10 +20,14 @@ the Fourier-transform solution of :mod:`frequency.periodic` is separable:
                               - C(kappa) e^{-i beta_n x_j} G(beta_n) e^{i beta_m x_k} G(beta_m) ],
 
 G(k) = 1/D(k, w_f) the free rail (:func:`frequency.bay.beam_stiffness`), C = K_s/(d + K_s S)
-(:func:`frequency.bay.periodic_flexibility`, K_s the rail-seat impedance), all at w_f. So the
-whole (2N+1) p square operator is one product U diag(c) W^T per frequency over the quadrature
-nodes of :func:`frequency.periodic.quadrature`. The contact equation q/k_lin = z - v1 + r with
-z = -alpha_w q (:func:`frequency.vehicle.wheel_receptance`) gives the Hill system
+(:func:`frequency.bay.periodic_flexibility`, K_s the rail-seat impedance), all at w_f. With
+e^{-i beta_n x_j} e^{i beta_m x_k} = ph_nj conj(ph_mk) e^{-i kappa (x_j - x_k)},
+ph_nj = e^{2 pi i n x_j / d}, every element is a phase times a wavenumber sum over one of the
+distinct wheel distances x_j - x_k: per frequency, the kernels C G(beta_n) G(beta_m) (and the
+free rail's G(beta_n)) at the quadrature nodes of :func:`wavenumber_nodes`, multiplied in one
+matrix product by the frequency-independent matrix e^{-i kappa (x_j - x_k)}. The contact
+equation q/k_lin = z - v1 + r with z = -alpha_w q (:func:`frequency.vehicle.wheel_receptance`)
+gives the Hill system
 
     [ blockdiag_n(alpha_w(Omega_n) + diag(1/k_lin)) + A(Omega) ] q = r,
 
@@ -224,6 +228,15 @@ class TransferTable:
         Largest |w_f| tabulated [rad/s]; beyond it the exact sums are used.
     max_points : int
         Most grid points (the step grows beyond it).
+
+    Attributes
+    ----------
+    points : int
+        Grid points of the table.
+    step : float
+        Grid step [rad/s].
+    error : float
+        Largest relative error at the grid mid-points [-].
     """
 
     def __init__(self, track: _per.PeriodicTrack, omega_max: float,
@@ -241,22 +254,31 @@ class TransferTable:
         grid = np.linspace(-wm, wm, npts)
         vals = self._exact(grid)
         sp = CubicSpline(grid, vals, axis=0)
-        self._c = np.ascontiguousarray(np.moveaxis(sp.c, 0, -1))  # (n-1, 3, 4)
+        # the 4 polynomial coefficients of the 3 complex values per interval, as 6 reals
+        self._c = np.ascontiguousarray(sp.c).view(np.float64)  # (4, n-1, 6)
+        self.points = npts
         mid = 0.5 * (grid[:-1] + grid[1:])
         ex = self._exact(mid)
         self.error = float(np.max(np.abs(self(mid) - ex) / np.max(np.abs(ex), axis=0)))
 
     def _exact(self, w: np.ndarray) -> np.ndarray:
         sl = self.track.foundation.sleeper
-        return np.stack([self.track.seat_impedance(w), sl.W2(w), sl.ground(w)], axis=-1)
+        W2, ground = sl.transfers(w)
+        # the rail-seat impedance of PeriodicTrack.seat_impedance, from the same W2
+        K = self.track.foundation.transfer("Q1", w, W2=W2)
+        return np.stack([K, W2, ground], axis=-1)
 
     def __call__(self, w: np.ndarray) -> np.ndarray:
         """K_s, W2, Q2/Q1 at ``w`` [rad/s], shape w.shape + (3,)."""
         w = np.asarray(w, dtype=float)
-        i = np.clip(((w - self.w0) / self.step).astype(np.int64), 0, self._c.shape[0] - 1)
-        t = (w - (self.w0 + i * self.step))[..., None]
-        c = self._c[i]
-        out = ((c[..., 0] * t + c[..., 1]) * t + c[..., 2]) * t + c[..., 3]
+        i = np.clip(((w - self.w0) / self.step).astype(np.int64), 0, self._c.shape[1] - 1)
+        t = (w - (self.w0 + i * self.step)).reshape(-1, 1)
+        i = i.ravel()
+        out = np.take(self._c[0], i, axis=0)  # Horner on the real and imaginary parts
+        for k in (1, 2, 3):
+            out *= t
+            out += np.take(self._c[k], i, axis=0)
+        out = out.view(np.complex128).reshape(w.shape + (3,))
         far = np.abs(w) > self.wmax
         if np.any(far):
             out[far] = self._exact(w[far])
@@ -295,14 +317,147 @@ def hill_operator(sy: MovingSystem, omega: np.ndarray, nharm: int,
         X: (nb, M or p, M) [unit/N] per force harmonic q_{k,m}.
     """
     om = np.atleast_1d(np.asarray(omega, dtype=float))
+    pt, v = sy.track, sy.speed
+    p = sy.positions.size
+    M = (2 * nharm + 1) * p
+    if nodes is None:
+        nodes = wavenumber_nodes(sy, float(np.max(np.abs(om))) + nharm * sy.passing, nharm,
+                                   panel)
+    kend = nodes[2]
+    if rows == "centre":
+        out = _operators_centre(sy, om, nharm, outputs, nodes, table)
+    else:
+        out = _operators_all_rows(sy, om, nharm, outputs, nodes, table)
+    res = {name: np.concatenate(parts, axis=0) for name, parts in out.items()}
+    # analytic tails of the free rail at zero offset (diagonal elements of the diagonal blocks)
+    for name, tail in (("v1", _tail_v1(pt, v, kend)), ("M1", _tail_m1(pt, v, kend))):
+        if name in res:
+            a = res[name]
+            if a.shape[1] == M:
+                idx = np.arange(M)
+                a[:, idx, idx] += tail
+            else:
+                idx = np.arange(p)
+                a[:, idx, nharm * p + idx] += tail
+    return res
+
+
+def _operators_centre(sy: MovingSystem, om: np.ndarray, nharm: int, outputs: tuple[str, ...],
+                      nodes: tuple[np.ndarray, np.ndarray, float], table: TransferTable | None
+                      ) -> dict[str, list[np.ndarray]]:
+    """Operator blocks of :func:`hill_operator` (output rows n = 0) by distinct-distance sums.
+
+    The kernels C G(beta_n) G(beta_m) (v1), C tau_0 G(beta_0) G(beta_m) (M1) and
+    C hat_0 T_X G(beta_m) (support outputs), and the free rail's, in one product with the
+    frequency-independent e^{-i kappa (x_j - x_k)} over the distinct wheel distances: fewer
+    operations than the outer products when the row block is one harmonic.
+    """
     pt, v, x = sy.track, sy.speed, sy.positions
     d, b = pt.spacing, pt.beam
     n = np.arange(-nharm, nharm + 1)
     nh, p = n.size, x.size
     M = nh * p
-    if nodes is None:
-        nodes = wavenumber_nodes(sy, float(np.max(np.abs(om))) + nharm * sy.passing, nharm,
-                                   panel)
+    rows = "centre"
+    kap, wk, kend = nodes
+    nk = kap.size
+    beta = kap[None, :] - 2.0 * np.pi * n[:, None] / d  # (nh, nk)
+    wq = wk / (2.0 * np.pi)
+    rn = [nharm] if rows == "centre" else list(range(nh))  # row harmonics of the outputs
+    hat = d * _sinc2(0.5 * d * beta)  # (nh, nk)
+    # e^{-i beta_n x_j} e^{i beta_m x_k} = ph_nj conj(ph_mk) e^{-i kappa (x_j - x_k)}: the
+    # wavenumber sums run over the distinct wheel distances x_j - x_k only, in one product
+    # with a frequency-independent matrix
+    ph = np.exp(2j * np.pi * n[:, None] * x[None, :] / d)  # (nh, p)
+    du, dinv = np.unique(np.round(x[:, None] - x[None, :], 12), return_inverse=True)
+    dinv = dinv.reshape(p, p)
+    Ek = np.exp(-1j * kap[:, None] * du[None, :])  # (nk, nd)
+    names = ("v1",) + tuple(o for o in outputs if o != "v1")
+    out: dict[str, list[np.ndarray]] = {name: [] for name in names}
+    # kernels per output, kernel-major: v1 the pairs n <= m (G_n G_m is symmetric) and the
+    # free rail n; M1 the rows x all m and the free rail; the support outputs rows x all m
+    iu, ju = np.triu_indices(nh)
+    sym = np.zeros((nh, nh), dtype=int)
+    sym[iu, ju] = sym[ju, iu] = np.arange(iu.size)
+    ri = {name: list(range(nh)) if name == "v1" else rn for name in names}
+    size = {name: iu.size + nh if name == "v1" else len(ri[name]) * (nh + (name in _RAIL))
+            for name in names}
+    start = dict(zip(names, np.cumsum([0] + [size[o] for o in names])[:-1].tolist()))
+    n_kern = sum(size.values())
+    chunk = max(1, int(2e5 // (nk * n_kern)))  # P of a chunk stays in the L2 cache
+    tau = b.EI * beta**2  # (nh, nk): moment per deflection of the free-rail wave
+    for s0 in range(0, om.size, chunk):
+        omf = om[s0:s0 + chunk, None] + kap[None, :] * v  # (nc, nk)
+        nc = omf.shape[0]
+        W2: np.ndarray | None
+        Gr: np.ndarray | None
+        if table is not None:
+            tab = table(omf)
+            K, W2, Gr = tab[..., 0], tab[..., 1], tab[..., 2]
+        else:
+            K = pt.seat_impedance(omf)
+            W2 = pt.foundation.sleeper.W2(omf) if {"v2", "a2"} & set(out) else None
+            Gr = pt.foundation.sleeper.ground(omf) if "Q2" in out else None
+        S = _bay.periodic_flexibility(b, omf, kap[None, :], d)
+        Cw = K / (d + K * S) * wq  # (nc, nk): C(kappa) with the quadrature weight
+        G = 1.0 / _bay.beam_stiffness(b, beta[:, None, :], omf[None])  # (nh, nc, nk), real
+        ncol = np.multiply(G, -Cw[None])  # minus the column factor C G(beta_m), (nh, nc, nk)
+        P = np.empty((n_kern, nc, nk), dtype=complex)
+        # one multiply per kernel on views (fancy-indexed or broadcast operands cost copies)
+        for name in names:
+            i, r = start[name], ri[name]
+            nr = len(r)
+            if name == "v1":
+                for k, (n1, n2) in enumerate(zip(iu, ju)):
+                    np.multiply(G[n1], ncol[n2], out=P[i + k])
+                np.multiply(G, wq, out=P[i + iu.size:i + iu.size + nh])  # free rail
+                continue
+            blk = P[i:i + nr * nh].reshape(nr, nh, nc, nk)
+            if name == "M1":
+                rf = G[r] * tau[r][:, None, :]  # (nr, nc, nk)
+                np.multiply(rf, wq, out=P[i + nr * nh:i + nr * nh + nr])  # free rail
+            else:
+                tr = {"Q1": None, "v2": W2, "Q2": Gr,
+                      "a2": None if W2 is None else -(omf**2) * W2}[name]
+                # the sign of ncol undone on the rows (the support outputs are + C G)
+                rf = -hat[r][:, None, :] if tr is None else hat[r][:, None, :] * -tr[None]
+            for m in range(nh):
+                np.multiply(rf, ncol[m], out=blk[:, m])
+        R = (P.reshape(-1, nk) @ Ek).reshape(n_kern, nc, du.size)
+        for name in names:
+            i, r = start[name], ri[name]
+            nr = len(r)
+            if name == "v1":
+                Rc = R[i + sym]  # (nh, nh, nc, nd)
+                Rf = R[i + iu.size:i + iu.size + nh]  # (nh, nc, nd)
+            else:
+                Rc = R[i:i + nr * nh].reshape(nr, nh, nc, du.size)
+                Rf = R[i + nr * nh:i + nr * nh + nr] if name in _RAIL else None
+            # (n, m, c, j, k) -> (c, n, j, m, k) with the phases ph_nj conj(ph_mk)
+            phase = ph[r][:, None, None, :, None] * np.conj(ph)[None, :, None, None, :]
+            Rc = Rc[..., dinv] * phase
+            a = np.ascontiguousarray(Rc.transpose(2, 0, 3, 1, 4)).reshape(nc, nr * p, M)
+            if Rf is not None:  # free rail: diagonal in n
+                Rf = Rf[..., dinv] * (ph[r][:, None, :, None] * np.conj(ph[r])[:, None, None, :])
+                for k, m in enumerate(r):
+                    a[:, k * p:(k + 1) * p, m * p:(m + 1) * p] += Rf[k]
+            out[name].append(a)
+    return out
+
+
+def _operators_all_rows(sy: MovingSystem, om: np.ndarray, nharm: int,
+                        outputs: tuple[str, ...], nodes: tuple[np.ndarray, np.ndarray, float],
+                        table: TransferTable | None) -> dict[str, list[np.ndarray]]:
+    """Operator blocks of :func:`hill_operator` for every row block n, as products U C W^T.
+
+    With many harmonics in the rows the (M, nk) x (nk, M) products per frequency cost fewer
+    operations than the distinct-distance kernels of :func:`_operators_centre`.
+    """
+    pt, v, x = sy.track, sy.speed, sy.positions
+    d, b = pt.spacing, pt.beam
+    n = np.arange(-nharm, nharm + 1)
+    nh, p = n.size, x.size
+    M = nh * p
+    rows = "all"
     kap, wk, kend = nodes
     nk = kap.size
     beta = kap[None, :] - 2.0 * np.pi * n[:, None] / d  # (nh, nk)
@@ -355,18 +510,7 @@ def hill_operator(sy: MovingSystem, omega: np.ndarray, nharm: int,
                       "a2": None if W2 is None else -(omf**2) * W2}[name]
                 Zr = hU if tr is None else hU[None] * tr[:, None, :]  # transfer on the rows
                 out[name].append(np.matmul(Zr, CW))
-    res = {name: np.concatenate(parts, axis=0) for name, parts in out.items()}
-    # analytic tails of the free rail at zero offset (diagonal elements of the diagonal blocks)
-    for name, tail in (("v1", _tail_v1(pt, v, kend)), ("M1", _tail_m1(pt, v, kend))):
-        if name in res:
-            a = res[name]
-            if a.shape[1] == M:
-                idx = np.arange(M)
-                a[:, idx, idx] += tail
-            else:
-                idx = np.arange(p)
-                a[:, idx, nharm * p + idx] += tail
-    return res
+    return out
 
 
 def _wheel_blocks(sy: MovingSystem, omega_n: np.ndarray) -> np.ndarray:
