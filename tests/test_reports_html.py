@@ -131,3 +131,37 @@ def test_frf_psd_figure_is_log_log_over_the_band():
 
     plt.close(fig)
     assert np.isfinite(band_top)
+
+
+def test_validate_report_shows_the_standing_load_error(tmp_path):
+    """A discrete-support validate run: the standing-load error table, figure and JSON field.
+
+    Stand-in passages (no Exudyn); the frequency-domain study runs at the scenario's speed
+    (20 m/s; no linearity study, no ``standing_speeds``). Independent check of the numbers:
+    the sigma over a sleeper is eq. 2.10 of ``frequency.solve`` with the wheel there.
+    """
+    import json
+
+    import frequency
+    from standin import standin_passage
+    from validation import pipeline
+
+    sc = frequency.load_scenario("one_axle_uic60")
+    pipeline.validate(sc, tmp_path, support="discrete", discrete_passages=2, kind="serial",
+                      passage_fn=standin_passage, progress=False)
+    js = json.loads((tmp_path / "validation.json").read_text())
+    std = js["standing_error"]
+    assert std["speeds"] == [20.0] and std["units"]["M1"] == "N m" and std["wall_s"] > 0
+    e = std["cases"]["20"]["M1"]
+    ref = frequency.solve(pipeline._with_support(sc, "discrete")).quantities["M1"].sigma[0]
+    assert e["sleeper"] == pytest.approx(ref, rel=1e-9)
+    assert e["error_sleeper"] == pytest.approx(e["sleeper"] / e["moving"] - 1, rel=1e-12)
+    assert js["phases_s"]["standing-load error (FD)"] == pytest.approx(std["wall_s"])
+    page = check_report_html(tmp_path / "report.html", min_images=2)
+    text = page["text"]
+    assert "Standing load on discrete support against the moving periodic model" in text
+    assert "error bay average [%]" in text and "| 20 | M1 | kN m |" in (
+        tmp_path / "report.md").read_text()
+    assert f"{100 * e['error_sleeper']:+.2f}" in text
+    assert (tmp_path / "standing_error.png").read_bytes()[:8] == PNG_MAGIC
+    assert "Error of the sigma of eq. 2.10's standing load" in text  # the figure's caption

@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING
 import frequency
 from frequency import outputs
 from frequency.status import status
+from validation import discrete_standing as standing
 from validation import linearity as lin_study
 from validation import numerics as num_study
 from validation import policy, report
@@ -148,13 +149,19 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
                                          executor=ex, passage_fn=passage_fn, progress=progress)
         if linearity or numerics:
             phases["linearity and numerics studies"] = time.perf_counter() - t_lin
+    std = None
+    if any(sc.track.support == "discrete" for _, sc, _ in cases):  # FD only (a few seconds)
+        status("discrete support: standing-load error against the moving model", progress)
+        std = standing.run_standing_error(scenario, standing.study_speeds(scenario, linearity))
+        phases["standing-load error (FD)"] = std.wall_s
     t_rep = time.perf_counter()
     result = ValidationResult(
         provenance=outputs.provenance(scenario, overrides, scenario_path),
         scenario=_scenario_info(scenario, scenario_path), software=software_versions(),
         cases=results, acceptance=policy.acceptance(verdicts, rule) if verdicts else None,
         acceptance_case=scenario.name == ACCEPTANCE_SCENARIO, warnings=warnings,
-        wall_s=time.perf_counter() - t0, created_utc=_now_utc(), numerics=num, linearity=lin)
+        wall_s=time.perf_counter() - t0, created_utc=_now_utc(), numerics=num, linearity=lin,
+        standing_error=std)
     lin_figs = []
     if lin is not None and figures:
         lin_figs = report.write_linearity_figures(lin.to_dict(), out)

@@ -14,7 +14,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-__all__ = ["psd_overlay", "time_overlay", "sigma_bars", "validity_map", "linearity_curves"]
+__all__ = ["psd_overlay", "time_overlay", "sigma_bars", "validity_map", "linearity_curves",
+           "standing_error"]
 
 _LABEL = {"Q": "Q [N]", "Q1": "Q1 [N]", "Q2": "Q2 [N]", "v1": "v1 [m]", "v2": "v2 [m]",
           "z": "z [m]", "M1": "M1 [N m]", "a2": "a2 [m/s^2]"}

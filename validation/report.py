@@ -19,7 +19,7 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 __all__ = ["write", "markdown", "write_figures", "write_linearity_figures", "verdict_line",
-           "verdict_headline"]
+           "verdict_headline", "standing_markdown"]
 
 
 def _fmt(x: float | None, unit: str = "") -> str:
@@ -61,6 +61,10 @@ _CAPTIONS = {
               "same-realisation ratio (green) and the tolerance band (grey)",
     "validity_map": "Validity of linear theory: sigma_Q Hertz / linear - 1 over speed and "
                     "roughness amplitude factor",
+    "standing_error": "Error of the sigma of eq. 2.10's standing load on discrete support "
+                      "against the moving periodic model, per quantity, over the speed: wheel "
+                      "over a sleeper, mid-span, and the PSD averaged over the positions in "
+                      "the bay",
     "linearity": "Contact-loss fraction (with the Gaussian prediction), skewness and peak "
                  "factor of Q against the roughness amplitude factor",
 }
@@ -78,8 +82,8 @@ def _save(fig: Figure, path: Path) -> str:
     return path.name
 
 
-def markdown(summary: dict, figs: dict | None = None, linearity_figs: list[str] | None = None
-             ) -> str:
+def markdown(summary: dict, figs: dict | None = None, linearity_figs: list[str] | None = None,
+             standing_figs: list[str] | None = None) -> str:
     """The text of ``report.md``."""
     L = []
     sc = summary["scenario"]
@@ -221,6 +225,9 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs: list[str] 
                  "non-stationary passage record that eq. 2.10 does not describe) are not.\n")
         for fname in (figs or {}).get(name, []):
             L.append(f"![{_caption(fname)}]({fname})\n")
+    if summary.get("standing_error"):
+        L += standing_markdown(summary["standing_error"])
+        L += [f"![{_caption(f)}]({f})\n" for f in standing_figs or []]
     lin = summary.get("linearity")
     if lin:
         L.append("## Linearity study (Hertz vs linear contact)\n")
@@ -330,6 +337,31 @@ def _provenance(summary: dict) -> list[str]:
     return lines
 
 
+def standing_markdown(std: dict) -> list[str]:
+    """Section of the standing-load error (:mod:`validation.discrete_standing`): text, table."""
+    L = ["## Standing load on discrete support against the moving periodic model\n",
+         "Eq. 2.10 holds the wheel at one place over the sleepers; the wheel moves. Sigma of the "
+         "continuous (roughness) part under the leading wheel: eq. 2.10's standing load with the "
+         "wheel over a sleeper and mid-span, and its PSD averaged over the wheel positions in "
+         "the bay (the moving model's sideband responses at 0.02 m/s, by Parseval the average "
+         "over positions), against the moving periodic model at the speed (period-averaged PSD, "
+         f"N = {std['nharm']}; bay average N = {std['nharm_bay']}); lines (the static loads "
+         "moving over the sleepers) apart. Error = standing / moving - 1. Frequency domain "
+         f"only: {fmt_seconds(std['wall_s'])}.\n",
+         "| speed [m/s] | quantity | unit | sigma moving | sigma sleeper | error sleeper [%] | "
+         "sigma mid-span | error mid-span [%] | sigma bay average | error bay average [%] |",
+         "|---" * 10 + "|"]
+    for v in std["speeds"]:
+        for n, e in std["cases"][f"{v:g}"].items():
+            du, k = display_unit(std["units"][n])
+            L.append(f"| {v:g} | {n} | {du} | {_fmt(k * e['moving'])} | "
+                     f"{_fmt(k * e['sleeper'])} | {100 * e['error_sleeper']:+.2f} | "
+                     f"{_fmt(k * e['midspan'])} | {100 * e['error_midspan']:+.2f} | "
+                     f"{_fmt(k * e['bay_average'])} | {100 * e['error_bay_average']:+.2f} |")
+    L.append("")
+    return L
+
+
 def _pct(x: float | None) -> str:
     """A fraction as a percentage number for the '[%]' columns."""
     return "-" if x is None else f"{100 * x:.2f}"
@@ -365,8 +397,14 @@ def write(summary: dict, raw: dict, out: Path, figures: bool = True,
         figs = write_figures(summary, raw, out)
     if started is not None:
         summary["wall_s"] = time.perf_counter() - started
+    std_figs = []
+    if figures and summary.get("standing_error"):
+        from validation import plots
+
+        std_figs = [_save(plots.standing_error(summary["standing_error"]),
+                          out / "standing_error.png")]
     status("writing report.md and report.html", progress)
-    md = markdown(summary, figs, linearity_figs)
+    md = markdown(summary, figs, linearity_figs, std_figs)
     return write_report(md, out, f"railmbs validation: {summary['scenario']['name']}")
 
 

@@ -18,6 +18,7 @@ from validation.records import WHEEL_QUANTITIES
 
 if TYPE_CHECKING:
     from validation.cases import CaseRun, EnsembleStats
+    from validation.discrete_standing import StandingErrorStudy
     from validation.linearity import LinearityStudy
     from validation.numerics import NumericsStudy
     from validation.sizing import Sizing
@@ -413,6 +414,9 @@ class ValidationResult:
         Wall time of the run by phase [s] (:func:`validation.pipeline.validate`).
     passage_split_s : dict
         Case -> :func:`validation.pipeline.passage_split` of its passages [s].
+    standing_error : StandingErrorStudy or None
+        Error of eq. 2.10's standing load on discrete support against the moving periodic
+        model (:mod:`validation.discrete_standing`; runs with a discrete-support case).
     """
 
     scenario: dict[str, Any]
@@ -428,6 +432,7 @@ class ValidationResult:
     provenance: dict[str, Any] = field(default_factory=dict)
     phases_s: dict[str, float] = field(default_factory=dict)
     passage_split_s: dict[str, dict[str, float]] = field(default_factory=dict)
+    standing_error: StandingErrorStudy | None = None
 
     def acceptance_dict(self) -> dict[str, Any]:
         """The ``acceptance`` entry of ``validation.json``."""
@@ -451,6 +456,8 @@ class ValidationResult:
             out["numerics"] = self.numerics.to_dict()
         if self.linearity is not None:
             out["linearity"] = self.linearity.to_dict()
+        if self.standing_error is not None:
+            out["standing_error"] = self.standing_error.to_dict()
         if self.phases_s:
             out["phases_s"] = self.phases_s
             out["passage_split_s"] = self.passage_split_s

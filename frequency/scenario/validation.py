@@ -57,6 +57,11 @@ class ValidationSection(BaseModel):
         3, ge=1, description="passages per point of the linearity study [-]")
     wheel_flat_length: float = Field(
         0.05, gt=0, description="length of the wheel flat of the linearity study [m]")
+    standing_speeds: list[float] | None = Field(
+        None, min_length=1,
+        description="speeds of the standing-load error on discrete support against the moving "
+        "periodic model (run with every discrete-support case); default: the scenario's speed, "
+        "and the linearity_speeds when the linearity study runs [m/s]")
     validity_tolerance: float = Field(
         0.05, gt=0, lt=1,
         description="largest |sigma_Q,Hertz / sigma_Q,linear - 1| for linear theory to hold [-]")
