@@ -221,14 +221,17 @@ def validate_linearity(scenario: Scenario | None = None,
                                       progress=progress, speeds=speeds, scales=scales,
                                       passages=passages, flat=flat)
     lin.executor = label
+    std = None  # discrete support: the standing-load error at the study's speeds (FD only)
+    if scenario.track.support == "discrete":
+        std = standing.run_standing_error(scenario, lin.speeds)
     result = ValidationResult(
         provenance=outputs.provenance(scenario, overrides, scenario_path),
         scenario=_scenario_info(scenario, scenario_path), software=software_versions(),
         cases={}, acceptance=None, acceptance_case=scenario.name == ACCEPTANCE_SCENARIO,
-        warnings=None, wall_s=0.0, created_utc=_now_utc(), linearity=lin)
+        warnings=None, wall_s=0.0, created_utc=_now_utc(), linearity=lin, standing_error=std)
     figs = report.write_linearity_figures(lin.to_dict(), out) if figures else []
     d = result.to_dict()
-    report.write(d, {}, out, figures=False, linearity_figs=figs, started=t0, progress=progress)
+    report.write(d, {}, out, figures=figures, linearity_figs=figs, started=t0, progress=progress)
     result.wall_s = float(d["wall_s"])
     result.write_json(out / "validation.json")
     return result

@@ -15,7 +15,7 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 __all__ = ["psd_overlay", "time_overlay", "sigma_bars", "validity_map", "linearity_curves",
-           "standing_error"]
+           "standing_error", "moving_ratios"]
 
 _LABEL = {"Q": "Q [N]", "Q1": "Q1 [N]", "Q2": "Q2 [N]", "v1": "v1 [m]", "v2": "v2 [m]",
           "z": "z [m]", "M1": "M1 [N m]", "a2": "a2 [m/s^2]"}
@@ -169,5 +169,35 @@ def standing_error(result: dict) -> Figure:
         ax.set_xlabel("speed v [m/s]")
     axes[0].set_ylabel("sigma error against the moving model [%]")
     axes[-1].legend(fontsize=7, loc="best")
+    fig.tight_layout()
+    return fig
+
+
+def moving_ratios(study: dict) -> Figure:
+    """Discrete support: sigma_Q of Hertz and linear passages against the moving periodic model.
+
+    Per speed over the amplitude factor: Hertz / linear (paired, the decision), Hertz / moving
+    and linear / moving (``sigma_moving``: continuous part and lines); the static-load variation
+    over the bay in the legend.
+    """
+    scales = np.array(study["scales"], dtype=float)
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8), sharey=True)
+    keys = (("hertz_over_linear", "Hertz / linear (paired)"),
+            ("hertz_over_moving", "Hertz TD / moving model"),
+            ("linear_over_moving", "linear TD / moving model"))
+    for i, v in enumerate(study["speeds"]):
+        var = study["moving"][i]["static_load"]["variation"] if study.get("moving") else None
+        lab = f"{v:g} m/s" + (f" (static Q +-{100 * var:.2g} % over the bay)" if var else "")
+        for ax, (k, _) in zip(axes, keys):
+            ax.semilogx(scales, study[k][i], "o-", label=lab)
+    tol = study["tolerance"]
+    for ax, (_, title) in zip(axes, keys):
+        ax.axhspan(1 - tol, 1 + tol, color="0.9", zorder=0)
+        ax.axhline(1.0, color="k", lw=0.6)
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel("roughness amplitude factor [-]")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel("sigma_Q ratio [-] (grey: validity tolerance)")
+    axes[-1].legend(fontsize=7)
     fig.tight_layout()
     return fig

@@ -65,6 +65,10 @@ _CAPTIONS = {
                       "against the moving periodic model, per quantity, over the speed: wheel "
                       "over a sleeper, mid-span, and the PSD averaged over the positions in "
                       "the bay",
+    "linearity_moving": "Discrete support: sigma_Q of the Hertz and linear passages against "
+                        "the moving periodic model (continuous part and sleeper-passing lines) "
+                        "and Hertz against linear on the same profiles, over the roughness "
+                        "amplitude factor",
     "linearity": "Contact-loss fraction (with the Gaussian prediction), skewness and peak "
                  "factor of Q against the roughness amplitude factor",
 }
@@ -231,21 +235,33 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs: list[str] 
     lin = summary.get("linearity")
     if lin:
         L.append("## Linearity study (Hertz vs linear contact)\n")
+        mv = lin.get("moving")
         L.append(f"Speeds {lin['speeds']} m/s, amplitude factors {lin['scales']}, "
-                 f"{lin['passages']} paired passages per point (same profiles for both laws).\n")
+                 f"{lin['passages']} paired passages per point (same profiles for both laws); "
+                 f"{lin.get('support', 'continuous')} support, frequency-domain reference "
+                 f"(TD lin/FD: the roughness-driven part): "
+                 f"{lin.get('fd_reference', 'eq. 2.10 (standing load)')}.\n")
+        if mv:
+            L += _linearity_moving_text(lin)
+        extra = " sigma_Q moving [N] | Hertz/moving | linear/moving |" if mv else ""
         L.append("| speed | factor | sigma_Q lin [N] | Hertz/linear | TD lin/FD | loss TD | "
-                 "loss Gauss | skew | peak factor | linear holds |")
-        L.append("|---|---|---|---|---|---|---|---|---|---|")
+                 "loss Gauss | skew | peak factor | linear holds |" + extra)
+        L.append("|---" * (10 + (3 if mv else 0)) + "|")
         for i, v in enumerate(lin["speeds"]):
             for j, s in enumerate(lin["scales"]):
-                L.append(f"| {v:g} | {s:g} | {lin['sigma_linear'][i][j]:.4g} | "
-                         f"{lin['hertz_over_linear'][i][j]:.4f} | "
-                         f"{lin['linear_over_fd'][i][j]:.4f} | "
-                         f"{100 * lin['loss_fraction'][i][j]:.2f} % | "
-                         f"{100 * lin['loss_gaussian'][i][j]:.2f} % | "
-                         f"{lin['skewness'][i][j]:.3f} | "
-                         f"{lin['peak_factor'][i][j]:.2f} | "
-                         f"{'yes' if lin['valid'][i][j] else 'no'} |")
+                row = (f"| {v:g} | {s:g} | {lin['sigma_linear'][i][j]:.4g} | "
+                       f"{lin['hertz_over_linear'][i][j]:.4f} | "
+                       f"{lin['linear_over_fd'][i][j]:.4f} | "
+                       f"{100 * lin['loss_fraction'][i][j]:.2f} % | "
+                       f"{100 * lin['loss_gaussian'][i][j]:.2f} % | "
+                       f"{lin['skewness'][i][j]:.3f} | "
+                       f"{lin['peak_factor'][i][j]:.2f} | "
+                       f"{'yes' if lin['valid'][i][j] else 'no'} |")
+                if mv:
+                    row += (f" {lin['sigma_moving'][i][j]:.4g} | "
+                            f"{lin['hertz_over_moving'][i][j]:.4f} | "
+                            f"{lin['linear_over_moving'][i][j]:.4f} |")
+                L.append(row)
         L.append("")
         if lin.get("wheel_flat"):
             L.append("Wheel flat (length {:.3g} m):\n".format(lin["wheel_flat"]["length_m"]))
@@ -337,6 +353,31 @@ def _provenance(summary: dict) -> list[str]:
     return lines
 
 
+def _linearity_moving_text(lin: dict) -> list[str]:
+    """Discrete support: how Hertz is treated, and the static load over the bay per speed."""
+    L = ["On discrete support the moving periodic model (like the linear time-domain contact) "
+         "uses one constant k_lin, the Hertz tangent stiffness at the mean static load Q0. With "
+         "Hertz the static contact force varies over the sleeper bay (the smooth-rail lines), "
+         "and so does the tangent stiffness 1.5 kH^(2/3) Q^(1/3): the Hertz/linear difference "
+         "includes this parametric stiffness variation besides the contact non-linearity. "
+         "'sigma_Q moving' = sqrt((s sigma_FD)^2 + lines^2), the moving model's continuous "
+         "part and its sleeper-passing lines over the window; Hertz/moving = Hertz/linear x "
+         "linear/moving (linear/moving: sampling scatter and time-domain discretisation).\n",
+         "| speed [m/s] | Q0 [kN] | Q min .. max over the bay [kN] | variation +- [%] | "
+         "k_Hertz min .. max [MN/mm] | mean k_Hertz / k_lin - 1 | lines rms model [N] | "
+         "lines rms TD / model |", "|---" * 8 + "|"]
+    for m in lin["moving"]:
+        q = m["static_load"]
+        L.append(f"| {m['speed']:g} | {q['Q0'] / 1e3:.4g} | "
+                 f"{fmt_range(q['Q_min'] / 1e3, q['Q_max'] / 1e3)} | "
+                 f"{100 * q['variation']:.3g} | "
+                 f"{fmt_range(q['k_hertz_min'] / 1e9, q['k_hertz_max'] / 1e9)} | "
+                 f"{q['k_hertz_mean_over_k_lin'] - 1:.2e} | {m['lines_sigma']:.4g} | "
+                 f"{_fmt(m['td_lines_over_moving'])} |")
+    L.append("")
+    return L
+
+
 def standing_markdown(std: dict) -> list[str]:
     """Section of the standing-load error (:mod:`validation.discrete_standing`): text, table."""
     L = ["## Standing load on discrete support against the moving periodic model\n",
@@ -409,8 +450,15 @@ def write(summary: dict, raw: dict, out: Path, figures: bool = True,
 
 
 def write_linearity_figures(lin: dict, out: Path) -> list[str]:
-    """Write the validity map and the linearity curves as PNGs; returns the file names."""
+    """Write the validity map and the linearity curves as PNGs; returns the file names.
+
+    On discrete support also the comparison with the moving periodic model
+    (:func:`validation.plots.moving_ratios`).
+    """
     from validation import plots
 
-    return [_save(plots.validity_map(lin, lin["tolerance"]), Path(out) / "validity_map.png"),
-            _save(plots.linearity_curves(lin), Path(out) / "linearity.png")]
+    files = [_save(plots.validity_map(lin, lin["tolerance"]), Path(out) / "validity_map.png"),
+             _save(plots.linearity_curves(lin), Path(out) / "linearity.png")]
+    if lin.get("moving"):
+        files.append(_save(plots.moving_ratios(lin), Path(out) / "linearity_moving.png"))
+    return files
