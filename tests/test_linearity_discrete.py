@@ -19,6 +19,7 @@ from frequency import contact as _contact
 from frequency import moving_periodic as mp
 from frequency import vehicle as _vehicle
 from railmbs_cli.main import main
+from validation import discrete_standing as ds
 from validation import pipeline
 from validation import statistics as st
 from validation.linearity import moving_reference, static_load_over_bay
@@ -28,6 +29,48 @@ from html_check import check_report_html  # noqa: E402
 from standin import standin_passage  # noqa: E402
 
 _DISCRETE = ['track.support="discrete"']
+
+
+def test_bay_average_is_the_average_over_wheel_positions():
+    """Bay-averaged standing PSD (moving model's sidebands at 0.02 m/s) by a second method.
+
+    By Parseval against the mean of eq. 2.10's standing sigma^2 over 16 wheel positions in the
+    bay (``frequency.solve`` with ``track.discrete.wheel_offset``; midpoint rule, the
+    quantities have kinks over the sleepers: 8 positions 7.8e-4, 16 positions 2.1e-4 for M1).
+    The sleeper variant is ``frequency.solve`` with the wheel over a sleeper.
+    """
+    sc = frequency.load_scenario("one_axle_uic60", _DISCRETE)
+    names = ("Q", "M1", "Q1")
+    r = ds.run_standing_error(sc, [20.0], names=names)
+    d = sc.track.sleeper.spacing
+    over = frequency.solve(ds._with(sc, speed=20.0, offset=0.0))
+    assert r.cases["20"]["M1"]["sleeper"] == pytest.approx(over.quantities["M1"].sigma[0],
+                                                           rel=1e-12)
+    s2: dict[str, list[float]] = {n: [] for n in names}
+    for x in (np.arange(16) + 0.5) * d / 16:
+        res = frequency.solve(ds._with(sc, speed=20.0, offset=float(x)))
+        for n in names:
+            s2[n].append(res.quantities[n].sigma[0] ** 2)
+    for n in names:
+        e = r.cases["20"][n]
+        assert np.sqrt(np.mean(s2[n])) == pytest.approx(e["bay_average"], rel=5e-4), n
+        assert e["error_midspan"] == pytest.approx(e["midspan"] / e["moving"] - 1, rel=1e-12)
+    # the sleeper and mid-span variants bracket the bay average for M1 (minimum over a sleeper)
+    m1 = r.cases["20"]["M1"]
+    assert m1["sleeper"] < m1["bay_average"] < m1["midspan"]
+    assert m1["error_sleeper"] < -0.1 and m1["error_midspan"] > 0.05  # measured -12.4, +6.7 %
+
+
+def test_standing_error_vanishes_as_v_tends_to_0():
+    """At 1 m/s the bay-averaged standing load is the moving model.
+
+    Measured 2e-9 (Q), 1.7e-5 (M1); at 20 m/s +0.18 % (Q), +0.16 % (M1).
+    """
+    sc = frequency.load_scenario("one_axle_uic60", _DISCRETE)
+    r = ds.run_standing_error(sc, [1.0], names=("Q", "M1"))
+    for n in ("Q", "M1"):
+        assert abs(r.cases["1"][n]["error_bay_average"]) < 1e-4, n
+    assert r.units == {"Q": "N", "M1": "N m"} and r.nharm == r.nharm_bay == 2
 
 
 def test_static_load_over_bay_closed_form():
@@ -94,6 +137,9 @@ def test_linearity_study_on_discrete_support(tmp_path, monkeypatch):
     monkeypatch.setattr(pipeline, "validate_linearity",
                         functools.partial(pipeline.validate_linearity,
                                           passage_fn=standin_passage))
+    # the standing-load error for two quantities only (its numbers: the tests above)
+    monkeypatch.setattr(ds, "run_standing_error",
+                        functools.partial(ds.run_standing_error, names=("Q", "M1")))
     out = tmp_path / "l"
     rc = main(["validate", "--study", "linearity", "--set", 'track.support="discrete"', "-o",
                str(out), "--speeds", "20", "--scales", "1", "64", "--passages", "2",

@@ -134,34 +134,40 @@ def test_frf_psd_figure_is_log_log_over_the_band():
 
 
 def test_validate_report_shows_the_standing_load_error(tmp_path):
-    """A discrete-support validate run: the standing-load error table, figure and JSON field.
+    """The standing-load error of a validate run: table, figure, caption in report.html.
 
-    Stand-in passages (no Exudyn); the frequency-domain study runs at the scenario's speed
-    (20 m/s; no linearity study, no ``standing_speeds``). Independent check of the numbers:
-    the sigma over a sleeper is eq. 2.10 of ``frequency.solve`` with the wheel there.
+    The report from a ``ValidationResult`` carrying a :class:`StandingErrorStudy` with set
+    numbers (the study's numbers: tests/test_linearity_discrete.py; the pipeline runs it with
+    every discrete-support case, tests/test_validation_pipeline.py).
     """
-    import json
-
     import frequency
-    from standin import standin_passage
-    from validation import pipeline
+    from validation import pipeline, report
+    from validation.discrete_standing import StandingErrorStudy
+    from validation.summary import ValidationResult
 
     sc = frequency.load_scenario("one_axle_uic60")
-    pipeline.validate(sc, tmp_path, support="discrete", discrete_passages=2, kind="serial",
-                      passage_fn=standin_passage, progress=False)
-    js = json.loads((tmp_path / "validation.json").read_text())
-    std = js["standing_error"]
-    assert std["speeds"] == [20.0] and std["units"]["M1"] == "N m" and std["wall_s"] > 0
-    e = std["cases"]["20"]["M1"]
-    ref = frequency.solve(pipeline._with_support(sc, "discrete")).quantities["M1"].sigma[0]
-    assert e["sleeper"] == pytest.approx(ref, rel=1e-9)
-    assert e["error_sleeper"] == pytest.approx(e["sleeper"] / e["moving"] - 1, rel=1e-12)
-    assert js["phases_s"]["standing-load error (FD)"] == pytest.approx(std["wall_s"])
-    page = check_report_html(tmp_path / "report.html", min_images=2)
+    cases = {}
+    for v, em in ((20.0, -0.1239), (40.0, -0.1212)):
+        m = 357.19 * v / 20
+        e = {"moving": m, "sleeper": m * (1 + em), "midspan": m * 1.067,
+             "bay_average": m * 1.0016}
+        cases[f"{v:g}"] = {"M1": {**e, **{f"error_{k}": e[k] / m - 1 for k in
+                                          ("sleeper", "midspan", "bay_average")}}}
+    std = StandingErrorStudy(speeds=[20.0, 40.0], quantities=["M1"], units={"M1": "N m"},
+                             cases=cases, nharm=2, nharm_bay=2, wall_s=3.2)
+    res = ValidationResult(scenario=pipeline._scenario_info(sc, "one_axle_uic60"),
+                           software={}, cases={}, acceptance=None, acceptance_case=True,
+                           warnings=None, wall_s=1.0, created_utc="2026-12-18T00:00:00Z",
+                           standing_error=std)
+    d = res.to_dict()
+    assert d["standing_error"]["units"] == {"M1": "N m"}
+    report.write(d, {}, tmp_path, figures=True, progress=False)
+    page = check_report_html(tmp_path / "report.html", min_images=1)
     text = page["text"]
     assert "Standing load on discrete support against the moving periodic model" in text
-    assert "error bay average [%]" in text and "| 20 | M1 | kN m |" in (
-        tmp_path / "report.md").read_text()
-    assert f"{100 * e['error_sleeper']:+.2f}" in text
+    assert "error bay average [%]" in text
+    md = (tmp_path / "report.md").read_text()
+    assert "| 20 | M1 | kN m | 0.3572 | 0.3129 | -12.39 | 0.3811 | +6.70 | 0.3578 | +0.16 |" in md
+    assert "| 40 | M1 | kN m |" in md and f"only: {fmt_seconds(3.2)}" in md
     assert (tmp_path / "standing_error.png").read_bytes()[:8] == PNG_MAGIC
     assert "Error of the sigma of eq. 2.10's standing load" in text  # the figure's caption
