@@ -123,7 +123,7 @@ def test_moving_reference_against_a_dense_grid():
     band = _quad.roughness_band(sc.roughness, sy.speed, sc.frequency.min_hz, sc.frequency.max_hz)
     m = (f >= band.lo_hz) & (f <= band.hi_hz)
     dense = np.sqrt(np.trapezoid((psd * st.mean_removal_weight(f, nwin, dt))[m], f[m]))
-    assert ref["sigma_fd"] == pytest.approx(dense, rel=5e-3)
+    assert ref["sigma_fd"] == pytest.approx(dense, rel=1e-3)  # measured 1.3e-4
     assert ref["static_load"]["Q0"] > 0 and ref["lines_sigma"] > 0
 
 
