@@ -3,10 +3,12 @@ from __future__ import annotations
 
 import argparse
 import shutil
+import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from railmbs_cli.common import (
+    EXIT_BAD_INPUT,
     EXIT_FAIL,
     EXIT_OK,
     EXIT_UNRESOLVED,
@@ -18,6 +20,22 @@ from railmbs_cli.common import (
 
 if TYPE_CHECKING:
     pass
+
+
+def _moving_lines(s: dict[str, Any]) -> list[str]:
+    """Discrete support: per speed the static load over the bay and Hertz against the model."""
+    lin = s["linearity"]
+    out = []
+    for i, m in enumerate(lin.get("moving") or []):
+        q = m["static_load"]
+        r = ", ".join(f"x{x:g} {lin['hertz_over_moving'][i][j]:.3f}"
+                      for j, x in enumerate(lin["scales"]))
+        out.append(f"  {m['speed']:g} m/s, against the moving periodic model: static Q "
+                   f"+-{100 * q['variation']:.2g} % over the bay (Hertz stiffness at Q0 "
+                   f"{q['k_lin'] / 1e9:.4g} MN/mm, bay mean / k_lin - 1 = "
+                   f"{q['k_hertz_mean_over_k_lin'] - 1:.1e}); lines TD/model "
+                   f"{m['td_lines_over_moving']:.3f}; sigma_Q Hertz/moving {r}")
+    return out
 
 
 def add_parser(sub: Subparsers) -> None:
@@ -45,7 +63,9 @@ def add_parser(sub: Subparsers) -> None:
                    "element length, track length, end zones); or all of them in one report")
     p.add_argument("--support", choices=("both", "continuous", "discrete", "scenario"),
                    default=None, help="cases to run (default: both for the acceptance case, "
-                   "the scenario's own support when SCENARIO is given)")
+                   "the scenario's own support when SCENARIO is given); with --study linearity "
+                   "the one support of the study (continuous, discrete or the scenario's; "
+                   "discrete: against the moving periodic model)")
     p.add_argument("--passages", type=int_at_least(2), default=None,
                    help="passages of the main ensemble (default: sized for +-1.5 %% on sigma_Q)")
     p.add_argument("--discrete-passages", type=int_at_least(2), default=None,
@@ -87,10 +107,19 @@ def run(args: argparse.Namespace) -> int:
                               progress=not args.no_progress, figures=not args.no_figures,
                               scenario_path=name)
     if args.study == "linearity":
+        if args.support == "both":
+            print("railmbs validate: --support both: the linearity study runs on one support "
+                  "(continuous, discrete or scenario)", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        if args.support in ("continuous", "discrete"):
+            sc = sc.model_copy(update={"track": sc.track.model_copy(
+                update={"support": args.support})})
         s = pipeline.validate_linearity(sc, out, speeds=args.speeds, scales=args.scales,
                                         passages=args.passages, flat=not args.no_flat, **kw)
         d = s.to_dict()  # the tables read the JSON-ready form (validation.json's content)
         print(tables.linearity_lines(d))
+        for line in _moving_lines(d):
+            print(line)
         print(tables.wall_line(s.wall_s, out))
         return EXIT_OK
     support = args.support or ("both" if args.scenario is None else "scenario")

@@ -127,7 +127,7 @@ def test_moving_reference_against_a_dense_grid():
     assert ref["static_load"]["Q0"] > 0 and ref["lines_sigma"] > 0
 
 
-def test_linearity_study_on_discrete_support(tmp_path, monkeypatch):
+def test_linearity_study_on_discrete_support(tmp_path, monkeypatch, capsys):
     """``railmbs validate --study linearity`` on discrete support (stand-in passages).
 
     Decision: Hertz/linear holds at x1 and fails at x64 (the stand-in clips Q at 0); the
@@ -141,10 +141,15 @@ def test_linearity_study_on_discrete_support(tmp_path, monkeypatch):
     monkeypatch.setattr(ds, "run_standing_error",
                         functools.partial(ds.run_standing_error, names=("Q", "M1")))
     out = tmp_path / "l"
-    rc = main(["validate", "--study", "linearity", "--set", 'track.support="discrete"', "-o",
+    assert main(["validate", "--study", "linearity", "--support", "both", "-o",
+                 str(out)]) == 2
+    assert "--support both" in capsys.readouterr().err
+    rc = main(["validate", "--study", "linearity", "--support", "discrete", "-o",
                str(out), "--speeds", "20", "--scales", "1", "64", "--passages", "2",
                "--no-flat", "--executor", "serial", "--no-progress"])
     assert rc == 0
+    console = capsys.readouterr().out
+    assert "20 m/s, against the moving periodic model: static Q +-0.29 % over the bay" in console
     js = json.loads((out / "validation.json").read_text())
     lin = js["linearity"]
     assert lin["support"] == "discrete" and "moving periodic" in lin["fd_reference"]
