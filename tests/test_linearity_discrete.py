@@ -70,7 +70,7 @@ def test_standing_error_vanishes_as_v_tends_to_0():
     r = ds.run_standing_error(sc, [1.0], names=("Q", "M1"))
     for n in ("Q", "M1"):
         assert abs(r.cases["1"][n]["error_bay_average"]) < 1e-4, n
-    assert r.units == {"Q": "N", "M1": "N m"} and r.nharm == r.nharm_bay == 2
+    assert r.units == {"Q": "N", "M1": "N m"} and r.nharm == r.nharm_bay == 1
 
 
 def test_static_load_over_bay_closed_form():
@@ -117,7 +117,7 @@ def test_moving_reference_against_a_dense_grid():
     ref = moving_reference(sc, nwin, dt)
     sy = mp.moving_system(sc)
     f = np.geomspace(0.5, 500.0, 900)
-    psd = mp.continuous(sy, sc.roughness, f, 2, ("Q",)).psd["Q"][:, 0]
+    psd = mp.continuous(sy, sc.roughness, f, 1, ("Q",)).psd["Q"][:, 0]
     from frequency import quadrature as _quad
 
     band = _quad.roughness_band(sc.roughness, sy.speed, sc.frequency.min_hz, sc.frequency.max_hz)
@@ -137,9 +137,6 @@ def test_linearity_study_on_discrete_support(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(pipeline, "validate_linearity",
                         functools.partial(pipeline.validate_linearity,
                                           passage_fn=standin_passage))
-    # the standing-load error for two quantities only (its numbers: the tests above)
-    monkeypatch.setattr(ds, "run_standing_error",
-                        functools.partial(ds.run_standing_error, names=("Q", "M1")))
     out = tmp_path / "l"
     assert main(["validate", "--study", "linearity", "--support", "both", "-o",
                  str(out)]) == 2

@@ -21,11 +21,12 @@ moving over the sleepers) are not part of these sigmas. Errors are variant / mov
 the linearity study, its ``validation.linearity_speeds`` (the speed axis of the
 linear-assumption map). It is frequency-domain only.
 
-Truncation: N = 2 for the moving model and for the bay average. Measured (one-axle UIC60, 20 and
-40 m/s): the moving sigmas change by < 2e-5 from N = 2 to 3, the bay averages by < 3e-5 from
-N = 2 to 6 (N = 6 costs ~10x). Cost (shared 2-core machine, load 3-6, before the speed-up of
-:mod:`frequency.moving_periodic` of issue 18 item 4): 2.6-11 s per speed, almost all of it in
-the Hill operator of the sigma quadratures; the standing solves take ~0.1 s.
+Truncation: N = 1 for the moving model and for the bay average. Measured (one-axle UIC60, 20 and
+40 m/s, every quantity and variant): the errors differ from those of N = 3 by <= 1.0e-4 (M1, a2;
+Q, v1 < 2e-7); N = 2 gives <= 1.6e-5 at ~11x the cost. Cost (shared 2-core machine at load 8,
+before the speed-up of :mod:`frequency.moving_periodic` of issue 18 item 4): 1 s per speed with
+N = 1, 11 s with N = 2, almost all of it in the Hill operator of the sigma quadratures; the
+standing solves take ~0.1 s.
 
 Compute here, plot in :func:`validation.plots.standing_error`, report in
 :mod:`validation.report`.
@@ -135,8 +136,8 @@ def _sigma(sy: Any, sc: Any, names: tuple[str, ...], nharm: int, table: Any,
 
 
 def run_standing_error(scenario: Any, speeds: Sequence[float],
-                       names: tuple[str, ...] = QUANTITIES, nharm: int = 2,
-                       nharm_bay: int = 2) -> StandingErrorStudy:
+                       names: tuple[str, ...] = QUANTITIES, nharm: int = 1,
+                       nharm_bay: int = 1) -> StandingErrorStudy:
     """Sigmas of the standing variants and of the moving model, and their relative errors.
 
     Parameters
@@ -189,8 +190,8 @@ def run_standing_error(scenario: Any, speeds: Sequence[float],
 
 
 def standing_error(scenario: Any, speeds: Sequence[float],
-                   names: tuple[str, ...] = QUANTITIES, nharm: int = 2,
-                   nharm_bay: int = 2) -> dict[str, Any]:
+                   names: tuple[str, ...] = QUANTITIES, nharm: int = 1,
+                   nharm_bay: int = 1) -> dict[str, Any]:
     """:func:`run_standing_error` as its JSON-ready mapping (``speeds``, ``cases``, ...)."""
     return run_standing_error(scenario, speeds, names, nharm, nharm_bay).to_dict()
 

@@ -67,9 +67,9 @@ __all__ = ["LinearityStudy", "run_linearity", "scenario_at", "moving_reference",
 GRIDS = ("sigma_linear", "sigma_hertz", "hertz_over_linear", "linear_over_fd", "loss_fraction",
          "loss_gaussian", "skewness", "peak_factor", "sigma_fd", "sigma_moving",
          "hertz_over_moving", "linear_over_moving")
-#: truncation N of the moving model's continuous part in the study (module
-#: :mod:`validation.discrete_standing`: sigmas within 2e-5 of N = 3)
-NHARM = 2
+#: truncation N of the moving model's continuous part in the study (one-axle UIC60, 20 and
+#: 40 m/s: sigma_Q of N = 1 within 1e-6 of N = 3; :mod:`validation.discrete_standing`)
+NHARM = 1
 
 
 @dataclass
