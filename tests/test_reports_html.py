@@ -171,3 +171,15 @@ def test_validate_report_shows_the_standing_load_error(tmp_path):
     assert "| 40 | M1 | kN m |" in md and f"only: {fmt_seconds(3.2)}" in md
     assert (tmp_path / "standing_error.png").read_bytes()[:8] == PNG_MAGIC
     assert "Error of the sigma of eq. 2.10's standing load" in text  # the figure's caption
+    # the figure: a panel per variant, a bar per quantity and speed with the error in %
+    import matplotlib.pyplot as plt
+
+    from validation import plots
+
+    fig = plots.standing_error(d["standing_error"])
+    assert [ax.get_title() for ax in fig.axes] == [
+        "standing load, wheel over a sleeper", "standing load, wheel mid-span",
+        "standing load, PSD averaged over the bay"]
+    heights = [b.get_height() for b in fig.axes[0].patches]
+    assert heights == pytest.approx([-12.39, -12.12])
+    plt.close(fig)

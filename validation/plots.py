@@ -154,21 +154,30 @@ def linearity_curves(study: dict) -> Figure:
 def standing_error(result: dict) -> Figure:
     """Error of each standing-load variant of eq. 2.10 against the moving periodic model [%].
 
-    ``result`` is :func:`validation.discrete_standing.standing_error`'s: per speed [m/s] and
-    quantity the sigma error over a sleeper, mid-span and averaged over the bay.
+    ``result`` is :meth:`validation.discrete_standing.StandingErrorStudy.to_dict`'s: per speed
+    [m/s] and quantity the sigma error over a sleeper, mid-span and averaged over the bay. One
+    panel per variant (own scale: the bay average is much closer), bars per quantity, one per
+    speed.
     """
     speeds = result["speeds"]
     names = list(next(iter(result["cases"].values())))
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6), sharey=True)
+    x = np.arange(len(names))
+    width = 0.8 / len(speeds)
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    titles = {"sleeper": "wheel over a sleeper", "midspan": "wheel mid-span",
+              "bay_average": "PSD averaged over the bay"}
     for ax, k in zip(axes, ("sleeper", "midspan", "bay_average")):
-        for n in names:
-            e = [100 * result["cases"][f"{v:g}"][n][f"error_{k}"] for v in speeds]
-            ax.plot(speeds, e, marker="o", label=n)
-        ax.axhline(0.0, color="k", lw=0.5)
-        ax.set_title(f"standing load {k.replace('_', ' ')}")
-        ax.set_xlabel("speed v [m/s]")
-    axes[0].set_ylabel("sigma error against the moving model [%]")
-    axes[-1].legend(fontsize=7, loc="best")
+        for i, v in enumerate(speeds):
+            e = [100 * result["cases"][f"{v:g}"][n][f"error_{k}"] for n in names]
+            ax.bar(x + (i - 0.5 * (len(speeds) - 1)) * width, e, width, color=f"C{i}",
+                   label=f"{v:g} m/s")
+        ax.axhline(0.0, color="k", lw=0.6)
+        ax.set_xticks(x, names)
+        ax.set_title(f"standing load, {titles[k]}", fontsize=10)
+        ax.set_xlabel("quantity under the leading wheel")
+        ax.grid(True, axis="y", alpha=0.3)
+    axes[0].set_ylabel("sigma standing / moving - 1 [%]")
+    axes[-1].legend(fontsize=7, title="speed", title_fontsize=7)
     fig.tight_layout()
     return fig
 

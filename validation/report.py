@@ -62,9 +62,9 @@ _CAPTIONS = {
     "validity_map": "Validity of linear theory: sigma_Q Hertz / linear - 1 over speed and "
                     "roughness amplitude factor",
     "standing_error": "Error of the sigma of eq. 2.10's standing load on discrete support "
-                      "against the moving periodic model, per quantity, over the speed: wheel "
+                      "against the moving periodic model, per quantity (bars: speeds): wheel "
                       "over a sleeper, mid-span, and the PSD averaged over the positions in "
-                      "the bay",
+                      "the bay (own scale)",
     "linearity_moving": "Discrete support: sigma_Q of the Hertz and linear passages against "
                         "the moving periodic model (continuous part and sleeper-passing lines) "
                         "and Hertz against linear on the same profiles, over the roughness "
