@@ -171,3 +171,16 @@ def test_linearity_study_on_discrete_support(tmp_path, monkeypatch, capsys):
         assert item in text, item
     for f in ("validity_map.png", "linearity.png", "linearity_moving.png", "standing_error.png"):
         assert (out / f).is_file(), f
+
+
+def test_study_speeds_and_bad_standing_speeds(capsys):
+    """Speeds of the standing-load error in a validate run; a bad speed is one line, exit 2."""
+    sc = frequency.load_scenario("one_axle_uic60")
+    assert ds.study_speeds(sc) == [20.0]
+    assert ds.study_speeds(sc, linearity=True) == [10.0, 20.0, 30.0]
+    sc2 = frequency.load_scenario("one_axle_uic60", ["validation.standing_speeds=[40.0, 8.0]"])
+    assert ds.study_speeds(sc2, linearity=True) == [8.0, 40.0]
+    rc = main(["validate", "--set", "validation.standing_speeds=[-1.0]", "-o", "unused"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1
+    assert "validation.standing_speeds" in err[0] and "-1.0" in err[0] and "[m/s]" in err[0]

@@ -1,7 +1,7 @@
 """``[validation]`` section: Monte-Carlo ensembles against eq. 2.10 (``railmbs validate``)."""
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -57,7 +57,7 @@ class ValidationSection(BaseModel):
         3, ge=1, description="passages per point of the linearity study [-]")
     wheel_flat_length: float = Field(
         0.05, gt=0, description="length of the wheel flat of the linearity study [m]")
-    standing_speeds: list[float] | None = Field(
+    standing_speeds: list[Annotated[float, Field(gt=0)]] | None = Field(
         None, min_length=1,
         description="speeds of the standing-load error on discrete support against the moving "
         "periodic model (run with every discrete-support case); default: the scenario's speed, "
