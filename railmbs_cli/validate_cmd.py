@@ -22,6 +22,26 @@ if TYPE_CHECKING:
     pass
 
 
+def _standing_lines(s: dict[str, Any]) -> list[str]:
+    """Per speed: the range of eq. 2.10's standing-load sigma error against the moving model."""
+    std = s.get("standing_error")
+    if not std:
+        return []
+    out = ["standing load on discrete support against the moving periodic model (sigma, "
+           "leading wheel; lowest .. highest error over the quantities):"]
+    for v in std["speeds"]:
+        c = std["cases"][f"{v:g}"]
+        parts = []
+        for k, label in (("sleeper", "over a sleeper"), ("midspan", "mid-span"),
+                         ("bay_average", "bay average")):
+            lo = min(c, key=lambda n: c[n][f"error_{k}"])
+            hi = max(c, key=lambda n: c[n][f"error_{k}"])
+            parts.append(f"{label} {lo} {100 * c[lo][f'error_{k}']:+.2f} % .. "
+                         f"{hi} {100 * c[hi][f'error_{k}']:+.2f} %")
+        out.append(f"  {v:g} m/s: " + "; ".join(parts))
+    return out
+
+
 def _moving_lines(s: dict[str, Any]) -> list[str]:
     """Discrete support: per speed the static load over the bay and Hertz against the model."""
     lin = s["linearity"]
@@ -118,7 +138,7 @@ def run(args: argparse.Namespace) -> int:
                                         passages=args.passages, flat=not args.no_flat, **kw)
         d = s.to_dict()  # the tables read the JSON-ready form (validation.json's content)
         print(tables.linearity_lines(d))
-        for line in _moving_lines(d):
+        for line in _moving_lines(d) + _standing_lines(d):
             print(line)
         print(tables.wall_line(s.wall_s, out))
         return EXIT_OK
@@ -129,6 +149,8 @@ def run(args: argparse.Namespace) -> int:
                           numerics=args.study in ("numerics", "all"), **kw)
     d = s.to_dict()  # the tables read the JSON-ready form (validation.json's content)
     print(tables.validate_tables(d))
+    for line in _standing_lines(d):
+        print(line)
     print(tables.wall_line(s.wall_s, out))
     _print_phases(d)
     acc = s.acceptance

@@ -163,6 +163,10 @@ def test_linearity_study_on_discrete_support(tmp_path, monkeypatch, capsys):
     assert mv["td_lines_over_moving"] == 0.0  # the stand-in carries no lines
     std = js["standing_error"]
     assert std["speeds"] == [20.0] and std["cases"]["20"]["M1"]["error_sleeper"] < -0.05
+    from railmbs_cli.validate_cmd import _standing_lines
+
+    lines = _standing_lines(js)
+    assert len(lines) == 2 and lines[1].startswith("  20 m/s: over a sleeper M1 -12.")
     page = check_report_html(out / "report.html", min_images=4)
     text = page["text"]
     for item in ("Hertz/moving", "variation +- [%]", "k_Hertz min .. max [MN/mm]",
