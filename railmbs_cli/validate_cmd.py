@@ -66,8 +66,11 @@ def add_parser(sub: Subparsers) -> None:
         "the frequency-domain prediction (same realisation and statistically) and write "
         "validation.json, report.md, report.html and PNG figures. Without SCENARIO: the "
         "acceptance case (one-axle vehicle, one_axle_uic60, linear contact, continuous and "
-        "discrete support). Finished passages are kept under OUT/passages/ and reused when the "
-        "command is run again (an interrupted run resumes).",
+        "discrete support). With a discrete-support case (and the linearity study on discrete "
+        "support) the report also gives the error of eq. 2.10's standing load against the "
+        "moving periodic model (frequency domain only; validation.standing_speeds). Finished "
+        "passages are kept under OUT/passages/ and reused when the command is run again (an "
+        "interrupted run resumes).",
     )
     p.add_argument("scenario", nargs="?", default=None,
                    help="scenario TOML file or bundled name (default: the acceptance case "
