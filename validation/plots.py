@@ -14,7 +14,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-__all__ = ["psd_overlay", "time_overlay", "sigma_bars", "validity_map", "linearity_curves"]
+__all__ = ["psd_overlay", "time_overlay", "sigma_bars", "validity_map", "linearity_curves",
+           "standing_error", "moving_ratios"]
 
 _LABEL = {"Q": "Q [N]", "Q1": "Q1 [N]", "Q2": "Q2 [N]", "v1": "v1 [m]", "v2": "v2 [m]",
           "z": "z [m]", "M1": "M1 [N m]", "a2": "a2 [m/s^2]"}
@@ -153,20 +154,59 @@ def linearity_curves(study: dict) -> Figure:
 def standing_error(result: dict) -> Figure:
     """Error of each standing-load variant of eq. 2.10 against the moving periodic model [%].
 
-    ``result`` is :func:`validation.discrete_standing.standing_error`'s: per speed [m/s] and
-    quantity the sigma error over a sleeper, mid-span and averaged over the bay.
+    ``result`` is :meth:`validation.discrete_standing.StandingErrorStudy.to_dict`'s: per speed
+    [m/s] and quantity the sigma error over a sleeper, mid-span and averaged over the bay. One
+    panel per variant (own scale: the bay average is much closer), bars per quantity, one per
+    speed.
     """
     speeds = result["speeds"]
     names = list(next(iter(result["cases"].values())))
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6), sharey=True)
+    x = np.arange(len(names))
+    width = 0.8 / len(speeds)
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    titles = {"sleeper": "wheel over a sleeper", "midspan": "wheel mid-span",
+              "bay_average": "PSD averaged over the bay"}
     for ax, k in zip(axes, ("sleeper", "midspan", "bay_average")):
-        for n in names:
-            e = [100 * result["cases"][f"{v:g}"][n][f"error_{k}"] for v in speeds]
-            ax.plot(speeds, e, marker="o", label=n)
-        ax.axhline(0.0, color="k", lw=0.5)
-        ax.set_title(f"standing load {k.replace('_', ' ')}")
-        ax.set_xlabel("speed v [m/s]")
-    axes[0].set_ylabel("sigma error against the moving model [%]")
-    axes[-1].legend(fontsize=7, loc="best")
+        for i, v in enumerate(speeds):
+            e = [100 * result["cases"][f"{v:g}"][n][f"error_{k}"] for n in names]
+            ax.bar(x + (i - 0.5 * (len(speeds) - 1)) * width, e, width, color=f"C{i}",
+                   label=f"{v:g} m/s")
+        ax.axhline(0.0, color="k", lw=0.6)
+        ax.set_xticks(x, names)
+        ax.set_title(f"standing load, {titles[k]}", fontsize=10)
+        ax.set_xlabel("quantity under the leading wheel")
+        ax.grid(True, axis="y", alpha=0.3)
+    axes[0].set_ylabel("sigma standing / moving - 1 [%]")
+    axes[-1].legend(fontsize=7, title="speed", title_fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def moving_ratios(study: dict) -> Figure:
+    """Discrete support: sigma_Q of Hertz and linear passages against the moving periodic model.
+
+    Per speed over the amplitude factor: Hertz / linear (paired, the decision), Hertz / moving
+    and linear / moving (``sigma_moving``: continuous part and lines); the static-load variation
+    over the bay in the legend.
+    """
+    scales = np.array(study["scales"], dtype=float)
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8), sharey=True)
+    keys = (("hertz_over_linear", "Hertz / linear (paired)"),
+            ("hertz_over_moving", "Hertz TD / moving model"),
+            ("linear_over_moving", "linear TD / moving model"))
+    for i, v in enumerate(study["speeds"]):
+        var = study["moving"][i]["static_load"]["variation"] if study.get("moving") else None
+        lab = f"{v:g} m/s" + (f" (static Q +-{100 * var:.2g} % over the bay)" if var else "")
+        for ax, (k, _) in zip(axes, keys):
+            ax.semilogx(scales, study[k][i], "o-", label=lab)
+    tol = study["tolerance"]
+    for ax, (_, title) in zip(axes, keys):
+        ax.axhspan(1 - tol, 1 + tol, color="0.9", zorder=0)
+        ax.axhline(1.0, color="k", lw=0.6)
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel("roughness amplitude factor [-]")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel("sigma_Q ratio [-] (grey: validity tolerance)")
+    axes[-1].legend(fontsize=7)
     fig.tight_layout()
     return fig
