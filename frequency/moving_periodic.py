@@ -516,11 +516,13 @@ def _operators_all_rows(sy: MovingSystem, om: np.ndarray, nharm: int,
 def _wheel_blocks(sy: MovingSystem, omega_n: np.ndarray) -> np.ndarray:
     """alpha_w(Omega_n) + diag(1/k_lin), shape omega_n.shape + (p, p) [m/N].
 
-    The free vehicle is singular at 0 Hz: sideband frequencies within 1e-9 w_s of 0 are moved
-    to that distance (the wheel then carries no force at that sideband).
+    The free vehicle is singular at 0 Hz: sideband frequencies within 1e-6 w_s of 0 are moved
+    to that distance (the wheel then carries no force at that sideband: its receptance there,
+    about 1/(omega^2 m) > 1e3 m/N, exceeds the track's by more than 1e10). Closer, the dynamic
+    stiffness of the free vehicle is singular in double precision (1e-9 w_s failed at 5 m/s).
     """
     w = np.asarray(omega_n, dtype=float)
-    tiny = 1e-9 * max(sy.passing, 1.0)
+    tiny = 1e-6 * max(sy.passing, 1.0)
     w = np.where(np.abs(w) < tiny, np.where(w < 0, -tiny, tiny), w)
     aw = _vehicle.wheel_receptance(sy.vehicle, w.ravel())
     aw = _coupling.wheel_contact_compliance(aw, sy.k_lin)

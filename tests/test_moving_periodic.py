@@ -243,3 +243,21 @@ def test_two_axle_lines_converged_time_domain():
     for name, tol in (("Q", 0.03), ("Q1", 1e-3), ("M1", 1e-3), ("Q2", 1e-3), ("a2", 1e-3)):
         td = passing_lines(res.t[w], res.wheel[name][w], v / D, 4)
         np.testing.assert_allclose(td, r.amplitudes(name, 4), rtol=tol, err_msg=name)
+
+
+def test_lines_at_low_speed_do_not_hit_the_free_vehicle_singularity():
+    """At 5 m/s the n = 0 sideband (0 Hz, where the free vehicle is singular) failed to solve.
+
+    The lines must be finite there and lie between those at 4.9 and 5.1 m/s (smooth in speed:
+    no resonance of the one-axle vehicle on this track near 8.3 Hz passing frequency), and the
+    mean contact force stays the static load.
+    """
+    amp = {}
+    for v in (4.9, 5.0, 5.1):
+        sy = mp.moving_system(_discrete(), v)
+        r = mp.lines(sy, 6)
+        amp[v] = r.amplitudes("Q", 3)[:, 0]
+        np.testing.assert_allclose(r.mean("Q"), sy.static_loads, rtol=1e-12)
+    assert np.all(np.isfinite(amp[5.0]))
+    lo, hi = np.minimum(amp[4.9], amp[5.1]), np.maximum(amp[4.9], amp[5.1])
+    assert np.all((amp[5.0] >= lo * 0.999) & (amp[5.0] <= hi * 1.001)), amp
