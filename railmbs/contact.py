@@ -29,17 +29,24 @@ linearly in t from the plan's table at t_n = n h (user functions are called at t
 Sliding node set (performance). Exudyn hands a Python user function its object's coordinates
 as Python lists, so the cost of a call grows with the object's size (measured ~0.1 us per
 coordinate and call, i.e. ~60 us for a contact object spanning a 60 m rail, far more than the
-contact law). The rail therefore has one Exudyn node per FE node and the whole train has one
-contact object over [vehicle node, three rail nodes per wheel]: the nodes e_j, e_j + 1, e_j + 2 of
-the element e_j under wheel j when the step starts (the third node serves the look-ahead of the
-averaged Jacobian, at most one element). When a wheel enters the next element, the pre-step
-function of :mod:`railmbs.simulate` gives the object its new nodes (``nodeNumbers``, then
-``AssembleLTGLists``: ~3 us; Exudyn accepts it between steps, the Jacobian is assembled from
-triplets every update). One Python call per evaluation serves the whole train, on N + 6 p
-coordinates (34 for four wheels on the 10-DOF vehicle).
+contact law). The rail therefore has small Exudyn nodes and the whole train has one contact
+object over [vehicle node, the rail nodes holding the FE nodes e_j, e_j + 1, e_j + 2 of the element
+e_j under each wheel j when the step starts] (the third FE node serves the look-ahead of the
+averaged Jacobian, at most one element). An Exudyn rail node holds ``block`` consecutive FE nodes
+(:data:`railmbs.model.RAIL_BLOCK`): with one FE node per Exudyn node, Exudyn's per-node work in
+every residual (gathering the track object's coordinates node by node) was ~20 % of the cost of
+a step of the whole model without contact; blocks of 4 cut the step of the 10-DOF car on 60 m by
+~10 % (same numbers, bitwise), for 2 blocks (16 coordinates) instead of 3 nodes (6) per wheel
+in the contact object. When a wheel enters the next element,
+the pre-step function of :mod:`railmbs.simulate` gives the object its new nodes
+(``nodeNumbers``, then ``AssembleLTGLists``: ~3 us; Exudyn accepts it between steps, the Jacobian
+is assembled from triplets every update). One Python call per evaluation serves the whole train,
+on N + 4 p ``block`` coordinates (74 for four wheels on the 10-DOF vehicle, N + 6 p = 34 with
+``block = 1``).
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any, Protocol
 
@@ -88,19 +95,24 @@ class MovingContact:
     local : bool, optional
         Include the element's local compliance under the load (default; False: the bare
         interpolated deflection, as before issue 11).
+    exu : module, optional
+        The exudyn module (for the Jacobian's MatrixContainer).
+    block : int, optional
+        FE nodes per Exudyn rail node (:data:`railmbs.model.RAIL_BLOCK`; 1: one node each).
 
     Attributes
     ----------
     nodes : list of int
-        Rail FE node indices (sorted) the contact object spans now (3 p of them).
+        Rail node indices (sorted) the contact object spans now: FE nodes for ``block = 1``
+        (3 p of them), else blocks of ``block`` consecutive FE nodes (2 p of them).
     loc : dict
-        Rail node index -> local index of its deflection coordinate in the contact object.
+        Rail FE node index -> local index of its deflection coordinate in the contact object.
     n : int
-        Coordinates of the contact object, N + 6 p.
+        Coordinates of the contact object, N + 6 p (``block = 1``) or N + 4 p ``block``.
     """
 
     def __init__(self, plan: PassagePlan, track: TrackModel, wheel_dofs: np.ndarray,
-                 n_vehicle: int, local: bool = True, exu: Any = None) -> None:
+                 n_vehicle: int, local: bool = True, exu: Any = None, block: int = 1) -> None:
         self.x0 = np.asarray(plan.x0, dtype=float)
         self.speed = float(plan.speed)
         self.moving = False  # False: static solve (speed 0, r at t = 0)
@@ -129,40 +141,69 @@ class MovingContact:
         self.c_tab = (local_compliance(rail, self.le, np.linspace(0.0, 1.0, self.n_ctab + 1))
                       if local and rail is not None else np.zeros(self.n_ctab + 1))
         self.n_nodes = self.n_el + 1
-        if self.n_nodes < 3 * self.p:
+        self.block = int(block)
+        if self.block < 1:
+            raise ValueError(f"contact: block = {block} FE nodes per rail node, must be >= 1")
+        self.n_blocks = -(-self.n_nodes // self.block)
+        # rail nodes per wheel: the FE nodes e, e + 1, e + 2 lie in 3 single nodes or 2 blocks
+        self.per_wheel = 3 if self.block == 1 else 2
+        if self.n_blocks - (1 if self.n_nodes % self.block else 0) < self.per_wheel * self.p:
             raise ValueError("contact: the rail has fewer than 3 nodes per wheel")
-        self.n = self.nv + 6 * self.p
+        self.n = self.nv + 2 * self.block * self.per_wheel * self.p
+        self._zero = [0.0] * self.n
         self.loc: dict[int, int] = {}
         self.nodes: list[int] = []
         self._base: tuple[int, ...] | None = None
+        self._t_next = -math.inf  # no wheel changes its element before this time [s]
+        self._t_margin = 2.0 * float(plan.h)
         self._prepare_scalars()
         self.follow(0.0)
 
     def follow(self, t: float) -> bool:
         """Rail nodes of the elements under the wheels at time t; True if they changed.
 
-        Wheel j needs the nodes e_j, e_j + 1 (its element) and e_j + 2 (the look-ahead of the
-        averaged Jacobian); overlapping sets are padded with unused nodes to keep 3 p nodes.
-        ``loc`` is updated in place (the user functions hold it).
+        Wheel j needs the FE nodes e_j, e_j + 1 (its element) and e_j + 2 (the look-ahead of the
+        averaged Jacobian), i.e. 3 rail nodes (``block = 1``) or the 2 blocks holding them;
+        overlapping sets are padded with unused rail nodes to keep the same number. ``loc`` is
+        updated in place (the user functions hold it). While moving, the call returns at once
+        until ``2 h`` before the first wheel reaches the next element (the wheel positions are
+        known in advance), so a call per step costs almost nothing.
         """
+        if self.moving and t < self._t_next:
+            return False
         vt = self.speed * t if self.moving else 0.0
         top = self.n_nodes - 3
         elems = []
+        t_next = math.inf
         for x0 in self._x0:
             e = int((x0 + vt) * self.inv_le)
-            elems.append(0 if e < 0 else (top if e > top else e))
+            e = 0 if e < 0 else (top if e > top else e)
+            elems.append(e)
+            if self.speed > 0.0 and e < top:
+                t_next = min(t_next, ((e + 1) * self.le - x0) / self.speed)
+        self._t_next = t_next - self._t_margin if self.moving else -math.inf
         base = tuple(elems)
         if base == self._base:
             return False
         self._base = base
+        m = self.block
         need: set[int] = set()
         for e in base:
-            need.update((e, e + 1, e + 2))
-        free = (i for i in range(self.n_nodes) if i not in need)
-        nodes = sorted(list(need) + [next(free) for _ in range(3 * self.p - len(need))])
+            need.update((e // m, (e + 2) // m) if m > 1 else (e, e + 1, e + 2))
+        full = self.n_blocks - (1 if self.n_nodes % m else 0)  # padding: full blocks only
+        free = (i for i in range(full) if i not in need)
+        nodes = sorted(list(need) + [next(free)
+                                     for _ in range(self.per_wheel * self.p - len(need))])
         self.nodes = nodes
         self.loc.clear()
-        self.loc.update({g: self.nv + 2 * i for i, g in enumerate(nodes)})
+        o = self.nv
+        for b in nodes:
+            for g in range(m * b, min(m * b + m, self.n_nodes)):
+                self.loc[g] = o
+                o += 2
+        if o != self.n:  # a partial last block: another size
+            self.n = o
+            self._zero = [0.0] * o
         return True
 
     # ----------------------------------------------------------------------------- kinematics
@@ -292,7 +333,7 @@ class MovingContact:
         Written out for speed (one closure, locals only, ~2 us per wheel and call): the same
         kinematics and law as :meth:`_wheel`.
         """
-        loc, n = self.loc, self.n
+        loc = self.loc
         wheels = list(zip(self._x0, self._wz, self._kH, self._kl, self._Q0, self._p0,
                           range(self.p)))
         (c00, c01, c02, c03), (_, c11, c12, c13), (_, c21, c22, c23), (_, c31, c32, c33) = \
@@ -300,13 +341,12 @@ class MovingContact:
         inv_le, last, v, linear = self.inv_le, self.n_el - 1, self.speed, self.linear
         rough, stat = self._rough_list, self
         ct, nct = self._ct, self.n_ctab
-        zero = [0.0] * n
         memo: list[Any] = [None, None]  # roughness of the last t (Newton calls again at the same t)
 
         def force(mbs: Any, t: float, itemNumber: int, q: Coordinates, q_t: Coordinates
                   ) -> list[float]:
             stat.calls_force += 1
-            out = zero[:]  # a list: item updates cost a fraction of numpy's
+            out = stat._zero[:]  # a list: item updates cost a fraction of numpy's
             if memo[0] == t and stat.moving:
                 r = memo[1]
             else:
@@ -358,7 +398,7 @@ class MovingContact:
         wheels will pass until the next requested update, x .. x + jac_span, instead of taken at x
         only: the stored Jacobian then stays a good iteration matrix for the whole interval.
         """
-        loc, n = self.loc, self.n
+        loc = self.loc
 
         def jacobian(mbs: Any, t: float, itemNumber: int, q: Coordinates, q_t: Coordinates,
                      fODE2: float, fODE2_t: float) -> Any:
@@ -389,6 +429,6 @@ class MovingContact:
             trip = [(a, c, v) for (a, c), v in acc.items() if v != 0.0]
             arr = np.array(trip, dtype=float) if trip else np.zeros((0, 3))
             mc = self._exu.MatrixContainer()
-            mc.SetWithSparseMatrixCSR(n, n, arr, useDenseMatrix=False)
+            mc.SetWithSparseMatrixCSR(self.n, self.n, arr, useDenseMatrix=False)
             return mc
         return jacobian

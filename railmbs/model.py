@@ -6,9 +6,9 @@ With :mod:`railmbs.simulate` the only module that touches Exudyn objects. Three 
 1. **vehicle** over one ``NodeGenericODE2`` with the N DOFs of
    :func:`frequency.vehicle.train_matrices` (the same M, K, B as the frequency domain, gravity as
    ``forceVector``);
-2. **track** over the rail nodes (one per FE node, 2 coordinates) and the sleeper-layer node, with
-   the sparse M, K, D of :func:`railmbs.track_assembly.build_track`;
-3. **contact**: one object over [vehicle node, three rail nodes per wheel] with the Python force
+2. **track** over the rail nodes (``RAIL_BLOCK`` FE nodes of 2 coordinates each) and the
+   sleeper-layer node, with the sparse M, K, D of :func:`railmbs.track_assembly.build_track`;
+3. **contact**: one object over [vehicle node, two rail nodes per wheel] with the Python force
    and Jacobian user functions of :class:`railmbs.contact.MovingContact` (empty mass and
    stiffness); its rail nodes follow the wheels (:meth:`BuiltModel.follow`).
 
@@ -36,7 +36,13 @@ if TYPE_CHECKING:
     from railmbs.plan import PassagePlan
 
 __all__ = ["BuiltModel", "build_model", "static_guess", "newton_absolute_tolerance",
-           "cached_model"]
+           "cached_model", "RAIL_BLOCK"]
+
+#: FE nodes per Exudyn rail node (2 coordinates each): Exudyn gathers an object's coordinates
+#: node by node in every residual, so fewer, larger nodes make the track object cheaper; the
+#: contact object spans 2 blocks per wheel (:class:`railmbs.contact.MovingContact`). The system's
+#: coordinates and their order are the same for any block size.
+RAIL_BLOCK = 4
 
 
 @dataclass
@@ -49,11 +55,18 @@ class BuiltModel:
     track : TrackModel
     contact : MovingContact or None (``floor=True``)
     nodes : dict
-        ``vehicle``, ``rail``, ``sleeper`` node numbers.
+        ``vehicle``, ``rail`` (the first rail node), ``sleeper`` node numbers.
     n_vehicle : int
         Vehicle DOFs N.
     q_guess : ndarray
         Linearised static solution over [vehicle, rail, sleeper] coordinates [m, rad].
+    contact_object : int
+        Exudyn object number of the contact object (-1: floor model).
+    rail_node_numbers : list
+        Exudyn rail node numbers, each over ``block`` consecutive FE nodes (the last one may
+        hold fewer).
+    block : int
+        FE nodes per Exudyn rail node.
     """
 
     SC: Any  # exudyn handles; its stubs are wrong in places (GetODE2Coordinates -> ndarray)
@@ -65,6 +78,7 @@ class BuiltModel:
     q_guess: np.ndarray
     contact_object: int = -1
     rail_node_numbers: list[Any] = field(default_factory=list)
+    block: int = 1
 
     def contact_nodes(self) -> list[Any]:
         """Exudyn node numbers of the contact object: vehicle node, then its rail nodes."""
@@ -88,6 +102,12 @@ class BuiltModel:
     def n_coords(self) -> int:
         """Total number of ODE2 coordinates."""
         return self.n_vehicle + self.track.n_coords
+
+
+def _rail_slices(N: int, n_rail: int, block: int) -> list[tuple[int, int]]:
+    """Global coordinate ranges [a, b) of the rail nodes, ``block`` FE nodes (2 coords) each."""
+    step = 2 * block
+    return [(N + a, N + min(a + step, n_rail)) for a in range(0, n_rail, step)]
 
 
 def _sparse_container(exu: Any, A: sp.csr_matrix) -> Any:
@@ -172,7 +192,7 @@ def build_model(scenario: Scenario, plan: PassagePlan, floor: bool = False) -> B
 
     nr = track.n_rail
     n_veh = node(q0[:N])
-    rail_nodes = [node(q0[N + 2 * i:N + 2 * i + 2]) for i in range(nr // 2)]
+    rail_nodes = [node(q0[a:b]) for a, b in _rail_slices(N, nr, RAIL_BLOCK)]
     n_sl = node(q0[N + nr:])
 
     def empty_jac(n: int) -> JacobianFunction:
@@ -203,9 +223,10 @@ def build_model(scenario: Scenario, plan: PassagePlan, floor: bool = False) -> B
     mc: MovingContact | None = None
     bm = BuiltModel(SC=SC, mbs=mbs, track=track, contact=None,
                     nodes={"vehicle": n_veh, "rail": rail_nodes[0], "sleeper": n_sl},
-                    n_vehicle=N, q_guess=q0, rail_node_numbers=rail_nodes)
+                    n_vehicle=N, q_guess=q0, rail_node_numbers=rail_nodes, block=RAIL_BLOCK)
     if not floor:
-        mc = MovingContact(plan, track, vm.wheel_dofs, N, local=plan.local_compliance, exu=exu)
+        mc = MovingContact(plan, track, vm.wheel_dofs, N, local=plan.local_compliance, exu=exu,
+                           block=RAIL_BLOCK)
         bm.contact = mc
         nc = mc.n
         bm.contact_object = mbs.AddObject(ObjectGenericODE2(
@@ -252,13 +273,13 @@ def cached_model(scenario: Scenario, plan: PassagePlan, floor: bool = False) -> 
     q0 = static_guess(plan, bm.track, floor)
     mbs, N, nr = bm.mbs, bm.n_vehicle, bm.track.n_rail
     mbs.SetNodeParameter(bm.nodes["vehicle"], "initialCoordinates", q0[:N].tolist())
-    for i, nd in enumerate(bm.rail_node_numbers):
-        mbs.SetNodeParameter(nd, "initialCoordinates", q0[N + 2 * i:N + 2 * i + 2].tolist())
+    for nd, (a, b) in zip(bm.rail_node_numbers, _rail_slices(N, nr, bm.block)):
+        mbs.SetNodeParameter(nd, "initialCoordinates", q0[a:b].tolist())
     mbs.SetNodeParameter(bm.nodes["sleeper"], "initialCoordinates", q0[N + nr:].tolist())
     bm.q_guess = q0
     if not floor:
         mc = MovingContact(plan, bm.track, plan.vehicle.wheel_dofs, N,
-                           local=plan.local_compliance)
+                           local=plan.local_compliance, block=bm.block)
         mc._exu = exu
         bm.contact = mc
         mbs.SetObjectParameter(bm.contact_object, "nodeNumbers", bm.contact_nodes())
