@@ -16,7 +16,11 @@ settings otherwise (mesh: 20 elements per bending wavelength at f_max, 0.1 m her
 ``--profile`` adds a cProfile of case (b) (where the wall time goes: Exudyn's solver vs the
 Python user functions).
 
-Run: ``python benchmarks/bench_td.py [--profile] [--repeat 2]``.
+Model and floor are run interleaved (same machine load), best of ``--repeat``; the rates are
+given per wall second and per process CPU second (steadier on a shared machine), with the load
+average.
+
+Run: ``python benchmarks/bench_td.py [--profile] [--repeat 2] [--cases b]``.
 """
 from __future__ import annotations
 
@@ -24,6 +28,7 @@ import argparse
 import copy
 import cProfile
 import io
+import os
 import pstats
 import sys
 
@@ -53,24 +58,38 @@ def case(vehicle: str, length: float, element_length: float | None = None):
     return scenario_from_dict(d, source=f"bench {vehicle} {length} m")
 
 
-def measure(sc, floor: bool, repeat: int) -> dict:
-    """Best of ``repeat`` runs of the passage (no output recording); returns figures."""
-    from railmbs.plan import make_plan
+def _run(sc, plan, floor: bool) -> dict:
     from railmbs.simulate import run_passage
 
-    plan = make_plan(sc)
-    best = None
-    for _ in range(repeat):
-        r = run_passage(sc, plan, floor=floor, record=False)
-        if best is None or r["wall_dynamic"] < best["wall_dynamic"]:
-            best = r
-    bm = best["model"]
+    r = run_passage(sc, plan, floor=floor, record=False)
+    bm = r["model"]
     return {
-        "dof": bm.n_coords, "steps": best["steps"], "sim": plan.end_time, "le": plan.le,
-        "rate": plan.end_time / best["wall_dynamic"], "wall": best["wall_dynamic"],
-        "its": best["newton_iterations"] / best["steps"],
-        "jac": (bm.contact.calls_jac / best["steps"]) if bm.contact else 0.0,
+        "dof": bm.n_coords, "steps": r["steps"], "wall": r["wall_dynamic"],
+        "cpu": r.get("cpu_dynamic", float("nan")),
+        "its": r["newton_iterations"] / r["steps"],
+        "jac": (bm.contact.calls_jac / r["steps"]) if bm.contact else 0.0,
     }
+
+
+def measure(sc, repeat: int) -> tuple[dict, dict, float]:
+    """Model and floor, interleaved, ``repeat`` times each (no output recording).
+
+    Returns the best (smallest wall and, separately, smallest CPU time) of the model and of the
+    floor, and the simulated time [s]. Interleaving puts both under the same machine load.
+    """
+    from railmbs.plan import make_plan
+
+    plan = make_plan(sc)
+    best: dict[bool, dict] = {}
+    for _ in range(repeat):
+        for floor in (False, True):
+            r = _run(sc, plan, floor)
+            b = best.setdefault(floor, dict(r))
+            b["wall"] = min(b["wall"], r["wall"])
+            b["cpu"] = min(b["cpu"], r["cpu"])
+    for b in best.values():
+        b["le"] = plan.le
+    return best[False], best[True], plan.end_time
 
 
 def main(argv=None) -> int:
@@ -80,20 +99,29 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=2, help="runs per case (best is kept)")
     ap.add_argument("--element-length", type=float, default=None,
                     help="rail element length [m] instead of the default mesh rule")
+    ap.add_argument("--cases", default="a20,a30,b",
+                    help="comma-separated subset of a20, a30, b (default: all)")
     args = ap.parse_args(argv)
-    cases = [("(a) one-axle, 20 m", "one_axle", 20.0), ("(a) one-axle, 30 m", "one_axle", 30.0),
-             ("(b) 10-DOF, 60 m", "four_axle_bogie", 60.0)]
-    print(f"{'case':22s} {'l_e m':>6s} {'DOF':>5s} {'steps':>6s} {'sim s':>6s} "
-          f"{'sim s/wall s':>12s} "
-          f"{'floor':>7s} {'ratio':>6s} {'Newton/step':>11s} {'Jac/step':>8s}")
-    for label, veh, L in cases:
+    cases = [("a20", "(a) one-axle, 20 m", "one_axle", 20.0),
+             ("a30", "(a) one-axle, 30 m", "one_axle", 30.0),
+             ("b", "(b) 10-DOF, 60 m", "four_axle_bogie", 60.0)]
+    chosen = set(args.cases.split(","))
+    print(f"simulated s per wall s (wall) and per process CPU s (cpu), best of {args.repeat}, "
+          f"model and floor interleaved; load average {os.getloadavg()[0]:.1f}")
+    print(f"{'case':20s} {'l_e m':>6s} {'DOF':>5s} {'steps':>6s} {'sim s':>6s} "
+          f"{'wall':>6s} {'cpu':>6s} {'floor w':>7s} {'floor c':>7s} {'ratio w':>7s} "
+          f"{'ratio c':>7s} {'Newton/st':>9s} {'Jac/st':>6s} {'load':>5s}")
+    for key, label, veh, L in cases:
+        if key not in chosen:
+            continue
         sc = case(veh, L, args.element_length)
-        c = measure(sc, False, args.repeat)
-        f = measure(sc, True, args.repeat)
-        print(f"{label:22s} {c['le']:6.3f} {c['dof']:5d} {c['steps']:6d} {c['sim']:6.3f} "
-              f"{c['rate']:12.3f} "
-              f"{f['rate']:7.3f} {c['rate'] / f['rate']:6.2f} {c['its']:11.2f} {c['jac']:8.3f}")
+        c, f, sim = measure(sc, args.repeat)
+        rw, rc, fw, fc = sim / c["wall"], sim / c["cpu"], sim / f["wall"], sim / f["cpu"]
+        print(f"{label:20s} {c['le']:6.3f} {c['dof']:5d} {c['steps']:6d} {sim:6.3f} "
+              f"{rw:6.3f} {rc:6.3f} {fw:7.3f} {fc:7.3f} {rw / fw:7.2f} {rc / fc:7.2f} "
+              f"{c['its']:9.2f} {c['jac']:6.3f} {os.getloadavg()[0]:5.1f}")
         sys.stdout.flush()
+    print("issue 16 target 2: case (b) >= 1.0 simulated s per wall s")
     if args.profile:
         from railmbs.plan import make_plan
         from railmbs.simulate import run_passage

@@ -222,7 +222,8 @@ def run_passage(scenario: Scenario, plan: PassagePlan, floor: bool = False,
     Returns
     -------
     dict
-        ``model``, ``recorder``, ``solver``, ``wall_static``, ``wall_dynamic``, ``steps``,
+        ``model``, ``recorder``, ``solver``, ``wall_static``, ``wall_dynamic``, ``cpu_dynamic``
+        (process CPU time of the integration [s]), ``steps``,
         ``newton_iterations``, ``jacobians``, ``missing_rows``.
     """
     import exudyn as exu
@@ -292,6 +293,7 @@ def run_passage(scenario: Scenario, plan: PassagePlan, floor: bool = False,
 
     mbs.SetPreStepUserFunction(pre_step)
     t0 = time.perf_counter()
+    c0 = time.process_time()
     try:
         with _signals_stop(state):
             # exudyn's __init__.pyi declares SolveSystem(mainSystem, simulationSettings)
@@ -304,6 +306,7 @@ def run_passage(scenario: Scenario, plan: PassagePlan, floor: bool = False,
             bar.update(nst - state["shown"])
             bar.close()
     wall_dyn = time.perf_counter() - t0
+    cpu_dyn = time.process_time() - c0
     if not ok:
         raise SimulationError("time integration failed (Newton did not converge even with "
                               "Exudyn's adaptive step reduction)")
@@ -317,7 +320,7 @@ def run_passage(scenario: Scenario, plan: PassagePlan, floor: bool = False,
         missing = rec.fill_missing()
     return {
         "model": bm, "recorder": rec, "solver": solver, "wall_static": wall_static,
-        "wall_dynamic": wall_dyn, "steps": nst,
+        "wall_dynamic": wall_dyn, "cpu_dynamic": cpu_dyn, "steps": nst,
         "newton_iterations": int(solver.it.newtonStepsCount),
         "jacobians": int(solver.it.newtonJacobiCount) if hasattr(solver.it, "newtonJacobiCount")
         else (bm.contact.calls_jac if bm.contact is not None else 0),
