@@ -155,6 +155,7 @@ class MovingContact:
         self.nodes: list[int] = []
         self._base: tuple[int, ...] | None = None
         self._t_next = -math.inf  # no wheel changes its element before this time [s]
+        self._version = 0  # counts the node sets (the force function's per-step cache)
         self._t_margin = 2.0 * float(plan.h)
         self._prepare_scalars()
         self.follow(0.0)
@@ -186,6 +187,7 @@ class MovingContact:
         if base == self._base:
             return False
         self._base = base
+        self._version += 1
         m = self.block
         need: set[int] = set()
         for e in base:
@@ -330,8 +332,11 @@ class MovingContact:
     def force_function(self) -> ForceFunction:
         """``forceUserFunction`` of the contact object: generalised forces on its coordinates.
 
-        Written out for speed (one closure, locals only, ~2 us per wheel and call): the same
-        kinematics and law as :meth:`_wheel`.
+        Written out for speed (one closure, locals only): the same kinematics and law as
+        :meth:`_wheel`. Everything that depends on t only (element, shape functions, local
+        compliance, roughness) is computed at the first call of a step and kept for Newton's
+        further calls at the same t (and the same rail nodes): ~1.3 us per wheel at the first
+        call, ~0.6 us at the others.
         """
         loc = self.loc
         wheels = list(zip(self._x0, self._wz, self._kH, self._kl, self._Q0, self._p0,
@@ -341,18 +346,13 @@ class MovingContact:
         inv_le, last, v, linear = self.inv_le, self.n_el - 1, self.speed, self.linear
         rough, stat = self._rough_list, self
         ct, nct = self._ct, self.n_ctab
-        memo: list[Any] = [None, None]  # roughness of the last t (Newton calls again at the same t)
+        # per-step geometry of the last (t, node set): wheel dof, base index, N, c, r, law constants
+        memo: list[Any] = [None, -1, []]
 
-        def force(mbs: Any, t: float, itemNumber: int, q: Coordinates, q_t: Coordinates
-                  ) -> list[float]:
-            stat.calls_force += 1
-            out = stat._zero[:]  # a list: item updates cost a fraction of numpy's
-            if memo[0] == t and stat.moving:
-                r = memo[1]
-            else:
-                r = rough(t)
-                memo[0], memo[1] = t, r
+        def geometry(t: float) -> list[tuple[Any, ...]]:
+            r = rough(t)
             vt = v * t if stat.moving else 0.0
+            geo = []
             for x0, wz, kH, kl, Q0, p0, j in wheels:
                 u = (x0 + vt) * inv_le
                 e = int(u)
@@ -361,17 +361,27 @@ class MovingContact:
                 xi = u - e
                 x2 = xi * xi
                 x3 = x2 * xi
-                N0 = c00 + c01 * xi + c02 * x2 + c03 * x3
-                N1 = c11 * xi + c12 * x2 + c13 * x3
-                N2 = c21 * xi + c22 * x2 + c23 * x3
-                N3 = c31 * xi + c32 * x2 + c33 * x3
-                b = loc[e]
-                dl = q[wz] - (N0 * q[b] + N1 * q[b + 1] + N2 * q[b + 2] + N3 * q[b + 3]) + r[j]
                 uc = xi * nct
                 ic = int(uc)
                 if ic >= nct:
                     ic = nct - 1
-                cl = ct[ic] + (ct[ic + 1] - ct[ic]) * (uc - ic)
+                geo.append((wz, loc[e], c00 + c01 * xi + c02 * x2 + c03 * x3,
+                            c11 * xi + c12 * x2 + c13 * x3, c21 * xi + c22 * x2 + c23 * x3,
+                            c31 * xi + c32 * x2 + c33 * x3, r[j],
+                            ct[ic] + (ct[ic + 1] - ct[ic]) * (uc - ic), kH, kl, Q0, p0))
+            return geo
+
+        def force(mbs: Any, t: float, itemNumber: int, q: Coordinates, q_t: Coordinates
+                  ) -> list[float]:
+            stat.calls_force += 1
+            out = stat._zero[:]  # a list: item updates cost a fraction of numpy's
+            if memo[0] == t and memo[1] == stat._version and stat.moving:
+                geo = memo[2]
+            else:
+                geo = geometry(t)
+                memo[0], memo[1], memo[2] = t, stat._version, geo
+            for wz, b, N0, N1, N2, N3, rj, cl, kH, kl, Q0, p0 in geo:
+                dl = q[wz] - (N0 * q[b] + N1 * q[b + 1] + N2 * q[b + 2] + N3 * q[b + 3]) + rj
                 if linear:
                     F = (Q0 + kl * (dl - p0)) / (1.0 + kl * cl)
                 elif dl > 0.0:
@@ -404,30 +414,34 @@ class MovingContact:
                      fODE2: float, fODE2_t: float) -> Any:
             self.calls_jac += 1
             r = self._rough_list(t)
-            acc: dict[tuple[int, int], float] = {}
             samples: tuple[tuple[float, float], ...]
             if self.jac_span > 0.0 and self.moving:
                 dt = self.jac_span / self.speed
                 samples = ((t, 1 / 6), (t + 0.5 * dt, 4 / 6), (t + dt, 1 / 6))
             else:
                 samples = ((t, 1.0),)
+            idx = np.empty((len(samples) * self.p, 5), dtype=np.int64)
+            g = np.empty((len(samples) * self.p, 5))
+            kk = np.empty(len(samples) * self.p)
+            i = 0
             for ts, ws in samples:
                 for j in range(self.p):
                     b, N, _, kj = self._wheel(j, ts, q, r, loc)
-                    kk = fODE2 * kj * ws
-                    if kk == 0.0:
-                        continue
-                    idx = (self._wz[j], b, b + 1, b + 2, b + 3)
-                    g = (1.0, -N[0], -N[1], -N[2], -N[3])
-                    for a in range(5):
-                        if g[a] == 0.0:
-                            continue
-                        for c in range(5):
-                            if g[c] != 0.0:
-                                key = (idx[a], idx[c])
-                                acc[key] = acc.get(key, 0.0) + kk * g[a] * g[c]
-            trip = [(a, c, v) for (a, c), v in acc.items() if v != 0.0]
-            arr = np.array(trip, dtype=float) if trip else np.zeros((0, 3))
+                    idx[i] = (self._wz[j], b, b + 1, b + 2, b + 3)
+                    g[i] = (1.0, -N[0], -N[1], -N[2], -N[3])
+                    kk[i] = fODE2 * kj * ws
+                    i += 1
+            # kk g g^T per wheel and sample, (kk g_a) g_c as written out before; the entries of a
+            # pair (a, c) summed in the order of the samples and wheels
+            vals = ((kk[:, None] * g)[:, :, None] * g[:, None, :]).ravel()
+            keep = ((kk != 0.0)[:, None, None] & (g != 0.0)[:, :, None]
+                    & (g != 0.0)[:, None, :]).ravel()
+            rows = np.broadcast_to(idx[:, :, None], (i, 5, 5)).ravel()[keep]
+            cols = np.broadcast_to(idx[:, None, :], (i, 5, 5)).ravel()[keep]
+            key, inv = np.unique(rows * self.n + cols, return_inverse=True)
+            acc = np.bincount(inv, weights=vals[keep], minlength=key.size)
+            nz = acc != 0.0
+            arr = np.column_stack([key[nz] // self.n, key[nz] % self.n, acc[nz]]).astype(float)
             mc = self._exu.MatrixContainer()
             mc.SetWithSparseMatrixCSR(self.n, self.n, arr, useDenseMatrix=False)
             return mc
