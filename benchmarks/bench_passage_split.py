@@ -6,8 +6,9 @@ linear contact, as ``railmbs validate`` runs them) in this process, after one wa
 :func:`railmbs.simulate.simulate`: the plan (roughness profile and tables,
 :func:`railmbs.plan.make_plan`), the model build (track matrices, static guess, Exudyn objects,
 :func:`railmbs.model.build_model`), Exudyn's static solve, the time integration, and the
-recording (:func:`railmbs.simulate._outputs` plus the passage record), with the load average
-(timings on a loaded machine are slower; the shares are more telling). Reported, never asserted.
+recording (:func:`railmbs.simulate._outputs` plus the passage record), the process CPU time of
+the integration (steadier than wall time on a shared machine), with the load average (timings on
+a loaded machine are slower; the shares are more telling). Reported, never asserted.
 
 Run: ``python benchmarks/bench_passage_split.py [--passages 2] [--scenario NAME] [--steps N]``
 """
@@ -46,7 +47,7 @@ def main(argv: list[str] | None = None) -> int:
 
     rmodel.build_model = timed_build  # run_passage imports it from the module at call time
     print(f"{'seed':>4} {'plan':>7} {'build':>7} {'static':>7} {'integr.':>8} {'outputs':>8} "
-          f"{'total':>8} {'outside %':>9} {'steps':>6} {'load':>5}")
+          f"{'total':>8} {'outside %':>9} {'steps':>6} {'cpu int.':>8} {'load':>5}")
     try:
         for seed in range(-1, args.passages):
             t0 = time.perf_counter()
@@ -65,6 +66,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{seed:>4} {t_plan:7.3f} {built['build']:7.3f} {run['wall_static']:7.3f} "
                   f"{run['wall_dynamic']:8.3f} {t_out:8.3f} {total:8.3f} "
                   f"{100 * (total - run['wall_dynamic']) / total:9.1f} {run['steps']:>6} "
+                  f"{run.get('cpu_dynamic', float('nan')):8.3f} "
                   f"{os.getloadavg()[0]:5.1f}  (build+assemble+static+setup {other:.3f} s)",
                   flush=True)
     finally:
