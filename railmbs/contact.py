@@ -420,28 +420,39 @@ class MovingContact:
                 samples = ((t, 1 / 6), (t + 0.5 * dt, 4 / 6), (t + dt, 1 / 6))
             else:
                 samples = ((t, 1.0),)
-            idx = np.empty((len(samples) * self.p, 5), dtype=np.int64)
-            g = np.empty((len(samples) * self.p, 5))
-            kk = np.empty(len(samples) * self.p)
+            # per wheel the 7 coordinates [z, rail coordinates of the FE nodes e, e + 1, e + 2]
+            # (the look-ahead reaches at most the next element, 2 local coordinates on); g of
+            # each sample placed there
+            ns = len(samples)
+            G = [[0.0] * 7 for _ in range(self.p * ns)]
+            K = [0.0] * (self.p * ns)
+            idx = []
             i = 0
-            for ts, ws in samples:
-                for j in range(self.p):
+            for j in range(self.p):
+                b0 = -1
+                for ts, ws in samples:
                     b, N, _, kj = self._wheel(j, ts, q, r, loc)
-                    idx[i] = (self._wz[j], b, b + 1, b + 2, b + 3)
-                    g[i] = (1.0, -N[0], -N[1], -N[2], -N[3])
-                    kk[i] = fODE2 * kj * ws
+                    if b0 < 0:
+                        b0 = b
+                    d = b - b0
+                    if d not in (0, 2):
+                        raise RuntimeError("contact Jacobian: look-ahead beyond the next element")
+                    row = G[i]
+                    row[0] = 1.0
+                    row[1 + d], row[2 + d], row[3 + d], row[4 + d] = -N[0], -N[1], -N[2], -N[3]
+                    K[i] = fODE2 * kj * ws
                     i += 1
-            # kk g g^T per wheel and sample, (kk g_a) g_c as written out before; the entries of a
-            # pair (a, c) summed in the order of the samples and wheels
-            vals = ((kk[:, None] * g)[:, :, None] * g[:, None, :]).ravel()
-            keep = ((kk != 0.0)[:, None, None] & (g != 0.0)[:, :, None]
-                    & (g != 0.0)[:, None, :]).ravel()
-            rows = np.broadcast_to(idx[:, :, None], (i, 5, 5)).ravel()[keep]
-            cols = np.broadcast_to(idx[:, None, :], (i, 5, 5)).ravel()[keep]
-            key, inv = np.unique(rows * self.n + cols, return_inverse=True)
-            acc = np.bincount(inv, weights=vals[keep], minlength=key.size)
-            nz = acc != 0.0
-            arr = np.column_stack([key[nz] // self.n, key[nz] % self.n, acc[nz]]).astype(float)
+                idx.append([self._wz[j]] + list(range(b0, b0 + 6)))
+            g = np.array(G).reshape(self.p, ns, 7)
+            w = np.array(K).reshape(self.p, ns)[:, :, None] * g  # (kk g_a)
+            # sum over the samples in their order of (kk g_a) g_c, as accumulated before
+            J = w[:, 0, :, None] * g[:, 0, None, :]
+            for k in range(1, ns):
+                J = J + w[:, k, :, None] * g[:, k, None, :]
+            ix = np.array(idx, dtype=float)
+            keep = J != 0.0
+            arr = np.column_stack([np.broadcast_to(ix[:, :, None], J.shape)[keep],
+                                   np.broadcast_to(ix[:, None, :], J.shape)[keep], J[keep]])
             mc = self._exu.MatrixContainer()
             mc.SetWithSparseMatrixCSR(self.n, self.n, arr, useDenseMatrix=False)
             return mc
