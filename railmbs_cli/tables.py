@@ -193,8 +193,8 @@ def ground_table(distances: Sequence[float] | np.ndarray, rms: dict[str, Any],
 def moving_ground_lines(moving: Any, speed: float) -> str:
     """``railmbs ground``: the critical speed and the moving-train levels per distance.
 
-    Per part (quasi-static, dynamic, total): v_rms, KB_eff, KB_F,max and the highest
-    third-octave level.
+    Per part (quasi-static, sleeper passing on discrete support, dynamic, total): v_rms,
+    KB_eff, KB_F,max and the highest third-octave level.
     """
     cr = moving.critical
     bound = "" if cr.get("below_rayleigh", 1.0) else ">= "
@@ -211,7 +211,7 @@ def moving_ground_lines(moving: Any, speed: float) -> str:
              fmt_number(moving.kb_f_max[part][j] * 1e3),
              f"{np.nanmax(lvm[part][:, j]):.1f}"]
             for j, dist in enumerate(moving.distances)
-            for part in ("quasi_static", "dynamic", "total")]
+            for part in getattr(moving, "parts", ("quasi_static", "dynamic", "total"))]
     return "\n".join(out + [_columns(head, rows, left=0)])
 
 
