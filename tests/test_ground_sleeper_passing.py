@@ -11,6 +11,9 @@
 """
 from __future__ import annotations
 
+import csv
+import json
+
 import numpy as np
 import pytest
 
@@ -18,6 +21,7 @@ from frequency import load_scenario, solve
 from frequency.ground import moving as mv
 from frequency.ground import sleeper_passing as sp
 from frequency.ground.halfspace import GreenInterpolator, Soil
+from railmbs_cli.main import main
 
 SOIL = Soil(shear_wave_speed=180.0, density=1850.0, poisson_ratio=0.33, shear_damping=0.03,
             compression_damping=0.03)
@@ -118,3 +122,30 @@ def test_single_axle_spectrum_lines_at_the_sleeper_passing_frequencies(line, v):
         if v / c_r < 0.1:            # the half-way frequency lies outside both Doppler bands
             mid = np.argmin(np.abs(f - (n + 0.5) * fs))
             assert vel[mid] < 0.01 * vel[win].max()
+
+
+def test_ground_command_reports_sleeper_passing_on_discrete_support(tmp_path, capsys):
+    """`railmbs ground` on discrete support reports the sleeper-passing part.
+
+    In the console and summary.json, its third-octave maximum in the band of v/d, and the
+    total at least the quasi-static part.
+    """
+    out = tmp_path / "g"
+    code = main(["ground", "-o", str(out), "--set", "track.support=discrete",
+                 "--set", "frequency.count=256", "--set", "ground.max_hz=50.0",
+                 "--set", "ground.distances=[8.0, 16.0]", "--no-figures"])
+    assert code == 0
+    text = capsys.readouterr().out
+    assert "sleeper_passing" in text and "f_s = v/d" in text
+    mv_sum = json.loads((out / "summary.json").read_text())["moving_loads"]
+    assert mv_sum["parts"] == ["quasi_static", "sleeper_passing", "dynamic", "total"]
+    fs = mv_sum["sleeper_passing_frequency_hz"]
+    assert abs(fs - 76.0 / 3.6 / D) < 1e-9
+    rows = list(csv.DictReader((out / "moving_third_octave.csv").open()))
+    fnom = np.array([float(r["f_nominal [Hz]"]) for r in rows])
+    for dist in ("8m", "16m"):
+        lv = np.array([float(r[f"Lv_sleeper_passing_{dist} [dB re 1e-9 m/s]"]) for r in rows])
+        peak = fnom[np.argmax(lv)]
+        assert peak * 2 ** (-1 / 6) <= fs * 1.15 and fs / 1.15 <= peak * 2 ** (1 / 6)
+    tot, qs = (np.array(mv_sum[f"{p}_velocity_rms_m_s"]) for p in ("total", "quasi_static"))
+    assert np.all(tot >= qs)
