@@ -130,7 +130,7 @@ class MovingPrediction:
                 "sleeper-reaction influence line of the discrete track model, stationary soil "
                 "Green's function) minus its smeared counterpart: the Poisson terms n != 0 near "
                 "n v/d; the total adds it coherently to the quasi-static part "
-                "(docs/ground.md section 6.7)")
+                "(docs/ground.md section 6, sleeper passing)")
             extra["sleeper_passing_frequency_hz"] = self.speed / self.spacing
         return {
             "model": f"smeared track on the {self.soil_model}, frequency-wavenumber "
