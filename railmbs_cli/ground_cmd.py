@@ -40,7 +40,8 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--no-moving", action="store_true",
                    help="skip the moving-load prediction (quasi-static, dynamic and total levels "
-                   "with the critical speed, docs/ground.md section 6)")
+                   "with the critical speed, and on discrete support the sleeper-passing part; "
+                   "docs/ground.md section 6)")
     p.set_defaults(func=run)
 
 

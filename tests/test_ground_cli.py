@@ -41,6 +41,8 @@ def test_ground_command_default_scenario(tmp_path, capsys):
     assert "KB_eff [mm/s]" in printed and "critical speed" in printed
     m = s["moving_loads"]
     assert m["rayleigh_speed_m_s"] > m["critical_speed_m_s"] > m["speed_m_s"]
+    # continuous support: no sleepers to pass, no sleeper-passing part
+    assert m["parts"] == ["quasi_static", "dynamic", "total"] and "sleeper_passing" not in printed
     for part in ("quasi_static", "dynamic", "total"):
         assert len(m[f"{part}_kb_f_max_mm_s"]) == 2
     # uncorrelated parts: KB_eff^2 adds

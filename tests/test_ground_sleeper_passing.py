@@ -149,3 +149,10 @@ def test_ground_command_reports_sleeper_passing_on_discrete_support(tmp_path, ca
         assert peak * 2 ** (-1 / 6) <= fs * 1.15 and fs / 1.15 <= peak * 2 ** (1 / 6)
     tot, qs = (np.array(mv_sum[f"{p}_velocity_rms_m_s"]) for p in ("total", "quasi_static"))
     assert np.all(tot >= qs)
+
+
+def test_influence_line_refuses_continuous_support():
+    """The influence line needs discrete sleepers: a one-line ValueError otherwise."""
+    res = solve(load_scenario("scenarios/one_axle_uic60.toml", []))
+    with pytest.raises(ValueError, match="discrete support"):
+        sp.influence_line(res)
