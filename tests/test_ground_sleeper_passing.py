@@ -149,6 +149,11 @@ def test_ground_command_reports_sleeper_passing_on_discrete_support(tmp_path, ca
         assert peak * 2 ** (-1 / 6) <= fs * 1.15 and fs / 1.15 <= peak * 2 ** (1 / 6)
     tot, qs = (np.array(mv_sum[f"{p}_velocity_rms_m_s"]) for p in ("total", "quasi_static"))
     assert np.all(tot >= qs)
+    # quasi-static (< 12 Hz here) and sleeper passing (near v/d) hardly overlap: their
+    # coherent sum adds in power, and the dynamic part is uncorrelated
+    kb2 = {p: np.square(mv_sum[f"{p}_kb_eff_mm_s"]) for p in mv_sum["parts"]}
+    assert np.allclose(kb2["total"], kb2["quasi_static"] + kb2["sleeper_passing"]
+                       + kb2["dynamic"], rtol=1e-3)
 
 
 def test_influence_line_refuses_continuous_support():
