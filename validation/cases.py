@@ -5,7 +5,10 @@ passages (:func:`validation.ensemble.run_ensemble`, each passage written to disk
 so that a rerun resumes), the frequency-domain FRFs on the FFT grid of the records
 (:func:`validation.prediction.build_prediction`) and the comparisons of
 :mod:`validation.compare`. The reference for the pass/fail decision is the moving-load
-prediction where it exists (the time-domain wheel moves, continuous support), else eq. 2.10.
+prediction on continuous support (the time-domain wheel moves) and the moving periodic model
+on discrete support (:mod:`validation.periodic`: whole-bay windows, the ensemble-mean periodic part
+removed, the sleeper-passing lines compared as lines by :mod:`validation.discrete`); eq. 2.10
+(``standing``) is compared beside them, informative.
 """
 from __future__ import annotations
 
@@ -24,6 +27,7 @@ from frequency.formatting import plural
 from frequency.status import status
 from validation import compare as cmp
 from validation import policy
+from validation import periodic as per
 from validation import statistics as st
 from validation.ensemble import EnsembleStore, run_ensemble
 from validation.passages import PassageFunction, td_passage
@@ -109,6 +113,10 @@ class CaseRun:
         against the moving periodic model (discrete support, linear contact).
     generator_factor : dict
         Quantity -> sigma factor of the roughness generator's finite profile [-].
+    periodic : dict or None
+        Discrete support: how the moving periodic reference was compared (whole-bay window,
+        truncation, the deterministic part removed, the control-variate sigmas, the contact law's
+        treatment).
     compare_wall_s : float
         Wall time of the comparisons [s].
     """
@@ -128,6 +136,7 @@ class CaseRun:
     sleeper_passing: dict[str, Any] | None = None
     discrete_lines: dict[str, Any] | None = None
     generator_factor: dict[str, float] = field(default_factory=dict)
+    periodic: dict[str, Any] | None = None
     compare_wall_s: float = 0.0
 
     @property
@@ -152,6 +161,8 @@ class CaseRun:
             out["sleeper_passing"] = self.sleeper_passing
         if self.discrete_lines is not None:
             out["discrete_lines"] = self.discrete_lines
+        if self.periodic is not None:
+            out["periodic"] = self.periodic
         out.update({"generator_factor": self.generator_factor,
                     "compare_wall_s": self.compare_wall_s})
         return out
@@ -166,8 +177,11 @@ def engine_label(fn: Callable[..., PassageRecord]) -> str:
 
 
 def reference_kind(scenario: Scenario) -> str:
-    """Prediction the verdict is taken against: ``moving`` (continuous support) or ``standing``."""
-    return "moving" if scenario.track.support == "continuous" else "standing"
+    """Prediction the verdict is taken against: ``moving`` (continuous) or ``periodic`` (discrete).
+
+    ``periodic`` is the moving periodic model (:mod:`validation.periodic`), linear contact.
+    """
+    return "moving" if scenario.track.support == "continuous" else per.KIND
 
 
 def _description(scenario: Scenario, contact: str, defects: Sequence[dict[str, Any]] | None,
@@ -263,33 +277,117 @@ def _compare(case: CaseRun, names: list[str], pred: FDPrediction | None,
     t1 = time.perf_counter()
     scenario, recs = case.scenario, case.records
     vs = scenario.validation
+    discrete = scenario.track.support == "discrete"
     status(f"{case.name}: frequency-domain prediction on the records' time grid", progress)
-    # moving-load FRFs also for the discrete support (smeared continuous track, informative)
     if pred is None:
         pred = build_prediction(scenario, recs[0].dt, recs[0].t.size, pad_time=vs.pad_time,
-                                moving=True)
-    case.pred = pred
+                                moving=not discrete)
     ref = reference_kind(scenario)
     case.reference = ref
     lines = cmp.discretisation_lines(scenario, pred.speed, recs[0].info.get("element_length"),
                                      pred.f_hz[-1])
     case.lines_hz = lines
     seg = int(round(vs.segment_duration / recs[0].dt)) if vs.segment_duration else None
+    n_win = int(np.count_nonzero(recs[0].window))
+    profile = passage_profile_lines(scenario, recs[0].dt)  # the lines the passages drew
+    if discrete:
+        if not isinstance(pred, per.PeriodicPrediction):
+            status(f"{case.name}: moving periodic model (sideband transfers)", progress)
+            pred = per.build_periodic(pred, scenario, names)
+        case.pred = pred
+        case.periodic = _compare_periodic(case, pred, names, lines, seg, profile, progress)
+    else:
+        case.pred = pred
     status(f"{case.name}: comparing {plural(len(recs), 'passage')} with the prediction", progress)
     for kind in pred.kinds:
+        if kind == per.KIND:
+            continue  # compared on the random part (_compare_periodic)
         case.det[kind] = cmp.deterministic(recs, pred, kind, names, lines_hz=lines)
         case.stat[kind] = cmp.statistical(recs, pred, kind, names, vs.confidence, seg,
                                           lines_hz=lines)
-    if scenario.track.support == "discrete":
+    if discrete:
         case.sleeper_passing = cmp.sleeper_passing(recs, pred, ref, names,
                                                    scenario.track.sleeper.spacing, segment=seg)
-        if recs[0].info.get("contact") == "linear":  # lines against the moving periodic model
-            case.discrete_lines = compare_lines(recs, scenario, names)
-    n_win = int(np.count_nonzero(recs[0].window))
     status(f"{case.name}: roughness-generator factor of each quantity", progress)
     weight = functools.partial(st.mean_removal_weight, n=n_win, dt=recs[0].dt)
-    profile = passage_profile_lines(scenario, recs[0].dt)  # the lines the passages drew
-    case.generator_factor = {
-        n: float(np.sqrt(generator_variance_factor(pred, ref, n, profile, weight)[0]))
-        for n in names}
+    if case.periodic is not None:
+        pv = case.periodic
+        case.generator_factor = {n: float(np.sqrt(pv["line_variance"][n][0]))
+                                 / float(pv["sigma_fd_weighted"][n][0]) for n in names}
+    else:
+        case.generator_factor = {
+            n: float(np.sqrt(generator_variance_factor(pred, ref, n, profile, weight)[0]))
+            for n in names}
     case.compare_wall_s = time.perf_counter() - t1
+
+
+def _compare_periodic(case: CaseRun, pred: per.PeriodicPrediction, names: list[str],
+                      lines: list[float], seg: int | None, profile: Any,
+                      progress: bool) -> dict[str, Any]:
+    """Discrete support: the random part of whole-bay windows against the moving periodic model.
+
+    Fills ``case.det`` and ``case.stat`` for :data:`validation.periodic.KIND` (the sigma of a
+    ``window`` quantity by the control variate of the same passages through the time-periodic
+    filter) and returns the bookkeeping (``CaseRun.periodic``).
+    """
+    scenario, vs = case.scenario, case.scenario.validation
+    d = float(scenario.track.sleeper.spacing)
+    recs, bays = per.whole_bay_records(case.records, d)
+    fp = pred.passing_hz
+    kind = per.KIND
+    status(f"{case.name}: {plural(len(recs), 'passage')} through the time-periodic filter",
+           progress)
+    fd = [pred.predict(r.wheel["r"], kind, names) for r in recs]
+    parts = per.deterministic_part(recs, names, fp, float(pred.f_hz[-1]), fd)
+    rand = per.random_part(recs, parts)
+    linear = case.records[0].info.get("contact", case.contact) == "linear"
+    if linear:  # lines against the moving periodic model, same-realisation residue removed
+        case.discrete_lines = compare_lines(recs, scenario, names, predicted=fd)
+    case.det[kind] = cmp.deterministic(rand, pred, kind, names, lines_hz=lines)
+    stat = cmp.statistical(rand, pred, kind, names, vs.confidence, seg, lines_hz=lines)
+    n_win = int(np.count_nonzero(rand[0].window))
+    dt = rand[0].dt
+    weight = functools.partial(st.mean_removal_weight, n=n_win, dt=dt)
+    cv: dict[str, Any] = {}
+    line_var: dict[str, list[float]] = {}
+    sig_w: dict[str, list[float]] = {}
+    for n in names:
+        mu = pred.line_variance(n, profile, weight)
+        line_var[n] = mu.tolist()
+        sig_w[n] = pred.sigma(kind, n, weight).tolist()
+        entries = stat["quantities"][n]["per_wheel"]
+        # the control variate takes out the passages' roughness scatter, which is why a
+        # band-measured quantity (z) is measured over the PSD band on continuous support: every
+        # quantity is judged over the whole window here (the band entry is kept apart)
+        for i, e in enumerate(entries):
+            if e["measure"] != "window":
+                entries[i] = {**e["window"], "band": {k: v for k, v in e.items()
+                                                      if k != "window"}}
+        y = np.array([r.dynamic(n).var(axis=0) for r in rand])  # (N, p)
+        x = np.array([(f[n][r.window] - f[n][r.window].mean(axis=0)).var(axis=0)
+                      for f, r in zip(fd, rand)])
+        cv[n] = []
+        for i, e in enumerate(entries):
+            c = per.control_variate_sigma(y[:, i], x[:, i], float(mu[i]), vs.confidence)
+            cv[n].append(c)
+            entries[i] = {**e, "plain": {k: e[k] for k in ("sigma_td", "ci_low", "ci_high",
+                                                          "dof", "ci_method")},
+                          "sigma_td": c["sigma"], "ci_low": c["low"], "ci_high": c["high"],
+                          "dof": c["dof"], "ci_method": "control_variate",
+                          "ratio": c["sigma"] / e["sigma_fd"],
+                          "in_ci": bool(c["low"] <= e["sigma_fd"] <= c["high"])}
+    case.stat[kind] = stat
+    return {
+        "model": "moving_periodic", "nharm": pred.nharm, "transfer_grid": int(pred.f_grid.size)
+        if pred.f_grid is not None else 0, "passing_hz": fp, **bays,
+        "deterministic_part": (f"ensemble-mean periodic part over the window: mean and "
+                               f"harmonics n v/d, n = 1..{int(pred.f_hz[-1] // fp)}, fitted "
+                               "jointly, removed from every passage"),
+        "sigma_method": ("control variate: each passage's roughness through the time-periodic "
+                         "filter, its expected window variance from the profile's lines"),
+        "contact": ("linear: judged" if linear else
+                    "hertz: informative against the linear moving periodic model (the static "
+                    "load and the contact stiffness are those of the linearisation at the "
+                    "static load; the verdict is taken for linear contact only)"),
+        "judged": linear, "line_variance": line_var, "sigma_fd_weighted": sig_w,
+        "control_variate": cv}

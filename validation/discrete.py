@@ -98,7 +98,8 @@ def judge_lines(name: str, td: np.ndarray, fd: np.ndarray, noise: float, tol: fl
 
 
 def compare_lines(records: Sequence[Any], scenario: Any, names: Sequence[str],
-                  harmonics: int = 4, nharm: int = 8) -> dict[str, Any]:
+                  harmonics: int = 4, nharm: int = 8,
+                  predicted: Sequence[dict[str, np.ndarray]] | None = None) -> dict[str, Any]:
     """Lines of the ensemble-mean record against the moving periodic model, per quantity.
 
     Parameters
@@ -113,6 +114,11 @@ def compare_lines(records: Sequence[Any], scenario: Any, names: Sequence[str],
         Lines n = 1..harmonics.
     nharm : int
         Truncation of the model's lines.
+    predicted : sequence of dict, optional
+        Per passage, name -> the frequency-domain response to that passage's roughness
+        (:meth:`validation.periodic.PeriodicPrediction.predict`, whole records): it is taken
+        from each record before the mean, so that the roughness residue of the mean (and the
+        noise of the fitted lines) shrinks to the model's same-realisation difference.
 
     Returns
     -------
@@ -128,14 +134,20 @@ def compare_lines(records: Sequence[Any], scenario: Any, names: Sequence[str],
     fp = speed / d
     model = mp.lines(mp.moving_system(scenario, speed), nharm,
                      tuple(n for n in names if n in mp.OUTPUTS))
-    out: dict[str, Any] = {"f_pass_hz": fp, "passages": len(records), "quantities": {}}
+    out: dict[str, Any] = {"f_pass_hz": fp, "passages": len(records), "quantities": {},
+                           "same_realisation_removed": predicted is not None,
+                           "tolerance": TOLERANCE, "floor": FLOOR, "noise_factor": NOISE_FACTOR}
     statuses = []
     for n in names:
         if n not in model.harmonics:
             continue
         w = records[0].window
         t = records[0].t[w]
-        rec = np.mean([r.wheel[n][r.window][:, 0] for r in records], axis=0)
+        if predicted is None:
+            rec = np.mean([r.wheel[n][r.window][:, 0] for r in records], axis=0)
+        else:
+            rec = np.mean([r.wheel[n][r.window][:, 0] - y[n][r.window][:, 0]
+                           for r, y in zip(records, predicted)], axis=0)
         td = passing_lines(t, rec, fp, harmonics)
         # residue: the record minus its fitted lines and mean
         k = np.arange(1, harmonics + 1)

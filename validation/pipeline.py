@@ -2,7 +2,8 @@
 
 The acceptance case (the default) is the one-axle vehicle on the continuous support of the
 bundled ``one_axle_uic60`` scenario with linear contact, followed by the same train on the
-discrete support (sleeper passing quantified). For each case:
+discrete support (``validation.discrete_passages`` passages, judged against the moving periodic
+model of :mod:`validation.periodic` with linear contact). For each case:
 
 1. the passage plan of the time-domain model gives the time step and the evaluation window
    (no Exudyn needed); the ensemble is sized from the equivalent bandwidth of the eq. 2.10 PSD of
@@ -13,8 +14,9 @@ discrete support (sleeper passing quantified). For each case:
 3. the frequency-domain FRFs are built on the FFT grid of the records
    (:func:`validation.prediction.build_prediction`: standing, and for the continuous support the
    moving load and the standing infinite track) and the comparisons of :mod:`validation.compare`
-   are made; the reference for the pass/fail decision is the moving-load prediction where it
-   exists (the time-domain wheel moves), else eq. 2.10;
+   are made; the reference for the pass/fail decision is the moving-load prediction on
+   continuous support and the moving periodic model on discrete support (the time-domain wheel
+   moves), eq. 2.10 beside them;
 4. :mod:`validation.policy` gives every quantity its status and the acceptance verdict (PASS,
    FAIL or UNRESOLVED) from its tolerance table and the ``[validation]`` settings.
 """
@@ -109,8 +111,9 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
     results = {}
     raw = {}
     verdicts = {}
-    # the family: every under-wheel quantity of every judged (continuous-support) case
-    n_judged = sum(1 for _, sc, _ in cases if policy.is_judged(sc))
+    # the family: every under-wheel quantity of every judged case (continuous support; discrete
+    # support with linear contact)
+    n_judged = sum(1 for _, sc, _ in cases if policy.is_judged(sc, vs.contact))
     rule = policy.Rule.from_settings(vs, max(n_judged, 1) * len(WHEEL_QUANTITIES))
     warnings: list[str] = []
     t_ex = time.perf_counter()
@@ -127,10 +130,11 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
             case.ensemble = dataclasses.replace(case.ensemble, executor=label)
             raw[name] = case
             v = policy.judge_case(case, rule)
-            if policy.is_judged(sc):
+            judged = policy.is_judged(sc, vs.contact)
+            if judged:
                 verdicts[name] = v
             results[name] = summarise_case(case, rule, v)
-            warnings += results[name].warnings(rule, policy.is_judged(sc))
+            warnings += results[name].warnings(rule, judged)
             phases[f"{name} passages"] = case.ensemble.wall_s
             phases[f"{name} prediction and comparison"] = case.compare_wall_s
             phases[f"{name} other (window, sizing, verdicts)"] = max(

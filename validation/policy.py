@@ -3,7 +3,8 @@
 One table (:data:`TOLERANCES`) and the scenario's ``[validation]`` settings (``confidence``,
 ``power``, ``psd_fraction``) drive both the per-quantity statuses and the acceptance verdict.
 
-Per quantity (a judged case: continuous support, against the moving-load prediction):
+Per quantity (a judged case: continuous support against the moving-load prediction; discrete
+support with linear contact against the moving periodic model, :mod:`validation.periodic`):
 
 * ``sigma`` (interval test): the chi-square interval of sigma_TD at the per-test level
   1 - alpha/m (below) against the band (1 +- tol) sigma_FD. *pass* when the interval lies inside
@@ -16,11 +17,21 @@ Per quantity (a judged case: continuous support, against the moving-load predict
 * ``psd``: the fraction of Welch bins inside their chi-square band (level ``confidence``) at
   least ``psd_fraction``, else *fail*.
 
+* ``lines`` (discrete support): the sleeper-passing lines of the quantity as lines
+  (:func:`validation.discrete.compare_lines`, 3 % per judged line above the amplitude floor).
+
+On discrete support the sigma is that of the random part (the deterministic, periodic part of
+the ensemble removed) over a whole number of bays, estimated with the control variate of the same
+passages through the time-periodic filter (:func:`validation.periodic.control_variate_sigma`),
+and the ``rms`` check is the same-realisation comparison through that filter. A Hertz-contact
+case on discrete support is informative: the moving periodic model is linear (its contact
+stiffness the linearisation at the static load), so its statuses are computed with the same
+tolerances and reported, and do not enter the verdict.
+
 The quantity's status is *fail* if a check fails, *unresolved* if none fails and one is
 unresolved, else *pass*.
 
-Combination (Bonferroni): the family is every judged quantity of every judged case (the
-discrete-support case is informative: eq. 2.10 holds the wheel at one place over the sleepers);
+Combination (Bonferroni): the family is every judged quantity of every judged case;
 with alpha = 1 - ``confidence`` and m judged quantities each interval is taken at level
 1 - alpha/m, so that a correct model fails a sigma test anywhere in the family with probability
 at most alpha (Bonferroni 1936; Holm's step-down would be less conservative but has no
@@ -126,8 +137,8 @@ TOLERANCES: dict[str, Tolerance] = {
                     "(the fixed-frame acceleration of the layer at the wheel's place), weighted by "
                     "w^2 towards the top of the band where the discretisation matters most"),
 }
-#: looser sigma tolerance for the discrete support, where eq. 2.10 holds the wheel at one place
-#: (informative statuses only)
+#: looser sigma tolerance against eq. 2.10 (``standing``, the wheel held at one place over the
+#: sleepers) as a case's reference (informative statuses only)
 DISCRETE_SIGMA_TOL = 0.10
 #: the primary quantity: the acceptance verdict waits for it to be resolved
 PRIMARY = "Q"
@@ -380,9 +391,15 @@ def judge_quantity(name: str, sigma_td: float, dof: float, sigma_fd: float, rms:
                            float(psd_fraction), tol, n_res)
 
 
-def is_judged(scenario: Scenario) -> bool:
-    """Whether a case's statuses enter the verdict (continuous support: eq. 2.10 applies)."""
-    return scenario.track.support == "continuous"
+def is_judged(scenario: Scenario, contact: str | None = None) -> bool:
+    """Whether a case's statuses enter the verdict.
+
+    Continuous support (the moving-load reference), and discrete support with linear contact
+    (the moving periodic reference is linear); ``contact`` default ``[validation].contact``.
+    """
+    if scenario.track.support == "continuous":
+        return True
+    return (contact or scenario.validation.contact) == "linear"
 
 
 def judge_case(case: CaseRun, rule: Rule) -> dict[str, QuantityVerdict]:
@@ -391,8 +408,9 @@ def judge_case(case: CaseRun, rule: Rule) -> dict[str, QuantityVerdict]:
     The leading wheel's sigma (for ``band = "resolved"`` quantities over the PSD band), the
     same-realisation rms difference (support quantities :data:`LINE_JUDGED`: without the
     passing lines, their time-domain output being interpolated between lumped supports) and the
-    PSD fraction in band. On the discrete support the sigma tolerance is widened to
-    :data:`DISCRETE_SIGMA_TOL` (the statuses are informative there).
+    PSD fraction in band; on discrete support the lines check of ``case.discrete_lines`` (when
+    the case has it). Against the ``standing`` reference the sigma tolerance is widened to
+    :data:`DISCRETE_SIGMA_TOL` (informative statuses).
 
     Parameters
     ----------
@@ -404,21 +422,24 @@ def judge_case(case: CaseRun, rule: Rule) -> dict[str, QuantityVerdict]:
     ref = case.reference
     if ref is None:
         raise TypeError(f"case {case.name}: run without the frequency-domain comparison")
-    discrete = not is_judged(case.scenario)
     n_pass = len(case.records)
+    lines = (case.discrete_lines or {}).get("quantities", {})
     out = {}
     for n, st_ref in case.stat[ref]["quantities"].items():
         w0 = st_ref["per_wheel"][0]
         det = case.det[ref][n]
         tol = TOLERANCES[n]
-        if discrete:
+        if ref == "standing":
             tol = dataclasses.replace(tol, sigma=max(tol.sigma, DISCRETE_SIGMA_TOL))
         rms_used = det["rms_difference"]
         if n in LINE_JUDGED and det["rms_difference_no_lines"] is not None:
             rms_used = det["rms_difference_no_lines"]
-        out[n] = judge_quantity(n, w0["sigma_td"], w0["dof"], w0["sigma_fd"], rms_used,
-                                st_ref["psd"]["fraction_in_band"], rule, n_pass,
-                                tolerance=tol)
+        v = judge_quantity(n, w0["sigma_td"], w0["dof"], w0["sigma_fd"], rms_used,
+                           st_ref["psd"]["fraction_in_band"], rule, n_pass, tolerance=tol)
+        if n in lines:
+            checks = {**v.checks, "lines": lines[n]["status"]}
+            v = dataclasses.replace(v, checks=checks, status=_combine(list(checks.values())))
+        out[n] = v
     return out
 
 

@@ -43,7 +43,7 @@ if TYPE_CHECKING:
 #: band weight w(f) [-] of frequencies [Hz]
 Weight = Callable[[np.ndarray], np.ndarray]
 
-__all__ = ["FDPrediction", "build_prediction", "fft_length", "band_taper",
+__all__ = ["FDPrediction", "build_prediction", "fft_length", "band_taper", "padded_record",
            "generator_variance_factor"]
 
 
@@ -100,6 +100,25 @@ def band_taper(f_hz: ArrayLike, roughness_psd: ArrayLike, fraction: float = 0.1)
     if np.any(sel) and f[-1] > f0:
         w[sel] = 0.5 * (1.0 + np.cos(np.pi * (f[sel] - f0) / (f[-1] - f0)))
     return w
+
+
+def padded_record(r: np.ndarray, n_fft: int) -> np.ndarray:
+    """Roughness records r (nt, p) minus their value at t = 0, padded to ``n_fft`` samples [m].
+
+    After the record: odd reflection about the last sample (value and slope continuous), brought
+    to zero by a slow half cosine, so that the padded signal has neither a jump nor a kink (either
+    would ring through the band limit into the end of the record); then zeros.
+    """
+    r = np.asarray(r, dtype=float)
+    nt, p = r.shape
+    x = np.zeros((n_fft, p))
+    x[:nt] = r - r[0]
+    npad = n_fft - nt
+    m = min(nt - 1, npad)
+    k = np.arange(1, m + 1)
+    ramp = 0.5 * (1.0 + np.cos(np.pi * k / m))
+    x[nt:nt + m] = (2.0 * x[nt - 1] - x[nt - 1 - k]) * ramp[:, None]
+    return x
 
 
 def fft_length(n_samples: int, dt: float, pad_time: float) -> int:
@@ -203,16 +222,7 @@ class FDPrediction:
         """
         r = np.asarray(r, dtype=float)
         nt, p = r.shape
-        x = np.zeros((self.n_fft, p))
-        x[:nt] = r - r[0]
-        # after the record: odd reflection about the last sample (value and slope continuous),
-        # brought to zero by a slow half cosine, so that the padded signal has neither a jump nor
-        # a kink (either would ring through the band limit into the end of the record)
-        npad = self.n_fft - nt
-        m = min(nt - 1, npad)
-        k = np.arange(1, m + 1)
-        ramp = 0.5 * (1.0 + np.cos(np.pi * k / m))
-        x[nt:nt + m] = (2.0 * x[nt - 1] - x[nt - 1 - k]) * ramp[:, None]
+        x = padded_record(r, self.n_fft)
         R = np.fft.rfft(x, axis=0)  # (n_fft/2 + 1, p)
         K = self.f_hz.size
         taper = (self.taper if self.taper is not None  # set by __post_init__

@@ -61,7 +61,8 @@ class QuantitySummary:
     verdict : policy.QuantityVerdict
         Checks, interval test and tolerances (:func:`validation.policy.judge_case`).
     informative : bool
-        The case is not judged (discrete support): :attr:`status` is ``informative``.
+        The case is not judged (Hertz contact on discrete support): :attr:`status` is
+        ``informative``.
     sigma_measure : str
         ``window`` or ``band``.
     sigma_fd_eq210_axis : float
@@ -227,6 +228,10 @@ class CaseSummary:
         :func:`validation.compare.sleeper_passing` (discrete support).
     discrete_lines : dict or None
         :func:`validation.discrete.compare_lines` (discrete support, linear contact).
+    periodic : dict or None
+        Discrete support: how the moving periodic reference was compared
+        (:attr:`validation.cases.CaseRun.periodic`: whole-bay window, truncation N, the
+        deterministic part removed, control-variate sigmas, the contact law's treatment).
     wall_per_passage_s : float or None
         Mean wall time of a passage [s].
     """
@@ -252,6 +257,7 @@ class CaseSummary:
     finite_track_effect: dict[str, float] | None = None
     sleeper_passing: dict[str, Any] | None = None
     discrete_lines: dict[str, Any] | None = None
+    periodic: dict[str, Any] | None = None
     wall_per_passage_s: float | None = None
 
     @property
@@ -306,6 +312,8 @@ class CaseSummary:
             out["sleeper_passing"] = self.sleeper_passing
         if self.discrete_lines is not None:
             out["discrete_lines"] = self.discrete_lines
+        if self.periodic is not None:
+            out["periodic"] = self.periodic
         if self.wall_per_passage_s is not None:
             out["wall_per_passage_s"] = self.wall_per_passage_s
         return out
@@ -329,7 +337,7 @@ def summarise_case(case: CaseRun, rule: policy.Rule | None = None,
     pred = case.pred
     if ref is None or pred is None:
         raise TypeError(f"case {case.name}: run without the frequency-domain comparison")
-    discrete = not policy.is_judged(sc)
+    discrete = not policy.is_judged(sc, case.contact)
     if rule is None:
         rule = policy.Rule.from_settings(sc.validation, len(case.stat[ref]["quantities"]))
     verdicts = verdicts or policy.judge_case(case, rule)
@@ -367,7 +375,8 @@ def summarise_case(case: CaseRun, rule: policy.Rule | None = None,
         record_total_s=rec0.duration * len(case.records),
         band_hz=case.stat[ref]["band_hz"], welch=case.stat[ref]["welch"],
         passing_lines_hz=case.lines_hz[:8], quantities=q,
-        sleeper_passing=case.sleeper_passing, discrete_lines=case.discrete_lines)
+        sleeper_passing=case.sleeper_passing, discrete_lines=case.discrete_lines,
+        periodic=case.periodic)
     if "moving" in pred.kinds and not discrete:
         out.load_motion_effect = {
             n: e.sigma_fd / e.sigma_fd_by_kind["standing_infinite"] - 1.0 for n, e in q.items()}

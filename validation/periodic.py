@@ -1,0 +1,369 @@
+"""Discrete-support reference: the moving periodic model on the records' grid (issue 18).
+
+On the discrete support the time-domain wheel moves over the sleepers: the system is periodic in
+time with period d/v, and the frequency-domain reference of a discrete-support case is the moving
+periodic model of :mod:`frequency.moving_periodic` (Hill harmonic balance, linear contact), its
+continuous (random) part and its lines kept apart. This module puts that model on the records'
+FFT grid as the prediction kind :data:`KIND` of a :class:`PeriodicPrediction` (a
+:class:`validation.prediction.FDPrediction` with one more kind), so that
+:func:`validation.compare.deterministic` and :func:`validation.compare.statistical` compare it as
+they compare the continuous-support predictions.
+
+Time-domain side
+----------------
+* **Whole bays** (:func:`whole_bay_records`): the evaluation window is shortened at its start to
+  the largest whole number of bays, length k d/v (k integer, to half a time step when d/(v dt) is
+  not an integer), so that window averages are period averages of the cyclostationary response.
+* **Random part** (:func:`deterministic_part`, :func:`random_part`): the deterministic
+  (sleeper-passing) part is the periodic part of the ensemble mean of (record minus the same
+  passage's roughness through the time-periodic filter) over the window: its mean and harmonics
+  n v/d up to the top of the grid fitted jointly (least squares; over whole bays the harmonics are
+  orthogonal). It is removed from every passage before the random part's sigma, PSD and
+  same-realisation comparison. (Removing the plain ensemble mean would take the factor (N - 1)/N
+  out of the variance and correlate the passages, and its fitted lines hold a roughness residue
+  sigma^2/N in 2 K bins of 1/T, 2.7 % rms difference in Q at N = 12; with the filtered roughness
+  taken out first the residue is the models' same-realisation difference.) The lines themselves
+  are compared as lines by :func:`validation.discrete.compare_lines` on the same difference.
+
+Frequency-domain side
+---------------------
+* **Transfers**: u_X(f; m), the output at f per unit roughness at f + m v/d
+  (:func:`frequency.moving_periodic.sideband_transfers`, the wheels' coherence of eq. 2.12 and
+  their exact phase over the sleepers: the time-domain plan puts a sleeper ``wheel_offset``
+  behind the leading wheel at t = 0, as :func:`frequency.moving_periodic.moving_system` does), on
+  a grid of ``grid`` frequencies and linearly interpolated onto the FFT grid.
+* **PSD and sigma** (:meth:`PeriodicPrediction.psd`, :meth:`PeriodicPrediction.sigma`): the
+  period-averaged PSD sum_m |u_X(f; m)|^2 S_r(|f + m v/d|)
+  (:func:`frequency.moving_periodic.period_averaged_psd`), integrated over the grid's band with the
+  window weight by :func:`frequency.quadrature.integrate_band`.
+* **Same realisation** (:meth:`PeriodicPrediction.predict`, the time-periodic filter): the
+  leading wheel's roughness record x(t) (the others see it delayed, eq. 2.12) padded as for the
+  continuous prediction; for each sideband m the spectrum of x(t) exp(-i 2 pi m (v/d) t) is
+  X(f + m v/d) on the FFT grid (exact for any v/d, commensurate with the grid or not), and
+  Y_X(f) = sum_m u_X(f; m) X(f + m v/d). Trailing wheels: during the fade-in (before the window)
+  the time domain fades every wheel's roughness at the same time, the filter at delayed times.
+* **Expected filtered variance** (:meth:`PeriodicPrediction.line_variance`): a passage's profile
+  is a sum of lines F_k of powers P_k (:func:`railmbs.plan.passage_profile_lines`) with random
+  phases, so the expected window variance of its filtered response is
+  sum_k P_k sum_m |u_X(v F_k - m v/d; m)|^2 w(|v F_k - m v/d|) (w the window's mean-removal
+  weight; |u(-f; -m)| = |u(f; m)|). It is the control variate of :func:`control_variate_sigma`.
+
+References
+----------
+.. [1] Richards, J. A. (1983). Analysis of Periodically Time-Varying Systems. Springer.
+.. [2] Lavenberg, S. S. & Welch, P. D. (1981). A perspective on the use of control variables to
+       increase the efficiency of Monte Carlo simulations. Management Science 27, 322-335.
+"""
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from frequency import moving_periodic as mp
+from frequency import quadrature as _quad
+from frequency import roughness as _rough
+from validation import statistics as st
+from validation.prediction import FDPrediction, band_taper, padded_record
+
+if TYPE_CHECKING:
+    from frequency.scenario import Scenario
+    from validation.records import PassageRecord
+
+__all__ = ["KIND", "PeriodicPrediction", "build_periodic", "whole_bay_records",
+           "deterministic_part", "random_part", "control_variate_sigma", "GRID"]
+
+#: prediction kind of the moving periodic model
+KIND = "periodic"
+#: frequencies on which the sideband transfers are computed (interpolated onto the FFT grid) [-]
+GRID = 400
+
+
+@dataclass
+class PeriodicPrediction(FDPrediction):
+    """FDPrediction with the moving periodic model as the kind :data:`KIND`.
+
+    Attributes (besides those of :class:`FDPrediction`)
+    ----------------------------------------------------
+    system : MovingSystem
+        The vehicle on the periodic track (:func:`frequency.moving_periodic.moving_system`).
+    nharm : int
+        Truncation N of the sidebands (:func:`frequency.moving_periodic.converged_nharm`).
+    f_grid : ndarray (nc,)
+        Frequencies of the transfers [Hz].
+    transfers : dict
+        name -> u_X(f; m) on ``f_grid``, (nc, p, 2N+1) [unit/m].
+    """
+
+    system: Any = None
+    nharm: int = 0
+    f_grid: np.ndarray | None = None
+    transfers: dict[str, np.ndarray] = field(default_factory=dict)
+    _cache: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+
+    @property
+    def kinds(self) -> list[str]:
+        """Available predictions: those of the base and :data:`KIND`."""
+        return list(self.frf) + [KIND]
+
+    @property
+    def passing_hz(self) -> float:
+        """Sleeper-passing frequency v/d [Hz]."""
+        return float(self.system.speed / self.system.track.spacing)
+
+    def sideband(self, name: str, f: np.ndarray) -> np.ndarray:
+        """u_X(f; m) interpolated linearly onto ``f`` (clamped to the grid), (nf, p, 2N+1)."""
+        u = self.transfers[name]
+        fg = np.asarray(self.f_grid)
+        nc = u.shape[0]
+        flat = u.reshape(nc, -1)
+        out = np.empty((f.size, flat.shape[1]), dtype=complex)
+        for i in range(flat.shape[1]):
+            out[:, i] = np.interp(f, fg, flat[:, i].real) + 1j * np.interp(f, fg, flat[:, i].imag)
+        return out.reshape((f.size,) + u.shape[1:])
+
+    def _psd_at(self, name: str, f: np.ndarray) -> np.ndarray:
+        scenario: Any = self.scenario
+        return mp.period_averaged_psd(self.system, scenario.roughness, f,
+                                      {name: self.sideband(name, f)}, self.nharm)[name]
+
+    def psd(self, kind: str, name: str) -> np.ndarray:
+        """Period-averaged one-sided PSD on ``f_hz`` for :data:`KIND` [unit^2/Hz], (K, p)."""
+        if kind != KIND:
+            return super().psd(kind, name)
+        if name not in self._cache:
+            self._cache[name] = self._psd_at(name, self.f_hz)
+        return self._cache[name]
+
+    def sigma(self, kind: str, name: str,
+              weight: Callable[[np.ndarray], np.ndarray] | None = None) -> np.ndarray:
+        """Standard deviation of the continuous part with an optional band weight [unit].
+
+        :data:`KIND`: the period-averaged PSD times the weight integrated over the grid's band
+        (lowest to highest grid frequency) by :func:`frequency.quadrature.integrate_band`.
+        """
+        if kind != KIND:
+            return super().sigma(kind, name, weight)
+        p = self.wheel_positions.size
+
+        def evaluate(f: np.ndarray) -> np.ndarray:
+            S = self._psd_at(name, f)
+            return S * weight(f)[:, None] if weight is not None else S
+
+        res = _quad.integrate_band(evaluate, float(self.f_hz[0]), float(self.f_hz[-1]), p,
+                                   rtol=1e-4, max_points=40000)
+        return np.sqrt(res.value)
+
+    def _input_taper(self, g: np.ndarray) -> np.ndarray:
+        """Taper of the input at frequencies |g| [Hz]: the band taper, zero above the grid."""
+        taper = (self.taper if self.taper is not None
+                 else band_taper(self.f_hz, self.roughness_psd))
+        return np.interp(np.abs(g), self.f_hz, taper, left=float(taper[0]), right=0.0)
+
+    def predict(self, r: np.ndarray, kind: str, names: Sequence[str] | None = None
+                ) -> dict[str, np.ndarray]:
+        """Dynamic response to the roughness records r (nt, p) [m] (module docstring for KIND).
+
+        :data:`KIND` uses the leading wheel's record (the coherence of eq. 2.12). Returns
+        name -> (nt, p) predicted dynamic part.
+        """
+        if kind != KIND:
+            return super().predict(r, kind, names)
+        r = np.asarray(r, dtype=float)
+        nt, p = r.shape
+        x = padded_record(r[:, :1], self.n_fft)[:, 0]
+        K = self.f_hz.size
+        fk = np.arange(K + 1) / (self.n_fft * self.dt)
+        t = self.dt * np.arange(self.n_fft)
+        fs = self.passing_hz
+        N = self.nharm
+        names = list(names or self.transfers)
+        u = {n: self.sideband(n, np.r_[self.f_hz[0], self.f_hz]) for n in names}
+        Y = {n: np.zeros((K + 1, p), dtype=complex) for n in names}
+        for i, m in enumerate(range(-N, N + 1)):
+            Xm = np.fft.fft(x * np.exp(-2j * np.pi * m * fs * t))[:K + 1]
+            Xm = Xm * self._input_taper(fk + m * fs)
+            for n in names:
+                Y[n] += u[n][:, :, i] * Xm[:, None]
+        return {n: np.fft.irfft(Y[n], self.n_fft, axis=0)[:nt] for n in names}
+
+    def line_variance(self, name: str, lines: _rough.ProfileLines,
+                      weight: Callable[[np.ndarray], np.ndarray] | None = None) -> np.ndarray:
+        """Expected window variance of the filtered response to a profile of ``lines`` [unit^2].
+
+        sum_k P_k sum_m |u_X(g_k - m v/d; m)|^2 w(|g_k - m v/d|) (module docstring), g_k the
+        lines' temporal frequencies, outputs above the grid left out; (p,).
+        """
+        scenario: Any = self.scenario
+        F = lines.F[1:]
+        P = lines.powers(scenario.roughness)[1:]
+        g = F * self.speed
+        keep = P > 0
+        g, P = g[keep], P[keep]
+        fs = self.passing_hz
+        N = self.nharm
+        p = self.wheel_positions.size
+        total = np.zeros(p)
+        for m in range(-N, N + 1):
+            f = g - m * fs
+            fa = np.abs(f)
+            inside = (fa <= self.f_hz[-1]) & (fa > 0)
+            if not inside.any():
+                continue
+            fa_in, neg = fa[inside], f[inside] < 0
+            u = self.sideband(name, fa_in)  # (n, p, nh)
+            col = np.where(neg, -m + N, m + N)
+            u2 = np.abs(u[np.arange(fa_in.size), :, col]) ** 2  # (n, p)
+            w = weight(fa_in) if weight is not None else np.ones_like(fa_in)
+            total += np.sum(P[inside, None] * u2 * w[:, None], axis=0)
+        return total
+
+
+def build_periodic(base: FDPrediction, scenario: Scenario, names: Sequence[str],
+                   grid: int = GRID, nharm: int | None = None, tol: float = 1e-3
+                   ) -> PeriodicPrediction:
+    """The moving periodic model on the FFT grid of ``base`` (same dt, n_fft, f_hz).
+
+    Parameters
+    ----------
+    base : FDPrediction
+        Prediction of the discrete-support scenario
+        (:func:`validation.prediction.build_prediction`).
+    scenario : Scenario
+        The scenario (discrete support data, linear contact stiffness).
+    names : sequence of str
+        Quantities (of :data:`frequency.moving_periodic.OUTPUTS`).
+    grid : int
+        Frequencies of the transfers (a third geometric, the rest linear) [-].
+    nharm : int, optional
+        Truncation N (default :func:`frequency.moving_periodic.converged_nharm` to ``tol`` at
+        twelve frequencies of the grid's band).
+    tol : float
+        Truncation tolerance [-].
+    """
+    sy = mp.moving_system(scenario, base.speed)
+    f = base.f_hz
+    if nharm is None:
+        nharm, _ = mp.converged_nharm(sy, np.geomspace(max(f[0], 1.0), f[-1], 12), tol)
+    m = min(grid, f.size)
+    fc = np.unique(np.concatenate([np.geomspace(f[0], f[-1], m // 3),
+                                   np.linspace(f[0], f[-1], m - m // 3)]))
+    outs = tuple(n for n in names if n in mp.OUTPUTS)
+    u = mp.sideband_transfers(sy, fc, int(nharm), outs, None)
+    fields = {fl.name: getattr(base, fl.name) for fl in dataclasses.fields(FDPrediction)}
+    return PeriodicPrediction(**fields, system=sy, nharm=int(nharm), f_grid=fc, transfers=u)
+
+
+def whole_bay_records(records: Sequence[PassageRecord], spacing: float
+                      ) -> tuple[list[PassageRecord], dict[str, float]]:
+    """The records with their windows shortened at the start to a whole number of bays.
+
+    Returns the records and ``bays`` (k), ``samples_per_bay`` d/(v dt), ``window_s`` (the
+    window's length, k d/v to half a time step) and ``dropped_s`` [s].
+    """
+    rec0 = records[0]
+    per = spacing / (float(rec0.speed) * rec0.dt)
+    idx = np.nonzero(rec0.window)[0]
+    k = int(np.floor(idx.size / per + 1e-9))
+    if k < 1:
+        raise ValueError(f"evaluation window of {idx.size * rec0.dt:g} s is shorter than one bay "
+                         f"d/v = {spacing / float(rec0.speed):g} s")
+    n_keep = int(round(k * per))
+    t_eval = float(rec0.t[idx[-n_keep]])
+    out = [dataclasses.replace(r, t_eval=t_eval) for r in records]
+    return out, {"bays": k, "samples_per_bay": per, "window_s": n_keep * rec0.dt,
+                 "dropped_s": (idx.size - n_keep) * rec0.dt}
+
+
+def _harmonic_basis(t: np.ndarray, f_pass: float, K: int) -> np.ndarray:
+    ph = 2.0 * np.pi * f_pass * (t - t[0])[:, None] * np.arange(1, K + 1)[None, :]
+    return np.concatenate([np.ones((t.size, 1)), np.cos(ph), np.sin(ph)], axis=1)
+
+
+def deterministic_part(records: Sequence[PassageRecord], names: Sequence[str], f_pass: float,
+                       f_top: float, predicted: Sequence[dict[str, np.ndarray]] | None = None
+                       ) -> dict[str, np.ndarray]:
+    """Periodic part of the ensemble-mean record over the window, per quantity (nw, p) [unit].
+
+    Mean and harmonics n ``f_pass``, n = 1..floor(f_top / f_pass), fitted jointly to the mean
+    over the passages of the record minus ``predicted`` (per passage, name -> the response to
+    its roughness through the time-periodic filter, whole records), if given: the roughness
+    residue of the mean then shrinks from sigma^2/N to the same-realisation difference.
+    """
+    w = records[0].window
+    t = records[0].t[w]
+    A = _harmonic_basis(t, f_pass, max(int(np.floor(f_top / f_pass)), 1))
+    out = {}
+    for n in names:
+        if predicted is None:
+            mean = np.mean([r.wheel[n][r.window] for r in records], axis=0)
+        else:
+            mean = np.mean([r.wheel[n][r.window] - y[n][r.window]
+                            for r, y in zip(records, predicted)], axis=0)
+        coef = np.linalg.lstsq(A, mean, rcond=None)[0]
+        out[n] = A @ coef
+    return out
+
+
+def random_part(records: Sequence[PassageRecord], parts: dict[str, np.ndarray]
+                ) -> list[PassageRecord]:
+    """Records with ``parts`` (:func:`deterministic_part`) taken from their windows."""
+    out = []
+    for r in records:
+        wheel = dict(r.wheel)
+        for n, d in parts.items():
+            a = np.array(wheel[n], dtype=float, copy=True)
+            a[r.window] -= d
+            wheel[n] = a
+        out.append(dataclasses.replace(r, wheel=wheel))
+    return out
+
+
+def control_variate_sigma(y: np.ndarray, x: np.ndarray, mu_x: float, confidence: float
+                          ) -> dict[str, float]:
+    """Ensemble sigma of variances ``y`` with the control variate ``x`` of known mean ``mu_x``.
+
+    theta = mean(y) - b (mean(x) - mu_x), b the least-squares slope of y on x (Lavenberg &
+    Welch 1981); its variance s^2 (1/N + (mean(x) - mu_x)^2 / sum (x - mean(x))^2), s^2 the
+    residual variance with N - 2 degrees of freedom; Satterthwaite's nu = 2 theta^2 / var(theta)
+    for the chi-square interval of sqrt(theta) (:func:`validation.statistics.chi2_sigma_interval`).
+
+    Parameters
+    ----------
+    y : array_like (N,)
+        Window variances of the time-domain passages [unit^2].
+    x : array_like (N,)
+        Window variances of the same passages through the frequency-domain filter [unit^2].
+    mu_x : float
+        Expected value of x (:meth:`PeriodicPrediction.line_variance`) [unit^2].
+    confidence : float
+        Level of the interval [-].
+
+    Returns
+    -------
+    dict
+        ``sigma``, ``low``, ``high``, ``dof``, ``slope``, ``correlation``, ``sigma_plain``
+        (sqrt of mean(y)), ``mean_ratio`` mean(x)/mu_x.
+    """
+    y = np.asarray(y, dtype=float)
+    x = np.asarray(x, dtype=float)
+    n = y.size
+    if n < 3:
+        raise ValueError(f"the control-variate interval needs >= 3 passages, got {n}")
+    xm, ym = float(x.mean()), float(y.mean())
+    sxx = float(np.sum((x - xm) ** 2))
+    b = float(np.sum((x - xm) * (y - ym)) / sxx) if sxx > 0 else 0.0
+    theta = ym - b * (xm - mu_x)
+    res = y - ym - b * (x - xm)
+    s2 = float(np.sum(res**2) / (n - 2))
+    var = s2 * (1.0 / n + ((xm - mu_x) ** 2 / sxx if sxx > 0 else 0.0))
+    dof = 2.0 * theta**2 / var if var > 0 else 1e12
+    dof = float(min(dof, 1e12))
+    sig = float(np.sqrt(max(theta, 0.0)))
+    lo, hi = st.chi2_sigma_interval(sig, dof, confidence)
+    corr = float(np.corrcoef(x, y)[0, 1]) if sxx > 0 and np.var(y) > 0 else float("nan")
+    return {"sigma": sig, "low": float(lo), "high": float(hi), "dof": dof, "slope": b,
+            "correlation": corr, "sigma_plain": float(np.sqrt(ym)), "mean_ratio": xm / mu_x}
