@@ -267,12 +267,12 @@ def run_case(name: str, scenario: Scenario, outdir: Path, *, contact: str = "lin
         raise RuntimeError(f"case {name}: every passage failed: "
                            f"{next(iter(ens.failed.values()), '?')}")
     if prediction:
-        _compare(case, names, pred, progress)
+        _compare(case, names, pred, progress, rule)
     return case
 
 
 def _compare(case: CaseRun, names: list[str], pred: FDPrediction | None,
-             progress: bool = True) -> None:
+             progress: bool = True, rule: policy.Rule | None = None) -> None:
     """Fill the prediction and the comparisons of ``case`` (:mod:`validation.compare`)."""
     t1 = time.perf_counter()
     scenario, recs = case.scenario, case.records
@@ -295,7 +295,9 @@ def _compare(case: CaseRun, names: list[str], pred: FDPrediction | None,
             status(f"{case.name}: moving periodic model (sideband transfers)", progress)
             pred = per.build_periodic(pred, scenario, names)
         case.pred = pred
-        case.periodic = _compare_periodic(case, pred, names, lines, seg, profile, progress)
+        level = (rule or policy.Rule.from_settings(vs, len(names))).test_confidence
+        case.periodic = _compare_periodic(case, pred, names, lines, seg, profile, level,
+                                          progress)
     else:
         case.pred = pred
     status(f"{case.name}: comparing {plural(len(recs), 'passage')} with the prediction", progress)
@@ -322,13 +324,14 @@ def _compare(case: CaseRun, names: list[str], pred: FDPrediction | None,
 
 
 def _compare_periodic(case: CaseRun, pred: per.PeriodicPrediction, names: list[str],
-                      lines: list[float], seg: int | None, profile: Any,
+                      lines: list[float], seg: int | None, profile: Any, level: float,
                       progress: bool) -> dict[str, Any]:
     """Discrete support: the random part of whole-bay windows against the moving periodic model.
 
     Fills ``case.det`` and ``case.stat`` for :data:`validation.periodic.KIND` (the sigma of a
     ``window`` quantity by the control variate of the same passages through the time-periodic
-    filter) and returns the bookkeeping (``CaseRun.periodic``).
+    filter, its Student correction at the per-test ``level``) and returns the bookkeeping
+    (``CaseRun.periodic``).
     """
     scenario, vs = case.scenario, case.scenario.validation
     d = float(scenario.track.sleeper.spacing)
@@ -368,7 +371,7 @@ def _compare_periodic(case: CaseRun, pred: per.PeriodicPrediction, names: list[s
                       for f, r in zip(fd, rand)])
         cv[n] = []
         for i, e in enumerate(entries):
-            c = per.control_variate_sigma(y[:, i], x[:, i], float(mu[i]), vs.confidence)
+            c = per.control_variate_sigma(y[:, i], x[:, i], float(mu[i]), level)
             cv[n].append(c)
             entries[i] = {**e, "plain": {k: e[k] for k in ("sigma_td", "ci_low", "ci_high",
                                                           "dof", "ci_method")},
