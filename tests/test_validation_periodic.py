@@ -190,6 +190,21 @@ def test_time_periodic_filter_against_the_hill_steady_state(small_pred):
         assert bad > 10 * err
 
 
+def test_wheel_transfers_sum_to_the_coherent_sideband_transfers():
+    """Two-axle wagon: sum_k u(f; m, k) rho_k = sideband_transfers (1e-10), and the trailing
+    wheel's own roughness drives the leading wheel (through the body and the rail)."""
+    from frequency import moving_periodic_filter as mpf
+
+    sy = mp.moving_system(frequency.load_scenario("two_axle_uic60"))
+    f = np.array([3.0, 47.0, 160.0])
+    u = mpf.wheel_transfers(sy, f, 2, ("Q", "Q1", "z"))
+    ref = mp.sideband_transfers(sy, f, 2, ("Q", "Q1", "z"), None)
+    for q in ("Q", "Q1", "z"):
+        c = mpf.coherent(sy, f, u[q])
+        assert np.max(np.abs(c - ref[q])) < 1e-10 * np.max(np.abs(ref[q])), q
+    assert np.abs(u["Q"][0, 0, 1, 2]) > 1e-3 * np.abs(u["Q"][0, 0, 0, 2])
+
+
 def test_line_variance_is_the_period_averaged_psd_integral(small_pred):
     """Sum over the profile's lines of their filtered power = integral of the period PSD (1 %)."""
     from railmbs.plan import passage_profile_lines
@@ -201,6 +216,53 @@ def test_line_variance_is_the_period_averaged_psd_integral(small_pred):
         lv = pred.line_variance(q, lines)[0]
         sig = pred.sigma(periodic.KIND, q)[0]
         assert lv == pytest.approx(sig**2, rel=0.01), q
+
+
+# ------------------------------------------------------------------ verdict logic alone
+def _fake_case(ratio=1.0, dof=1e8, rms=0.005, psd=0.97, lines="pass", contact="linear"):
+    """A compared discrete case as judge_case reads it (periodic reference)."""
+    from types import SimpleNamespace
+
+    q = {}
+    det = {}
+    for n in ("Q", "Q1"):
+        q[n] = {"per_wheel": [{"sigma_td": ratio, "dof": dof, "sigma_fd": 1.0}],
+                "psd": {"fraction_in_band": psd}}
+        det[n] = {"rms_difference": rms, "rms_difference_no_lines": rms}
+    return SimpleNamespace(name="discrete", reference=periodic.KIND, records=[None] * 16,
+                           stat={periodic.KIND: {"quantities": q}}, det={periodic.KIND: det},
+                           discrete_lines={"quantities": {"Q": {"status": lines},
+                                                          "Q1": {"status": "pass"}}},
+                           scenario=_discrete(), contact=contact)
+
+
+def test_discrete_verdict_logic_passes_and_fails():
+    """Periodic reference: table tolerances (no widening), the lines check, the combination."""
+    rule = policy.Rule(0.95, 16, 0.9, 0.9)
+    ok = policy.judge_case(_fake_case(), rule)
+    assert all(v.status == "pass" for v in ok.values())
+    assert ok["Q"].checks == {"sigma": "pass", "rms": "pass", "psd": "pass", "lines": "pass"}
+    assert ok["Q"].tolerance.sigma == policy.TOLERANCES["Q"].sigma  # not DISCRETE_SIGMA_TOL
+    assert policy.acceptance({"discrete": ok}, rule).verdict == "PASS"
+    # 4 % off in sigma fails Q at its 3 % tolerance (the old widened 10 % would pass it) and
+    # passes Q1 at its 5 %
+    off = policy.judge_case(_fake_case(ratio=1.04), rule)
+    assert off["Q"].checks["sigma"] == "fail" and off["Q1"].checks["sigma"] == "pass"
+    assert policy.acceptance({"discrete": off}, rule).failed == ["discrete/Q"]
+    # a line outside its tolerance fails the quantity
+    bad = policy.judge_case(_fake_case(lines="fail"), rule)
+    assert bad["Q"].status == "fail" and bad["Q"].checks["lines"] == "fail"
+    assert bad["Q1"].status == "pass"
+    # the same-realisation difference through the filter beyond 2 % fails Q
+    assert policy.judge_case(_fake_case(rms=0.021), rule)["Q"].checks["rms"] == "fail"
+    # few degrees of freedom: unresolved, and the primary blocks the PASS
+    few = policy.judge_case(_fake_case(dof=2e3), rule)
+    assert few["Q"].status == "unresolved"
+    assert policy.acceptance({"discrete": few}, rule).verdict == "UNRESOLVED"
+    # Hertz contact on discrete support is not judged (the reference is linear)
+    sc = _discrete()
+    assert policy.is_judged(sc, "linear") and not policy.is_judged(sc, "hertz")
+    assert policy.is_judged(_with_support(sc, "continuous"), "hertz")
 
 
 # ----------------------------------------------------------------- verdicts (stand-ins)
@@ -218,6 +280,7 @@ def _judge(tmp_path, fn, passages=8):
     return case, policy.judge_case(case, rule)
 
 
+@pytest.mark.slow
 def test_correct_periodic_standin_passes(tmp_path, periodic_cached):
     """Passages made of the model pass every check with 8 passages (control-variate sigma)."""
     case, v = _judge(tmp_path, standin_periodic)
@@ -233,6 +296,7 @@ def test_correct_periodic_standin_passes(tmp_path, periodic_cached):
     assert acc.verdict == "PASS"
 
 
+@pytest.mark.slow
 def test_perturbed_periodic_standins_fail(tmp_path, periodic_cached):
     """A 6 % gain on Q fails its sigma check; a half-bay phase error fails the rms of Q1."""
     _, v = _judge(tmp_path / "gain", functools.partial(standin_periodic, gain={"Q": 1.06}))

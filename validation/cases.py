@@ -359,6 +359,8 @@ def _compare_periodic(case: CaseRun, pred: per.PeriodicPrediction, names: list[s
         line_var[n] = mu.tolist()
         sig_w[n] = pred.sigma(kind, n, weight).tolist()
         entries = stat["quantities"][n]["per_wheel"]
+        if len(rand) < 3:
+            continue  # too few passages for the control variate: the plain interval
         # the control variate takes out the passages' roughness scatter, which is why a
         # band-measured quantity (z) is measured over the PSD band on continuous support: every
         # quantity is judged over the whole window here (the band entry is kept apart)
@@ -387,7 +389,9 @@ def _compare_periodic(case: CaseRun, pred: per.PeriodicPrediction, names: list[s
                                f"harmonics n v/d, n = 1..{int(pred.f_hz[-1] // fp)}, fitted "
                                "jointly, removed from every passage"),
         "sigma_method": ("control variate: each passage's roughness through the time-periodic "
-                         "filter, its expected window variance from the profile's lines"),
+                         "filter, its expected window variance from the profile's lines"
+                         if len(rand) >= 3 else "plain ensemble interval (fewer than 3 "
+                         "passages for the control variate)"),
         "contact": ("linear: judged" if linear else
                     "hertz: informative against the linear moving periodic model (the static "
                     "load and the contact stiffness are those of the linearisation at the "

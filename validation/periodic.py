@@ -27,21 +27,24 @@ Time-domain side
 
 Frequency-domain side
 ---------------------
-* **Transfers**: u_X(f; m), the output at f per unit roughness at f + m v/d
-  (:func:`frequency.moving_periodic.sideband_transfers`, the wheels' coherence of eq. 2.12 and
-  their exact phase over the sleepers: the time-domain plan puts a sleeper ``wheel_offset``
+* **Transfers**: u_X(f; m, k), the output at f per unit roughness at wheel k at f + m v/d
+  (:func:`frequency.moving_periodic_filter.wheel_transfers`; with the coherence of eq. 2.12 they
+  sum to :func:`frequency.moving_periodic.sideband_transfers`), with the wheels' exact phase over
+  the sleepers: the time-domain plan puts a sleeper ``wheel_offset``
   behind the leading wheel at t = 0, as :func:`frequency.moving_periodic.moving_system` does), on
   a grid of ``grid`` frequencies and interpolated onto the FFT grid by cubic splines.
 * **PSD and sigma** (:meth:`PeriodicPrediction.psd`, :meth:`PeriodicPrediction.sigma`): the
   period-averaged PSD sum_m |u_X(f; m)|^2 S_r(|f + m v/d|)
   (:func:`frequency.moving_periodic.period_averaged_psd`), integrated over the grid's band with the
   window weight by :func:`frequency.quadrature.integrate_band`.
-* **Same realisation** (:meth:`PeriodicPrediction.predict`, the time-periodic filter): the
-  leading wheel's roughness record x(t) (the others see it delayed, eq. 2.12) padded as for the
-  continuous prediction; for each sideband m the spectrum of x(t) exp(-i 2 pi m (v/d) t) is
-  X(f + m v/d) on the FFT grid (exact for any v/d, commensurate with the grid or not), and
-  Y_X(f) = sum_m u_X(f; m) X(f + m v/d). Trailing wheels: during the fade-in (before the window)
-  the time domain fades every wheel's roughness at the same time, the filter at delayed times.
+* **Same realisation** (:meth:`PeriodicPrediction.predict`, the time-periodic filter): each
+  wheel's roughness record x_k(t) padded as for the continuous prediction; for each sideband m the
+  spectrum of x_k(t) exp(-i 2 pi m (v/d) t) is X_k(f + m v/d) on the FFT grid (exact for any v/d,
+  commensurate with the grid or not), and Y_X(f) = sum_{m, k} u_X(f; m, k) X_k(f + m v/d) with the
+  per-wheel transfers of :func:`frequency.moving_periodic_filter.wheel_transfers` (the
+  time-domain passage fades every wheel's roughness in at the same time, so over the first a_k/v
+  the wheels do not see delayed copies of one record: with the leading wheel's record alone the
+  two-axle wagon's rms difference in Q was 88 %).
 * **Expected filtered variance** (:meth:`PeriodicPrediction.line_variance`): a passage's profile
   is a sum of lines F_k of powers P_k (:func:`railmbs.plan.passage_profile_lines`) with random
   phases, so the expected window variance of its filtered response is
@@ -66,6 +69,7 @@ import scipy.interpolate
 import scipy.stats
 
 from frequency import moving_periodic as mp
+from frequency import moving_periodic_filter as mpf
 from frequency import quadrature as _quad
 from frequency import roughness as _rough
 from validation import statistics as st
@@ -97,7 +101,8 @@ class PeriodicPrediction(FDPrediction):
     f_grid : ndarray (nc,)
         Frequencies of the transfers [Hz].
     transfers : dict
-        name -> u_X(f; m) on ``f_grid``, (nc, p, 2N+1) [unit/m].
+        name -> u_X(f; m, k) on ``f_grid``, (nc, p, p, 2N+1) [unit/m]: output wheel, input wheel
+        k, sideband m (:func:`frequency.moving_periodic_filter.wheel_transfers`).
     """
 
     system: Any = None
@@ -117,18 +122,25 @@ class PeriodicPrediction(FDPrediction):
         """Sleeper-passing frequency v/d [Hz]."""
         return float(self.system.speed / self.system.track.spacing)
 
-    def sideband(self, name: str, f: np.ndarray) -> np.ndarray:
-        """u_X(f; m) interpolated onto ``f`` (cubic spline, clamped to the grid), (nf, p, 2N+1).
+    def wheel_sideband(self, name: str, f: np.ndarray) -> np.ndarray:
+        """u_X(f; m, k) interpolated onto ``f`` (cubic spline, clamped to the grid) [unit/m].
 
-        Against linear interpolation on the 400 frequencies of :data:`GRID` the cubic spline
-        takes the same-realisation rms difference of Q on the default discrete case from 0.94 %
-        to that of a linear interpolation on 800 (0.46 %).
+        Shape (nf, p, p, 2N+1). Against linear interpolation on the 400 frequencies of
+        :data:`GRID` the cubic spline takes the same-realisation rms difference of Q on the
+        default discrete case from 0.94 % to that of a linear interpolation on 800 (0.46 %).
         """
         if name not in self._splines:
             self._splines[name] = scipy.interpolate.CubicSpline(
                 np.asarray(self.f_grid), self.transfers[name], axis=0)
         fg = np.asarray(self.f_grid)
         return self._splines[name](np.clip(f, fg[0], fg[-1]))
+
+    def sideband(self, name: str, f: np.ndarray) -> np.ndarray:
+        """Coherent u_X(f; m) (eq. 2.12, :func:`frequency.moving_periodic_filter.coherent`).
+
+        Shape (nf, p, 2N+1) [unit/m].
+        """
+        return mpf.coherent(self.system, f, self.wheel_sideband(name, f))
 
     def _psd_at(self, name: str, f: np.ndarray) -> np.ndarray:
         scenario: Any = self.scenario
@@ -172,27 +184,27 @@ class PeriodicPrediction(FDPrediction):
                 ) -> dict[str, np.ndarray]:
         """Dynamic response to the roughness records r (nt, p) [m] (module docstring for KIND).
 
-        :data:`KIND` uses the leading wheel's record (the coherence of eq. 2.12). Returns
+        :data:`KIND`: each wheel's own record through the per-wheel transfers. Returns
         name -> (nt, p) predicted dynamic part.
         """
         if kind != KIND:
             return super().predict(r, kind, names)
         r = np.asarray(r, dtype=float)
         nt, p = r.shape
-        x = padded_record(r[:, :1], self.n_fft)[:, 0]
+        x = padded_record(r, self.n_fft)  # (n_fft, p)
         K = self.f_hz.size
         fk = np.arange(K + 1) / (self.n_fft * self.dt)
         t = self.dt * np.arange(self.n_fft)
         fs = self.passing_hz
         N = self.nharm
         names = list(names or self.transfers)
-        u = {n: self.sideband(n, np.r_[self.f_hz[0], self.f_hz]) for n in names}
+        u = {n: self.wheel_sideband(n, np.r_[self.f_hz[0], self.f_hz]) for n in names}
         Y = {n: np.zeros((K + 1, p), dtype=complex) for n in names}
         for i, m in enumerate(range(-N, N + 1)):
-            Xm = np.fft.fft(x * np.exp(-2j * np.pi * m * fs * t))[:K + 1]
-            Xm = Xm * self._input_taper(fk + m * fs)
+            Xm = np.fft.fft(x * np.exp(-2j * np.pi * m * fs * t)[:, None], axis=0)[:K + 1]
+            Xm = Xm * self._input_taper(fk + m * fs)[:, None]  # (K + 1, p_in)
             for n in names:
-                Y[n] += u[n][:, :, i] * Xm[:, None]
+                Y[n] += np.einsum("fjk,fk->fj", u[n][:, :, :, i], Xm)
         return {n: np.fft.irfft(Y[n], self.n_fft, axis=0)[:nt] for n in names}
 
     def line_variance(self, name: str, lines: _rough.ProfileLines,
@@ -257,7 +269,7 @@ def build_periodic(base: FDPrediction, scenario: Scenario, names: Sequence[str],
     fc = np.unique(np.concatenate([np.geomspace(f[0], f[-1], m // 3),
                                    np.linspace(f[0], f[-1], m - m // 3)]))
     outs = tuple(n for n in names if n in mp.OUTPUTS)
-    u = mp.sideband_transfers(sy, fc, int(nharm), outs, None)
+    u = mpf.wheel_transfers(sy, fc, int(nharm), outs)
     fields = {fl.name: getattr(base, fl.name) for fl in dataclasses.fields(FDPrediction)}
     return PeriodicPrediction(**fields, system=sy, nharm=int(nharm), f_grid=fc, transfers=u)
 
