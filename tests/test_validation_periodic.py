@@ -191,8 +191,10 @@ def test_time_periodic_filter_against_the_hill_steady_state(small_pred):
 
 
 def test_wheel_transfers_sum_to_the_coherent_sideband_transfers():
-    """Two-axle wagon: sum_k u(f; m, k) rho_k = sideband_transfers (1e-10), and the trailing
-    wheel's own roughness drives the leading wheel (through the body and the rail)."""
+    """Two-axle wagon: sum_k u(f; m, k) rho_k = sideband_transfers (1e-10).
+
+    And the trailing wheel's own roughness drives the leading wheel (body and rail).
+    """
     from frequency import moving_periodic_filter as mpf
 
     sy = mp.moving_system(frequency.load_scenario("two_axle_uic60"))
