@@ -260,7 +260,13 @@ def build_periodic(base: FDPrediction, scenario: Scenario, names: Sequence[str],
         twelve frequencies of the grid's band).
     tol : float
         Truncation tolerance [-].
+
+    The last four results are kept (same scenario, grid and settings: the same object).
     """
+    key = (scenario.model_dump_json(), base.dt, base.n_fft, base.f_hz.size, tuple(names), grid,
+           nharm, tol)
+    if key in _BUILT:
+        return _BUILT[key]
     sy = mp.moving_system(scenario, base.speed)
     f = base.f_hz
     if nharm is None:
@@ -271,7 +277,16 @@ def build_periodic(base: FDPrediction, scenario: Scenario, names: Sequence[str],
     outs = tuple(n for n in names if n in mp.OUTPUTS)
     u = mpf.wheel_transfers(sy, fc, int(nharm), outs)
     fields = {fl.name: getattr(base, fl.name) for fl in dataclasses.fields(FDPrediction)}
-    return PeriodicPrediction(**fields, system=sy, nharm=int(nharm), f_grid=fc, transfers=u)
+    out = PeriodicPrediction(**fields, system=sy, nharm=int(nharm), f_grid=fc, transfers=u)
+    if len(_BUILT) >= 4:
+        _BUILT.pop(next(iter(_BUILT)))
+    _BUILT[key] = out
+    return out
+
+
+#: the last few periodic predictions built, by scenario, grid and settings (a study reruns the
+#: same scenario for several contact laws or roughness scales)
+_BUILT: dict[tuple[Any, ...], PeriodicPrediction] = {}
 
 
 def whole_bay_records(records: Sequence[PassageRecord], spacing: float
