@@ -335,7 +335,7 @@ def _compare_periodic(case: CaseRun, pred: per.PeriodicPrediction, names: list[s
     """
     scenario, vs = case.scenario, case.scenario.validation
     d = float(scenario.track.sleeper.spacing)
-    recs, bays = per.whole_bay_records(case.records, d)
+    recs, bays = per.whole_bay_records(per.low_pass(case.records, names, pred), d)
     fp = pred.passing_hz
     kind = per.KIND
     status(f"{case.name}: {plural(len(recs), 'passage')} through the time-periodic filter",
@@ -385,9 +385,16 @@ def _compare_periodic(case: CaseRun, pred: per.PeriodicPrediction, names: list[s
     return {
         "model": "moving_periodic", "nharm": pred.nharm, "transfer_grid": int(pred.f_grid.size)
         if pred.f_grid is not None else 0, "passing_hz": fp, **bays,
-        "deterministic_part": (f"ensemble-mean periodic part over the window: mean and "
-                               f"harmonics n v/d, n = 1..{int(pred.f_hz[-1] // fp)}, fitted "
-                               "jointly, removed from every passage"),
+        "band_hz": [0.0, float(pred.f_hz[-1])],
+        "band_limit": ("records, filter input and output and PSD band-limited by the "
+                       "prediction's band taper, zero above the top of the grid"),
+        "deterministic_part": (
+            "periodic part of the ensemble mean of (record - the passage through the filter) "
+            "over the window, removed from every passage: "
+            + ("the bay average (every harmonic of v/d)"
+               if abs(bays["samples_per_bay"] - round(bays["samples_per_bay"])) < 1e-6
+               * bays["samples_per_bay"] else
+               f"mean and harmonics n v/d, n = 1..{int(pred.f_hz[-1] // fp)}, fitted jointly")),
         "sigma_method": ("control variate: each passage's roughness through the time-periodic "
                          "filter, its expected window variance from the profile's lines"
                          if len(rand) >= 3 else "plain ensemble interval (fewer than 3 "

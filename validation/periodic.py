@@ -11,14 +11,18 @@ they compare the continuous-support predictions.
 
 Time-domain side
 ----------------
+* **Band** (:func:`low_pass`): the compared records are band-limited to the grid's band (the
+  band taper of the continuous prediction, zero above ``f_top``), as the model's input, output
+  and PSD are.
 * **Whole bays** (:func:`whole_bay_records`): the evaluation window is shortened at its start to
   the largest whole number of bays, length k d/v (k integer, to half a time step when d/(v dt) is
   not an integer), so that window averages are period averages of the cyclostationary response.
 * **Random part** (:func:`deterministic_part`, :func:`random_part`): the deterministic
   (sleeper-passing) part is the periodic part of the ensemble mean of (record minus the same
   passage's roughness through the time-periodic filter) over the window: its mean and harmonics
-  n v/d up to the top of the grid fitted jointly (least squares; over whole bays the harmonics are
-  orthogonal). It is removed from every passage before the random part's sigma, PSD and
+  n v/d: the bay average over the window (every harmonic to the Nyquist frequency, so also the
+  element-passing lines above the grid; least squares to the top of the grid when d/(v dt) is
+  not an integer). It is removed from every passage before the random part's sigma, PSD and
   same-realisation comparison. (Removing the plain ensemble mean would take the factor (N - 1)/N
   out of the variance and correlate the passages, and its fitted lines hold a roughness residue
   sigma^2/N in 2 K bins of 1/T, 2.7 % rms difference in Q at N = 12; with the filtered roughness
@@ -79,7 +83,7 @@ if TYPE_CHECKING:
     from frequency.scenario import Scenario
     from validation.records import PassageRecord
 
-__all__ = ["KIND", "PeriodicPrediction", "build_periodic", "whole_bay_records",
+__all__ = ["KIND", "PeriodicPrediction", "build_periodic", "whole_bay_records", "low_pass",
            "deterministic_part", "random_part", "control_variate_sigma", "GRID"]
 
 #: prediction kind of the moving periodic model
@@ -144,11 +148,15 @@ class PeriodicPrediction(FDPrediction):
 
     def _psd_at(self, name: str, f: np.ndarray) -> np.ndarray:
         scenario: Any = self.scenario
-        return mp.period_averaged_psd(self.system, scenario.roughness, f,
-                                      {name: self.sideband(name, f)}, self.nharm)[name]
+        S = mp.period_averaged_psd(self.system, scenario.roughness, f,
+                                   {name: self.sideband(name, f)}, self.nharm)[name]
+        return S * (self.band_limit(f) ** 2)[:, None]
 
     def psd(self, kind: str, name: str) -> np.ndarray:
-        """Period-averaged one-sided PSD on ``f_hz`` for :data:`KIND` [unit^2/Hz], (K, p)."""
+        """Period-averaged one-sided PSD on ``f_hz`` for :data:`KIND` [unit^2/Hz], (K, p).
+
+        Times the square of :meth:`band_limit` (the band the comparison covers).
+        """
         if kind != KIND:
             return super().psd(kind, name)
         if name not in self._cache:
@@ -174,8 +182,15 @@ class PeriodicPrediction(FDPrediction):
                                    rtol=1e-4, max_points=40000)
         return np.sqrt(res.value)
 
-    def _input_taper(self, g: np.ndarray) -> np.ndarray:
-        """Taper of the input at frequencies |g| [Hz]: the band taper, zero above the grid."""
+    def band_limit(self, g: np.ndarray) -> np.ndarray:
+        """Band limit at frequencies |g| [Hz]: the band taper, zero above the grid [-].
+
+        Applied to the filter's input and output, to the PSD (squared) and to the time-domain
+        records compared (:func:`low_pass`): the model covers the grid's band only, while a
+        time-domain passage can respond above it (two-axle wagon at 40 m/s: a resonance at
+        500-800 Hz, above ``frequency.max_hz`` = 500 Hz, driven through the sidebands, 13 % of
+        sigma_Q).
+        """
         taper = (self.taper if self.taper is not None
                  else band_taper(self.f_hz, self.roughness_psd))
         return np.interp(np.abs(g), self.f_hz, taper, left=float(taper[0]), right=0.0)
@@ -202,10 +217,11 @@ class PeriodicPrediction(FDPrediction):
         Y = {n: np.zeros((K + 1, p), dtype=complex) for n in names}
         for i, m in enumerate(range(-N, N + 1)):
             Xm = np.fft.fft(x * np.exp(-2j * np.pi * m * fs * t)[:, None], axis=0)[:K + 1]
-            Xm = Xm * self._input_taper(fk + m * fs)[:, None]  # (K + 1, p_in)
+            Xm = Xm * self.band_limit(fk + m * fs)[:, None]  # (K + 1, p_in)
             for n in names:
                 Y[n] += np.einsum("fjk,fk->fj", u[n][:, :, :, i], Xm)
-        return {n: np.fft.irfft(Y[n], self.n_fft, axis=0)[:nt] for n in names}
+        lim = self.band_limit(fk)[:, None]
+        return {n: np.fft.irfft(Y[n] * lim, self.n_fft, axis=0)[:nt] for n in names}
 
     def line_variance(self, name: str, lines: _rough.ProfileLines,
                       weight: Callable[[np.ndarray], np.ndarray] | None = None) -> np.ndarray:
@@ -235,6 +251,7 @@ class PeriodicPrediction(FDPrediction):
             col = np.where(neg, -m + N, m + N)
             u2 = np.abs(u[np.arange(fa_in.size), :, col]) ** 2  # (n, p)
             w = weight(fa_in) if weight is not None else np.ones_like(fa_in)
+            w = w * self.band_limit(fa_in) ** 2
             total += np.sum(P[inside, None] * u2 * w[:, None], axis=0)
         return total
 
@@ -289,6 +306,30 @@ def build_periodic(base: FDPrediction, scenario: Scenario, names: Sequence[str],
 _BUILT: dict[tuple[Any, ...], PeriodicPrediction] = {}
 
 
+def low_pass(records: Sequence[PassageRecord], names: Sequence[str],
+             pred: PeriodicPrediction) -> list[PassageRecord]:
+    """The records with the quantities ``names`` band-limited (``pred.band_limit``).
+
+    Each whole record, less its value at t = 0, padded as the roughness is
+    (:func:`validation.prediction.padded_record`: no jump or kink at the end), transformed,
+    multiplied by the band limit and transformed back; the value at t = 0 added again.
+    """
+    n_fft = pred.n_fft
+    f = np.fft.rfftfreq(n_fft, pred.dt)
+    lim = pred.band_limit(f)
+    lim[0] = 1.0
+    out = []
+    for r in records:
+        wheel = dict(r.wheel)
+        for n in names:
+            a = np.asarray(wheel[n], dtype=float)
+            x = padded_record(a, n_fft)
+            y = np.fft.irfft(np.fft.rfft(x, axis=0) * lim[:, None], n_fft, axis=0)[:a.shape[0]]
+            wheel[n] = y + a[0]
+        out.append(dataclasses.replace(r, wheel=wheel))
+    return out
+
+
 def whole_bay_records(records: Sequence[PassageRecord], spacing: float
                       ) -> tuple[list[PassageRecord], dict[str, float]]:
     """The records with their windows shortened at the start to a whole number of bays.
@@ -320,14 +361,21 @@ def deterministic_part(records: Sequence[PassageRecord], names: Sequence[str], f
                        ) -> dict[str, np.ndarray]:
     """Periodic part of the ensemble-mean record over the window, per quantity (nw, p) [unit].
 
-    Mean and harmonics n ``f_pass``, n = 1..floor(f_top / f_pass), fitted jointly to the mean
-    over the passages of the record minus ``predicted`` (per passage, name -> the response to
-    its roughness through the time-periodic filter, whole records), if given: the roughness
-    residue of the mean then shrinks from sigma^2/N to the same-realisation difference.
+    Of the mean over the passages of the record minus ``predicted`` (per passage, name -> the
+    response to its roughness through the time-periodic filter, whole records), if given: the
+    roughness residue of the mean then shrinks from sigma^2/N to the same-realisation
+    difference. When the window holds whole bays of a whole number of samples (d/(v dt)
+    integer), the periodic part is the bay average repeated (every harmonic n ``f_pass`` up to
+    the Nyquist frequency: the time domain's element-passing lines v/l_e and their harmonics
+    above the grid are periodic with the bay too, as the rail nodes divide the bay); else the
+    mean and the harmonics n = 1..floor(f_top / f_pass) fitted jointly.
     """
     w = records[0].window
     t = records[0].t[w]
-    A = _harmonic_basis(t, f_pass, max(int(np.floor(f_top / f_pass)), 1))
+    per = 1.0 / (f_pass * records[0].dt)
+    P = int(round(per))
+    fold = abs(per - P) < 1e-6 * per and t.size % P == 0
+    A = None if fold else _harmonic_basis(t, f_pass, max(int(np.floor(f_top / f_pass)), 1))
     out = {}
     for n in names:
         if predicted is None:
@@ -335,8 +383,11 @@ def deterministic_part(records: Sequence[PassageRecord], names: Sequence[str], f
         else:
             mean = np.mean([r.wheel[n][r.window] - y[n][r.window]
                             for r, y in zip(records, predicted)], axis=0)
-        coef = np.linalg.lstsq(A, mean, rcond=None)[0]
-        out[n] = A @ coef
+        if A is None:  # whole bays of whole samples: the bay average holds every harmonic
+            k = t.size // P
+            out[n] = np.tile(mean.reshape(k, P, -1).mean(axis=0), (k, 1))
+        else:
+            out[n] = A @ np.linalg.lstsq(A, mean, rcond=None)[0]
     return out
 
 
