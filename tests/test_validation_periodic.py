@@ -261,6 +261,11 @@ def test_discrete_verdict_logic_passes_and_fails():
     few = policy.judge_case(_fake_case(dof=2e3), rule)
     assert few["Q"].status == "unresolved"
     assert policy.acceptance({"discrete": few}, rule).verdict == "UNRESOLVED"
+    # weighted Bonferroni of the main job: 8 continuous at alpha/9, 8 discrete at alpha/72
+    w = [policy.quantity_weight(_with_support(_discrete(), "continuous"))] * 8 \
+        + [policy.quantity_weight(_discrete())] * 8
+    t_c, t_d = policy.family_tests(w, 1.0), policy.family_tests(w, policy.DISCRETE_WEIGHT)
+    assert (t_c, t_d) == (9, 72) and 8 / t_c + 8 / t_d == pytest.approx(1.0)
     # Hertz contact on discrete support is not judged (the reference is linear)
     sc = _discrete()
     assert policy.is_judged(sc, "linear") and not policy.is_judged(sc, "hertz")

@@ -112,9 +112,13 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
     raw = {}
     verdicts = {}
     # the family: every under-wheel quantity of every judged case (continuous support; discrete
-    # support with linear contact)
-    n_judged = sum(1 for _, sc, _ in cases if policy.is_judged(sc, vs.contact))
-    rule = policy.Rule.from_settings(vs, max(n_judged, 1) * len(WHEEL_QUANTITIES))
+    # support with linear contact), weighted (policy.quantity_weight)
+    weights = [policy.quantity_weight(sc) for _, sc, _ in cases
+               if policy.is_judged(sc, vs.contact) for _ in WHEEL_QUANTITIES]
+    rules = {name: policy.Rule.from_settings(vs, policy.family_tests(
+        weights or [1.0] * len(WHEEL_QUANTITIES), policy.quantity_weight(sc)))
+        for name, sc, _ in cases}
+    rule = rules[cases[0][0]] if cases else policy.Rule.from_settings(vs, len(WHEEL_QUANTITIES))
     warnings: list[str] = []
     t_ex = time.perf_counter()
     with make_executor(kind, workers, scheduler) as (ex, label):
@@ -125,16 +129,17 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
             if passage_fn is td_passage:
                 status(f"{name}: planning the passages (time step, track, window)", progress)
                 window = window_plan(sc, vs.contact)
+            rule_c = rules[name]
             case = run_case(name, sc, out, contact=vs.contact, passages=n, executor=ex,
-                            passage_fn=passage_fn, progress=progress, window=window, rule=rule)
+                            passage_fn=passage_fn, progress=progress, window=window, rule=rule_c)
             case.ensemble = dataclasses.replace(case.ensemble, executor=label)
             raw[name] = case
-            v = policy.judge_case(case, rule)
+            v = policy.judge_case(case, rule_c)
             judged = policy.is_judged(sc, vs.contact)
             if judged:
                 verdicts[name] = v
-            results[name] = summarise_case(case, rule, v)
-            warnings += results[name].warnings(rule, judged)
+            results[name] = summarise_case(case, rule_c, v)
+            warnings += results[name].warnings(rule_c, judged)
             phases[f"{name} passages"] = case.ensemble.wall_s
             phases[f"{name} prediction and comparison"] = case.compare_wall_s
             phases[f"{name} other (window, sizing, verdicts)"] = max(
@@ -156,7 +161,9 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
     result = ValidationResult(
         provenance=outputs.provenance(scenario, overrides, scenario_path),
         scenario=_scenario_info(scenario, scenario_path), software=software_versions(),
-        cases=results, acceptance=policy.acceptance(verdicts, rule) if verdicts else None,
+        cases=results, acceptance=policy.acceptance(
+            verdicts, rule, {c: rules[c].test_confidence for c in verdicts})
+        if verdicts else None,
         acceptance_case=scenario.name == ACCEPTANCE_SCENARIO, warnings=warnings,
         wall_s=time.perf_counter() - t0, created_utc=_now_utc(), numerics=num, linearity=lin)
     lin_figs = []

@@ -31,11 +31,15 @@ tolerances and reported, and do not enter the verdict.
 The quantity's status is *fail* if a check fails, *unresolved* if none fails and one is
 unresolved, else *pass*.
 
-Combination (Bonferroni): the family is every judged quantity of every judged case;
-with alpha = 1 - ``confidence`` and m judged quantities each interval is taken at level
-1 - alpha/m, so that a correct model fails a sigma test anywhere in the family with probability
-at most alpha (Bonferroni 1936; Holm's step-down would be less conservative but has no
-simultaneous intervals, which the *pass* decision needs). The acceptance verdict is
+Combination (Bonferroni): the family is every judged quantity of every judged case; with
+alpha = 1 - ``confidence`` and m judged quantities each interval is taken at level 1 - alpha/m
+(weighted: a quantity of weight w_i at 1 - alpha w_i / sum_j w_j, which keeps the family-wise
+level; a discrete-support quantity weighs :data:`DISCRETE_WEIGHT`, its control-variate interval
+having 10^5..10^9 degrees of freedom, so that judging the discrete case costs the sized
+continuous ensemble 2 passages instead of 16, :func:`family_tests`), so that a correct model
+fails a sigma test anywhere in the family with probability at most alpha (Bonferroni 1936;
+Holm's step-down would be less conservative but has no simultaneous intervals, which the *pass*
+decision needs). The acceptance verdict is
 
 * **FAIL** if any judged quantity fails;
 * else **UNRESOLVED** if the primary quantity (:data:`PRIMARY`, Q) of a judged case is
@@ -71,7 +75,8 @@ if TYPE_CHECKING:
     from frequency.scenario.validation import ValidationSection
     from validation.cases import CaseRun
 
-__all__ = ["Tolerance", "TOLERANCES", "DISCRETE_SIGMA_TOL", "PRIMARY", "Status", "Rule",
+__all__ = ["Tolerance", "TOLERANCES", "DISCRETE_SIGMA_TOL", "DISCRETE_WEIGHT", "PRIMARY",
+           "Status", "Rule", "quantity_weight", "family_tests",
            "SigmaTest", "QuantityVerdict", "Acceptance", "sigma_test", "judge_quantity",
            "is_judged", "judge_case", "acceptance", "pass_probability", "dof_for_power",
            "passages_for"]
@@ -140,6 +145,10 @@ TOLERANCES: dict[str, Tolerance] = {
 #: looser sigma tolerance against eq. 2.10 (``standing``, the wheel held at one place over the
 #: sleepers) as a case's reference (informative statuses only)
 DISCRETE_SIGMA_TOL = 0.10
+#: weight of a discrete-support quantity in the weighted Bonferroni family (a continuous-support
+#: quantity weighs 1): with the continuous and the discrete case of the main job, each continuous
+#: interval at 1 - alpha/9 and each discrete one at 1 - alpha/72
+DISCRETE_WEIGHT = 1.0 / 8.0
 #: the primary quantity: the acceptance verdict waits for it to be resolved
 PRIMARY = "Q"
 #: the rms difference of these support quantities is judged with the passing lines removed
@@ -289,6 +298,8 @@ class Acceptance:
         ``case/quantity`` -> passages that would resolve an unresolved quantity [-].
     criteria : dict
         ``case/quantity`` -> status of every judged quantity.
+    levels : dict
+        case -> per-test level of its sigma intervals (weighted Bonferroni) [-].
     """
 
     verdict: Literal["PASS", "FAIL", "UNRESOLVED"]
@@ -298,6 +309,7 @@ class Acceptance:
     primary: dict[str, Status] = field(default_factory=dict)
     resolve_passages: dict[str, int | None] = field(default_factory=dict)
     criteria: dict[str, Status] = field(default_factory=dict)
+    levels: dict[str, float] = field(default_factory=dict)
 
     @property
     def passed(self) -> bool:
@@ -308,7 +320,8 @@ class Acceptance:
         """JSON-ready mapping: the ``acceptance`` entry of ``validation.json`` (less the run's)."""
         return {"verdict": self.verdict, "pass": self.passed, "rule": self.rule.to_dict(),
                 "failed": self.failed, "unresolved": self.unresolved, "primary": self.primary,
-                "resolve_passages": self.resolve_passages, "criteria": self.criteria}
+                "resolve_passages": self.resolve_passages, "criteria": self.criteria,
+                "per_test_confidence_by_case": self.levels}
 
 
 def sigma_test(sigma_td: float, dof: float, sigma_fd: float, tol: float,
@@ -391,6 +404,20 @@ def judge_quantity(name: str, sigma_td: float, dof: float, sigma_fd: float, rms:
                            float(psd_fraction), tol, n_res)
 
 
+def quantity_weight(scenario: Scenario) -> float:
+    """Weight of one judged quantity of a case in the Bonferroni family [-]."""
+    return 1.0 if scenario.track.support == "continuous" else DISCRETE_WEIGHT
+
+
+def family_tests(weights: Sequence[float], weight: float) -> int:
+    """The ``tests`` of :class:`Rule` for a quantity of ``weight`` in a family of ``weights``.
+
+    Its per-test level 1 - alpha weight / sum(weights) is that of 1 - alpha / tests; rounded up
+    (conservative) to a whole number [-].
+    """
+    return max(1, int(math.ceil(sum(weights) / weight - 1e-9)))
+
+
 def is_judged(scenario: Scenario, contact: str | None = None) -> bool:
     """Whether a case's statuses enter the verdict.
 
@@ -443,8 +470,12 @@ def judge_case(case: CaseRun, rule: Rule) -> dict[str, QuantityVerdict]:
     return out
 
 
-def acceptance(cases: Mapping[str, Mapping[str, QuantityVerdict]], rule: Rule) -> Acceptance:
-    """Acceptance verdict over the judged cases (case -> quantity -> verdict)."""
+def acceptance(cases: Mapping[str, Mapping[str, QuantityVerdict]], rule: Rule,
+               levels: Mapping[str, float] | None = None) -> Acceptance:
+    """Acceptance verdict over the judged cases (case -> quantity -> verdict).
+
+    ``levels``: case -> per-test level its quantities were judged at (default the rule's).
+    """
     failed = [f"{c}/{n}" for c, q in cases.items() for n, v in q.items() if v.status == "fail"]
     unres = [f"{c}/{n}" for c, q in cases.items() for n, v in q.items()
              if v.status == "unresolved"]
@@ -460,7 +491,8 @@ def acceptance(cases: Mapping[str, Mapping[str, QuantityVerdict]], rule: Rule) -
     else:
         verdict = "PASS"
     crit = {f"{c}/{n}": v.status for c, q in cases.items() for n, v in q.items()}
-    return Acceptance(verdict, rule, failed, unres, primary, resolve, crit)
+    lv = dict(levels) if levels is not None else {c: rule.test_confidence for c in cases}
+    return Acceptance(verdict, rule, failed, unres, primary, resolve, crit, lv)
 
 
 def pass_probability(dof: float, tol: float, confidence: float) -> float:
