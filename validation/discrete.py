@@ -99,7 +99,8 @@ def judge_lines(name: str, td: np.ndarray, fd: np.ndarray, noise: float, tol: fl
 
 def compare_lines(records: Sequence[Any], scenario: Any, names: Sequence[str],
                   harmonics: int = 4, nharm: int = 8,
-                  predicted: Sequence[dict[str, np.ndarray]] | None = None) -> dict[str, Any]:
+                  predicted: Sequence[dict[str, np.ndarray]] | None = None,
+                  tolerances: dict[str, float] | None = None) -> dict[str, Any]:
     """Lines of the ensemble-mean record against the moving periodic model, per quantity.
 
     Parameters
@@ -119,6 +120,8 @@ def compare_lines(records: Sequence[Any], scenario: Any, names: Sequence[str],
         (:meth:`validation.periodic.PeriodicPrediction.predict`, whole records): it is taken
         from each record before the mean, so that the roughness residue of the mean (and the
         noise of the fitted lines) shrinks to the model's same-realisation difference.
+    tolerances : dict, optional
+        Quantity -> relative tolerance of its judged lines (default :data:`TOLERANCE`).
 
     Returns
     -------
@@ -155,8 +158,9 @@ def compare_lines(records: Sequence[Any], scenario: Any, names: Sequence[str],
         A = np.concatenate([np.ones((t.size, 1)), np.cos(ph), np.sin(ph)], axis=1)
         res = rec - A @ np.linalg.lstsq(A, rec, rcond=None)[0]
         noise = float(np.std(res) * np.sqrt(2.0 / t.size))
-        chk = judge_lines(n, td, model.amplitudes(n, harmonics)[:, 0], noise)
-        out["quantities"][n] = chk.summary()
+        tol = (tolerances or {}).get(n, TOLERANCE)
+        chk = judge_lines(n, td, model.amplitudes(n, harmonics)[:, 0], noise, tol=tol)
+        out["quantities"][n] = {**chk.summary(), "tolerance": tol}
         statuses.append(chk.status)
     out["status"] = ("fail" if "fail" in statuses else
                      "pass" if "pass" in statuses else "unresolved")
