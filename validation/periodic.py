@@ -40,7 +40,7 @@ Frequency-domain side
 * **PSD and sigma** (:meth:`PeriodicPrediction.psd`, :meth:`PeriodicPrediction.sigma`): the
   period-averaged PSD sum_m |u_X(f; m)|^2 S_r(|f + m v/d|)
   (:func:`frequency.moving_periodic.period_averaged_psd`), integrated over the grid's band with the
-  window weight by :func:`frequency.quadrature.integrate_band`.
+  window weight by :func:`frequency.coupling.band_variances`.
 * **Same realisation** (:meth:`PeriodicPrediction.predict`, the time-periodic filter): each
   wheel's roughness record x_k(t) padded as for the continuous prediction; for each sideband m the
   spectrum of x_k(t) exp(-i 2 pi m (v/d) t) is X_k(f + m v/d) on the FFT grid (exact for any v/d,
@@ -72,6 +72,7 @@ import numpy as np
 import scipy.interpolate
 import scipy.stats
 
+from frequency import coupling as _coupling
 from frequency import moving_periodic as mp
 from frequency import moving_periodic_filter as mpf
 from frequency import quadrature as _quad
@@ -168,7 +169,8 @@ class PeriodicPrediction(FDPrediction):
         """Standard deviation of the continuous part with an optional band weight [unit].
 
         :data:`KIND`: the period-averaged PSD times the weight integrated over the grid's band
-        (lowest to highest grid frequency) by :func:`frequency.quadrature.integrate_band`.
+        (lowest to highest grid frequency: the sidebands reach beyond the roughness band) by
+        :func:`frequency.coupling.band_variances`.
         """
         if kind != KIND:
             return super().sigma(kind, name, weight)
@@ -178,8 +180,9 @@ class PeriodicPrediction(FDPrediction):
             S = self._psd_at(name, f)
             return S * weight(f)[:, None] if weight is not None else S
 
-        res = _quad.integrate_band(evaluate, float(self.f_hz[0]), float(self.f_hz[-1]), p,
-                                   rtol=1e-4, max_points=40000)
+        lo, hi = float(self.f_hz[0]), float(self.f_hz[-1])
+        res = _coupling.band_variances(evaluate, _quad.RoughnessBand(lo, hi, lo, hi), p,
+                                       rtol=1e-4, max_points=40000)
         return np.sqrt(res.value)
 
     def band_limit(self, g: np.ndarray) -> np.ndarray:
