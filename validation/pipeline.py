@@ -2,7 +2,8 @@
 
 The acceptance case (the default) is the one-axle vehicle on the continuous support of the
 bundled ``one_axle_uic60`` scenario with linear contact, followed by the same train on the
-discrete support (sleeper passing quantified). For each case:
+discrete support (``validation.discrete_passages`` passages, judged against the moving periodic
+model of :mod:`validation.periodic` with linear contact). For each case:
 
 1. the passage plan of the time-domain model gives the time step and the evaluation window
    (no Exudyn needed); the ensemble is sized from the equivalent bandwidth of the eq. 2.10 PSD of
@@ -13,8 +14,9 @@ discrete support (sleeper passing quantified). For each case:
 3. the frequency-domain FRFs are built on the FFT grid of the records
    (:func:`validation.prediction.build_prediction`: standing, and for the continuous support the
    moving load and the standing infinite track) and the comparisons of :mod:`validation.compare`
-   are made; the reference for the pass/fail decision is the moving-load prediction where it
-   exists (the time-domain wheel moves), else eq. 2.10;
+   are made; the reference for the pass/fail decision is the moving-load prediction on
+   continuous support and the moving periodic model on discrete support (the time-domain wheel
+   moves), eq. 2.10 beside them;
 4. :mod:`validation.policy` gives every quantity its status and the acceptance verdict (PASS,
    FAIL or UNRESOLVED) from its tolerance table and the ``[validation]`` settings.
 """
@@ -110,9 +112,14 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
     results = {}
     raw = {}
     verdicts = {}
-    # the family: every under-wheel quantity of every judged (continuous-support) case
-    n_judged = sum(1 for _, sc, _ in cases if policy.is_judged(sc))
-    rule = policy.Rule.from_settings(vs, max(n_judged, 1) * len(WHEEL_QUANTITIES))
+    # the family: every under-wheel quantity of every judged case (continuous support; discrete
+    # support with linear contact), weighted (policy.quantity_weight)
+    weights = [policy.quantity_weight(sc) for _, sc, _ in cases
+               if policy.is_judged(sc, vs.contact) for _ in WHEEL_QUANTITIES]
+    rules = {name: policy.Rule.from_settings(vs, policy.family_tests(
+        weights or [1.0] * len(WHEEL_QUANTITIES), policy.quantity_weight(sc)))
+        for name, sc, _ in cases}
+    rule = rules[cases[0][0]] if cases else policy.Rule.from_settings(vs, len(WHEEL_QUANTITIES))
     warnings: list[str] = []
     t_ex = time.perf_counter()
     with make_executor(kind, workers, scheduler) as (ex, label):
@@ -123,15 +130,17 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
             if passage_fn is td_passage:
                 status(f"{name}: planning the passages (time step, track, window)", progress)
                 window = window_plan(sc, vs.contact)
+            rule_c = rules[name]
             case = run_case(name, sc, out, contact=vs.contact, passages=n, executor=ex,
-                            passage_fn=passage_fn, progress=progress, window=window, rule=rule)
+                            passage_fn=passage_fn, progress=progress, window=window, rule=rule_c)
             case.ensemble = dataclasses.replace(case.ensemble, executor=label)
             raw[name] = case
-            v = policy.judge_case(case, rule)
-            if policy.is_judged(sc):
+            v = policy.judge_case(case, rule_c)
+            judged = policy.is_judged(sc, vs.contact)
+            if judged:
                 verdicts[name] = v
-            results[name] = summarise_case(case, rule, v)
-            warnings += results[name].warnings(rule, policy.is_judged(sc))
+            results[name] = summarise_case(case, rule_c, v)
+            warnings += results[name].warnings(rule_c, judged)
             phases[f"{name} passages"] = case.ensemble.wall_s
             phases[f"{name} prediction and comparison"] = case.compare_wall_s
             phases[f"{name} other (window, sizing, verdicts)"] = max(
@@ -158,7 +167,9 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
     result = ValidationResult(
         provenance=outputs.provenance(scenario, overrides, scenario_path),
         scenario=_scenario_info(scenario, scenario_path), software=software_versions(),
-        cases=results, acceptance=policy.acceptance(verdicts, rule) if verdicts else None,
+        cases=results, acceptance=policy.acceptance(
+            verdicts, rule, {c: rules[c].test_confidence for c in verdicts})
+        if verdicts else None,
         acceptance_case=scenario.name == ACCEPTANCE_SCENARIO, warnings=warnings,
         wall_s=time.perf_counter() - t0, created_utc=_now_utc(), numerics=num, linearity=lin,
         standing_error=std)
