@@ -94,8 +94,9 @@ from frequency.quantities import psd_unit, unit, wheel_column
 
 __all__ = [
     "MovingSystem", "moving_system", "wavenumber_nodes", "TransferTable", "hill_operator",
-    "LineResult", "lines", "ContinuousResult", "continuous", "converged_nharm",
-    "MovingPeriodicResult", "solve_moving", "sideband_response", "OUTPUTS",
+    "hill_matrix", "sideband_transfers", "period_averaged_psd", "LineResult", "lines",
+    "ContinuousResult", "continuous", "converged_nharm", "MovingPeriodicResult", "solve_moving",
+    "sideband_response", "OUTPUTS",
 ]
 
 #: quantities of the moving periodic model (names and units of :mod:`frequency.quantities`)
@@ -529,8 +530,12 @@ def _wheel_blocks(sy: MovingSystem, omega_n: np.ndarray) -> np.ndarray:
     return aw.reshape(w.shape + aw.shape[1:])
 
 
-def _hill(sy: MovingSystem, A: np.ndarray, omega: np.ndarray, nharm: int) -> np.ndarray:
-    """Hill matrix blockdiag(alpha_w(Omega_n) + 1/k) + A, shape (nb, M, M)."""
+def hill_matrix(sy: MovingSystem, A: np.ndarray, omega: np.ndarray, nharm: int) -> np.ndarray:
+    """Hill matrix blockdiag_n(alpha_w(Omega_n) + diag(1/k_lin)) + A(Omega), shape (nb, M, M) [m/N].
+
+    ``A`` the track block of :func:`hill_operator` (its ``v1`` rows, all harmonics), ``omega``
+    (nb,) [rad/s], Omega_n = Omega + n w_s, n = -N..N.
+    """
     n = np.arange(-nharm, nharm + 1)
     p = sy.positions.size
     Wn = omega[:, None] + n[None, :] * sy.passing
@@ -590,7 +595,7 @@ def lines(sy: MovingSystem, nharm: int, outputs: tuple[str, ...] = OUTPUTS,
     ops = hill_operator(sy, np.array([0.0]), N, sup, rows="all", panel=panel)
     n_nodes = wavenumber_nodes(sy, N * sy.passing, N, panel)[0].size
     A = ops["v1"]
-    H = _hill(sy, A, np.array([0.0]), N)[0]
+    H = hill_matrix(sy, A, np.array([0.0]), N)[0]
     c0 = slice(N * p, (N + 1) * p)
     keep = np.r_[0:N * p, (N + 1) * p:nh * p]
     q = np.zeros(nh * p, dtype=complex)
@@ -673,7 +678,7 @@ def sideband_transfers(sy: MovingSystem, f_hz: np.ndarray, nharm: int, outputs: 
         w = om[s0:s0 + chunk]
         ops = hill_operator(sy, w, N, extra, rows="centre", nodes=kn, table=table)
         A = ops["v1"]
-        H = _hill(sy, A, w, N)
+        H = hill_matrix(sy, A, w, N)
         Wm = w[:, None] + n[None, :] * sy.passing  # (nc, nh)
         rho = np.exp(-1j * Wm[:, :, None] * a[None, None, :] / coh)  # (nc, nh, p)
         R = np.zeros((w.size, nh * p, nh), dtype=complex)
@@ -721,7 +726,7 @@ def sideband_response(sy: MovingSystem, omega: np.ndarray, nharm: int,
     nh = 2 * N + 1
     extra = tuple(o for o in outputs if o in _SUPPORT + ("M1",))
     ops = hill_operator(sy, om, N, extra, rows="all", panel=panel)
-    H = _hill(sy, ops["v1"], om, N)
+    H = hill_matrix(sy, ops["v1"], om, N)
     rhs = np.zeros((om.size, nh * p), dtype=complex)
     rhs[:, N * p:(N + 1) * p] = _coupling.roughness_phasors(om / (2.0 * np.pi), sy.behind,
                                                             sy.speed)

@@ -12,7 +12,7 @@ alone. This module gives it from the public operators of :mod:`frequency.moving_
 H the Hill matrix blockdiag_n(alpha_w(Omega_n) + diag(1/k_lin)) + A(Omega) of
 :func:`frequency.moving_periodic.hill_operator` (the wheel blocks as
 :func:`frequency.coupling.wheel_contact_compliance` of :func:`frequency.vehicle.wheel_receptance`,
-sideband frequencies within 1e-9 w_s of 0 moved to that distance, as the module does), T_X^(0) the
+the same :func:`frequency.moving_periodic.hill_matrix`), T_X^(0) the
 row block n = 0 of the output operator, e_(m, k) the unit roughness at wheel k, sideband m. The
 coherent transfers are sum_k u_X(f; m, k) exp(-i (w + m w_s) a_k / v) (:func:`coherent`).
 
@@ -27,23 +27,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from frequency import coupling as _coupling
 from frequency import moving_periodic as mp
 from frequency import vehicle as _vehicle
 
 __all__ = ["wheel_transfers", "coherent"]
 
 _TRACK_EXTRA = ("M1", "Q1", "v2", "Q2", "a2")
-
-
-def _wheel_blocks(sy: mp.MovingSystem, omega_n: np.ndarray) -> np.ndarray:
-    """alpha_w(Omega_n) + diag(1/k_lin), shape omega_n.shape + (p, p) [m/N]."""
-    w = np.asarray(omega_n, dtype=float)
-    tiny = 1e-9 * max(sy.passing, 1.0)
-    w = np.where(np.abs(w) < tiny, np.where(w < 0, -tiny, tiny), w)
-    aw = _coupling.wheel_contact_compliance(_vehicle.wheel_receptance(sy.vehicle, w.ravel()),
-                                            sy.k_lin)
-    return aw.reshape(w.shape + aw.shape[1:])
 
 
 def wheel_transfers(sy: mp.MovingSystem, f_hz: np.ndarray, nharm: int,
@@ -87,11 +76,7 @@ def wheel_transfers(sy: mp.MovingSystem, f_hz: np.ndarray, nharm: int,
         w = om[s0:s0 + chunk]
         ops = mp.hill_operator(sy, w, N, extra, rows="centre", nodes=kn, table=table)
         A = ops["v1"]
-        H = A.copy()
-        Y = _wheel_blocks(sy, w[:, None] + n[None, :] * sy.passing)  # (nc, nh, p, p)
-        for i in range(nh):
-            H[:, i * p:(i + 1) * p, i * p:(i + 1) * p] += Y[:, i]
-        X = np.linalg.inv(H)  # columns (m, k), n-major as the rows
+        X = np.linalg.inv(mp.hill_matrix(sy, A, w, N))  # columns (m, k), n-major as the rows
         Q = X[:, c0]
         v1 = np.matmul(A[:, c0], X)
         aw = _vehicle.wheel_receptance(sy.vehicle, np.where(w == 0, 1e-9, w))
