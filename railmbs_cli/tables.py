@@ -73,9 +73,11 @@ def frf_table(res: FrequencyResult) -> str:
 
 def validate_tables(summary: dict) -> str:
     """The ``railmbs validate`` tables of every case (sigmas with units, CI, checks, status)."""
+    from validation.cases import reference_label  # validation loads only for validate
+
     out = []
     for cname, c in summary["cases"].items():
-        out.append(f"{cname} support ({c['reference']}-load reference), "
+        out.append(f"{cname} support (against the {reference_label(c['reference'])}), "
                    f"{plural(c['passages'], 'passage')}, {fmt_number(c['record_total_s'], 's')} "
                    "of record; sigma: standard deviation of the dynamic part under the leading "
                    "wheel:")

@@ -41,7 +41,8 @@ from validation.windows import Window
 if TYPE_CHECKING:
     from frequency.scenario import Scenario
 
-__all__ = ["EnsembleStats", "CaseRun", "run_case", "engine_label", "reference_kind"]
+__all__ = ["EnsembleStats", "CaseRun", "run_case", "engine_label", "reference_kind",
+           "reference_label", "REFERENCE_LABELS"]
 
 
 @dataclass(frozen=True)
@@ -182,6 +183,19 @@ def reference_kind(scenario: Scenario) -> str:
     ``periodic`` is the moving periodic model (:mod:`validation.periodic`), linear contact.
     """
     return "moving" if scenario.track.support == "continuous" else per.KIND
+
+
+#: what each prediction kind is, for tables and reports
+REFERENCE_LABELS = {
+    "moving": "moving-load prediction (continuous track)",
+    "periodic": "moving periodic model (wheels moving over the sleepers)",
+    "standing": "eq. 2.10 standing load",
+}
+
+
+def reference_label(kind: str) -> str:
+    """Readable name of a prediction kind (:data:`REFERENCE_LABELS`; the kind itself otherwise)."""
+    return REFERENCE_LABELS.get(kind, kind)
 
 
 def _description(scenario: Scenario, contact: str, defects: Sequence[dict[str, Any]] | None,

@@ -14,6 +14,7 @@ from frequency.formatting import display_unit, fmt_number, fmt_range, fmt_second
 from frequency.report_html import provenance_markdown, write_report
 from frequency.quantities import QUANTITIES
 from frequency.status import status
+from validation.cases import reference_label
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -38,8 +39,8 @@ def write_figures(summary: dict, raw: dict, out: Path) -> dict:
     for name, case in raw.items():
         ref = case["reference"]
         files = []
-        f = plots.psd_overlay(case["stat"][ref], f"{name} support: ensemble PSD vs eq. 2.10 "
-                              f"({ref} load)")
+        f = plots.psd_overlay(case["stat"][ref], f"{name} support: ensemble PSD vs the "
+                              f"{reference_label(ref)}")
         files.append(_save(f, out / f"psd_{name}.png"))
         f = plots.time_overlay(case["det"][ref], title=f"{name} support, passage 0, leading wheel")
         files.append(_save(f, out / f"time_{name}.png"))
@@ -119,8 +120,9 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs: list[str] 
         L.append(f"{c['passages']} passages ({e['computed']} computed, {e['reused']} reused, "
                  f"{len(e['failed'])} failed) on `{e['executor']}` in {e['wall_s']:.0f} s; "
                  f"window {c['window_s']:.3g} s each, total record {c['record_total_s']:.4g} s, "
-                 f"time step {c['time_step_s']:.3g} s. Reference: **{c['reference']}** "
-                 f"load prediction. PSD band {c['band_hz'][0]:.3g}-{c['band_hz'][1]:.4g} Hz, "
+                 f"time step {c['time_step_s']:.3g} s. Reference: the "
+                 f"**{reference_label(c['reference'])}**. PSD band "
+                 f"{c['band_hz'][0]:.3g}-{c['band_hz'][1]:.4g} Hz, "
                  f"Welch {c['welch']['window']} window, {c['welch']['nperseg']} samples, 50 % "
                  "overlap, the same for every record.\n")
         if c.get("sizing"):
@@ -144,7 +146,8 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs: list[str] 
         L.append(f"| quantity | unit | sigma FD | sigma TD | {lvl} CI of sigma TD | TD/FD [-] | "
                  "same-real. TD/FD [-] | rms diff [%] | rms diff w/o lines [%] | "
                  "rms diff vs eq. 2.10 standing [%] | PSD bins in band [%] | "
-                 "tol rms / sigma [%] | checks sigma/rms/psd | status | passages to resolve |")
+                 "tol rms / sigma [%] | checks sigma/rms/psd(/lines) | status | "
+                 "passages to resolve |")
         L.append("|---" * 15 + "|")
         for n, q in c["quantities"].items():
             du, k = display_unit(q["unit"])
@@ -158,7 +161,8 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs: list[str] 
                 f"{_pct(q.get('rms_difference_standing', q['rms_difference']))} | "
                 f"{100 * q['psd_fraction_in_band']:.0f} | "
                 f"{100 * q['tolerance']['rms']:.0f} / {100 * q['tolerance']['sigma']:.0f} | "
-                f"{ch['sigma']}/{ch['rms']}/{ch['psd']} | {q['status']} | "
+                f"{ch['sigma']}/{ch['rms']}/{ch['psd']}"
+                f"{'/' + ch['lines'] if ch.get('lines') else ''} | {q['status']} | "
                 f"{_fmt(q['passages_to_resolve'])} |")
         for n, q in c["quantities"].items():
             if q["sigma_measure"] == "band":
@@ -180,8 +184,11 @@ def markdown(summary: dict, figs: dict | None = None, linearity_figs: list[str] 
                  "but reaches across a tolerance edge; the rms check (support quantities Q1, Q2, "
                  "v2: with the passing lines removed) and the PSD check (fraction of bins in "
                  "band) pass or fail. A quantity fails if a check fails, is unresolved if one is "
-                 "unresolved, else passes; *informative* on the discrete support, where eq. 2.10 "
-                 "holds the wheel at one place over the sleepers. 'passages to resolve': how "
+                 "unresolved, else passes. On discrete support with linear contact the "
+                 "reference is the moving periodic model: sigma by the control variate of "
+                 "`validation.periodic` over whole bays, and a lines check (the sleeper-passing "
+                 "lines n v/d, n = 1..4); with Hertz contact the discrete case is *informative* "
+                 "(the model is linear). 'passages to resolve': how "
                  "many passages would let a correct model pass the sigma check with the rule's "
                  "power, from the measured degrees of freedom per passage.\n")
         L.append("Tolerances and why:\n")
