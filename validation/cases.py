@@ -118,6 +118,9 @@ class CaseRun:
         Discrete support: how the moving periodic reference was compared (whole-bay window,
         truncation, the deterministic part removed, the control-variate sigmas, the contact law's
         treatment).
+    control_variate : dict or None
+        Continuous support: the control-variate sigmas (method, expected filtered variances,
+        per quantity and wheel the estimate, slope and correlation).
     compare_wall_s : float
         Wall time of the comparisons [s].
     """
@@ -138,6 +141,7 @@ class CaseRun:
     discrete_lines: dict[str, Any] | None = None
     generator_factor: dict[str, float] = field(default_factory=dict)
     periodic: dict[str, Any] | None = None
+    control_variate: dict[str, Any] | None = None
     compare_wall_s: float = 0.0
 
     @property
@@ -164,6 +168,8 @@ class CaseRun:
             out["discrete_lines"] = self.discrete_lines
         if self.periodic is not None:
             out["periodic"] = self.periodic
+        if self.control_variate is not None:
+            out["control_variate"] = self.control_variate
         out.update({"generator_factor": self.generator_factor,
                     "compare_wall_s": self.compare_wall_s})
         return out
@@ -321,6 +327,9 @@ def _compare(case: CaseRun, names: list[str], pred: FDPrediction | None,
         case.det[kind] = cmp.deterministic(recs, pred, kind, names, lines_hz=lines)
         case.stat[kind] = cmp.statistical(recs, pred, kind, names, vs.confidence, seg,
                                           lines_hz=lines)
+    if not discrete:
+        level = (rule or policy.Rule.from_settings(vs, len(names))).test_confidence
+        case.control_variate = _compare_continuous(case, pred, ref, names, profile, level)
     if discrete:
         case.sleeper_passing = cmp.sleeper_passing(recs, pred, ref, names,
                                                    scenario.track.sleeper.spacing, segment=seg)
@@ -335,6 +344,26 @@ def _compare(case: CaseRun, names: list[str], pred: FDPrediction | None,
             n: float(np.sqrt(generator_variance_factor(pred, ref, n, profile, weight)[0]))
             for n in names}
     case.compare_wall_s = time.perf_counter() - t1
+
+
+def _compare_continuous(case: CaseRun, pred: FDPrediction, kind: str, names: list[str],
+                        profile: Any, level: float) -> dict[str, Any]:
+    """Continuous support: the sigmas of ``case.stat[kind]`` by the control variate.
+
+    The same passages' roughness through the ``kind`` FRFs (:meth:`FDPrediction.predict`, the
+    same-realisation prediction of :func:`validation.compare.deterministic`), its expected
+    window variance from the profile's lines (:meth:`FDPrediction.line_variance`); returns the
+    bookkeeping (``CaseRun.control_variate``).
+    """
+    recs = case.records
+    n_win = int(np.count_nonzero(recs[0].window))
+    weight = functools.partial(st.mean_removal_weight, n=n_win, dt=recs[0].dt)
+    fd = [pred.predict(r.wheel["r"], kind, names) for r in recs]
+    line_var = {n: pred.line_variance(n, profile, weight, kind).tolist() for n in names}
+    cv = apply_control_variate(case.stat[kind], recs, fd, names, line_var, level)
+    return {"method": CONTROL_VARIATE_NOTE if cv else
+            "plain ensemble interval (fewer than 3 passages for the control variate)",
+            "reference": kind, "line_variance": line_var, "control_variate": cv}
 
 
 def _compare_periodic(case: CaseRun, pred: per.PeriodicPrediction, names: list[str],
@@ -370,36 +399,12 @@ def _compare_periodic(case: CaseRun, pred: per.PeriodicPrediction, names: list[s
     n_win = int(np.count_nonzero(rand[0].window))
     dt = rand[0].dt
     weight = functools.partial(st.mean_removal_weight, n=n_win, dt=dt)
-    cv: dict[str, Any] = {}
     line_var: dict[str, list[float]] = {}
     sig_w: dict[str, list[float]] = {}
     for n in names:
-        mu = pred.line_variance(n, profile, weight)
-        line_var[n] = mu.tolist()
+        line_var[n] = pred.line_variance(n, profile, weight).tolist()
         sig_w[n] = pred.sigma(kind, n, weight).tolist()
-        entries = stat["quantities"][n]["per_wheel"]
-        if len(rand) < 3:
-            continue  # too few passages for the control variate: the plain interval
-        # the control variate takes out the passages' roughness scatter, which is why a
-        # band-measured quantity (z) is measured over the PSD band on continuous support: every
-        # quantity is judged over the whole window here (the band entry is kept apart)
-        for i, e in enumerate(entries):
-            if e["measure"] != "window":
-                entries[i] = {**e["window"], "band": {k: v for k, v in e.items()
-                                                      if k != "window"}}
-        y = np.array([r.dynamic(n).var(axis=0) for r in rand])  # (N, p)
-        x = np.array([(f[n][r.window] - f[n][r.window].mean(axis=0)).var(axis=0)
-                      for f, r in zip(fd, rand)])
-        cv[n] = []
-        for i, e in enumerate(entries):
-            c = per.control_variate_sigma(y[:, i], x[:, i], float(mu[i]), level)
-            cv[n].append(c)
-            entries[i] = {**e, "plain": {k: e[k] for k in ("sigma_td", "ci_low", "ci_high",
-                                                          "dof", "ci_method")},
-                          "sigma_td": c["sigma"], "ci_low": c["low"], "ci_high": c["high"],
-                          "dof": c["dof"], "ci_method": "control_variate",
-                          "ratio": c["sigma"] / e["sigma_fd"],
-                          "in_ci": bool(c["low"] <= e["sigma_fd"] <= c["high"])}
+    cv = apply_control_variate(stat, rand, fd, names, line_var, level)
     case.stat[kind] = stat
     return {
         "model": "moving_periodic", "nharm": pred.nharm, "transfer_grid": int(pred.f_grid.size)
@@ -424,3 +429,71 @@ def _compare_periodic(case: CaseRun, pred: per.PeriodicPrediction, names: list[s
                     "static load; the verdict is taken for linear contact only)"),
         "judged": linear, "line_variance": line_var, "sigma_fd_weighted": sig_w,
         "control_variate": cv}
+
+
+#: what the control variate is, for the JSON and the reports
+CONTROL_VARIATE_NOTE = (
+    "control variate (Lavenberg & Welch 1981): each passage's window variance regressed on the "
+    "window variance of the same passage's roughness through the frequency-domain filter, whose "
+    "expectation is known exactly from the profile's lines; every quantity over the whole window "
+    "(the band-measured entry kept under 'band'), the plain ensemble interval under 'plain'")
+
+
+def apply_control_variate(stat: dict[str, Any], recs: Sequence[PassageRecord],
+                          fd: Sequence[dict[str, np.ndarray]], names: Sequence[str],
+                          line_var: dict[str, list[float]], level: float
+                          ) -> dict[str, list[dict[str, float]]]:
+    """Replace the sigma intervals of ``stat`` by the control-variate ones (both supports).
+
+    Parameters
+    ----------
+    stat : dict
+        :func:`validation.compare.statistical` of ``recs`` (changed in place): every quantity's
+        per-wheel entry becomes the whole-window control-variate estimate
+        (:func:`validation.statistics.control_variate_sigma` at the per-test ``level``); a
+        band-measured entry is kept under ``band`` and the plain interval under ``plain``. The
+        control variate takes out the passages' roughness scatter, which is why ``z`` is
+        measured over the PSD band by the plain interval; with it every quantity is judged
+        over the whole window.
+    recs : sequence of PassageRecord
+        The compared records.
+    fd : sequence of dict
+        Per passage, name -> its roughness through the reference filter (whole records).
+    names : sequence of str
+        Quantities.
+    line_var : dict
+        name -> expected window variance of the filtered roughness per wheel
+        (:meth:`validation.prediction.FDPrediction.line_variance`) [unit^2].
+    level : float
+        Per-test confidence [-].
+
+    Returns
+    -------
+    dict
+        name -> per wheel the :func:`validation.statistics.control_variate_sigma` result
+        (empty with fewer than 3 passages: the plain interval is kept).
+    """
+    cv: dict[str, list[dict[str, float]]] = {}
+    if len(recs) < 3:
+        return cv
+    for n in names:
+        entries = stat["quantities"][n]["per_wheel"]
+        for i, e in enumerate(entries):
+            if e["measure"] != "window":
+                entries[i] = {**e["window"], "band": {k: v for k, v in e.items()
+                                                      if k != "window"}}
+        y = np.array([r.dynamic(n).var(axis=0) for r in recs])  # (N, p)
+        x = np.array([(f[n][r.window] - f[n][r.window].mean(axis=0)).var(axis=0)
+                      for f, r in zip(fd, recs)])
+        mu = line_var[n]
+        cv[n] = []
+        for i, e in enumerate(entries):
+            c = st.control_variate_sigma(y[:, i], x[:, i], float(mu[i]), level)
+            cv[n].append(c)
+            entries[i] = {**e, "plain": {k: e[k] for k in ("sigma_td", "ci_low", "ci_high",
+                                                          "dof", "ci_method")},
+                          "sigma_td": c["sigma"], "ci_low": c["low"], "ci_high": c["high"],
+                          "dof": c["dof"], "ci_method": "control_variate",
+                          "ratio": c["sigma"] / e["sigma_fd"],
+                          "in_ci": bool(c["low"] <= e["sigma_fd"] <= c["high"])}
+    return cv

@@ -70,7 +70,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.interpolate
-import scipy.stats
 
 from frequency import coupling as _coupling
 from frequency import moving_periodic as mp
@@ -227,12 +226,16 @@ class PeriodicPrediction(FDPrediction):
         return {n: np.fft.irfft(Y[n] * lim, self.n_fft, axis=0)[:nt] for n in names}
 
     def line_variance(self, name: str, lines: _rough.ProfileLines,
-                      weight: Callable[[np.ndarray], np.ndarray] | None = None) -> np.ndarray:
+                      weight: Callable[[np.ndarray], np.ndarray] | None = None,
+                      kind: str | None = None) -> np.ndarray:
         """Expected window variance of the filtered response to a profile of ``lines`` [unit^2].
 
         sum_k P_k sum_m |u_X(g_k - m v/d; m)|^2 w(|g_k - m v/d|) (module docstring), g_k the
-        lines' temporal frequencies, outputs above the grid left out; (p,).
+        lines' temporal frequencies, outputs above the grid left out; (p,). Another ``kind``:
+        :meth:`validation.prediction.FDPrediction.line_variance`.
         """
+        if kind is not None and kind != KIND:
+            return super().line_variance(name, lines, weight, kind)
         scenario: Any = self.scenario
         F = lines.F[1:]
         P = lines.powers(scenario.roughness)[1:]
@@ -255,7 +258,7 @@ class PeriodicPrediction(FDPrediction):
             u2 = np.abs(u[np.arange(fa_in.size), :, col]) ** 2  # (n, p)
             w = weight(fa_in) if weight is not None else np.ones_like(fa_in)
             w = w * self.band_limit(fa_in) ** 2
-            total += np.sum(P[inside, None] * u2 * w[:, None], axis=0)
+            total += st.expected_line_variance(P[inside], u2, w)
         return total
 
 
@@ -408,53 +411,5 @@ def random_part(records: Sequence[PassageRecord], parts: dict[str, np.ndarray]
     return out
 
 
-def control_variate_sigma(y: np.ndarray, x: np.ndarray, mu_x: float, confidence: float
-                          ) -> dict[str, float]:
-    """Ensemble sigma of variances ``y`` with the control variate ``x`` of known mean ``mu_x``.
-
-    theta = mean(y) - b (mean(x) - mu_x), b the least-squares slope of y on x (Lavenberg &
-    Welch 1981); its variance s^2 (1/N + (mean(x) - mu_x)^2 / sum (x - mean(x))^2), s^2 the
-    residual variance with N - 2 degrees of freedom. The degrees of freedom handed to the
-    chi-square interval of sqrt(theta) (:func:`validation.statistics.chi2_sigma_interval`, as
-    the sigma test of :mod:`validation.policy` rebuilds it) are Satterthwaite's
-    2 theta^2 / var(theta) times (z / t_{N-2})^2 at ``confidence``, so that the (then nearly
-    normal) interval is as wide as Student's interval with N - 2 degrees of freedom.
-
-    Parameters
-    ----------
-    y : array_like (N,)
-        Window variances of the time-domain passages [unit^2].
-    x : array_like (N,)
-        Window variances of the same passages through the frequency-domain filter [unit^2].
-    mu_x : float
-        Expected value of x (:meth:`PeriodicPrediction.line_variance`) [unit^2].
-    confidence : float
-        Level of the interval (the per-test level of the rule) [-].
-
-    Returns
-    -------
-    dict
-        ``sigma``, ``low``, ``high``, ``dof``, ``slope``, ``correlation``, ``sigma_plain``
-        (sqrt of mean(y)), ``mean_ratio`` mean(x)/mu_x.
-    """
-    y = np.asarray(y, dtype=float)
-    x = np.asarray(x, dtype=float)
-    n = y.size
-    if n < 3:
-        raise ValueError(f"the control-variate interval needs >= 3 passages, got {n}")
-    xm, ym = float(x.mean()), float(y.mean())
-    sxx = float(np.sum((x - xm) ** 2))
-    b = float(np.sum((x - xm) * (y - ym)) / sxx) if sxx > 0 else 0.0
-    theta = ym - b * (xm - mu_x)
-    res = y - ym - b * (x - xm)
-    s2 = float(np.sum(res**2) / (n - 2))
-    var = s2 * (1.0 / n + ((xm - mu_x) ** 2 / sxx if sxx > 0 else 0.0))
-    q = 0.5 + 0.5 * confidence
-    student = (scipy.stats.norm.ppf(q) / scipy.stats.t.ppf(q, n - 2)) ** 2
-    dof = 2.0 * theta**2 / var * student if var > 0 else 1e12
-    dof = float(min(dof, 1e12))
-    sig = float(np.sqrt(max(theta, 0.0)))
-    lo, hi = st.chi2_sigma_interval(sig, dof, confidence)
-    corr = float(np.corrcoef(x, y)[0, 1]) if sxx > 0 and np.var(y) > 0 else float("nan")
-    return {"sigma": sig, "low": float(lo), "high": float(hi), "dof": dof, "slope": b,
-            "correlation": corr, "sigma_plain": float(np.sqrt(ym)), "mean_ratio": xm / mu_x}
+#: moved to :mod:`validation.statistics` (one formula, one place); kept importable here
+control_variate_sigma = st.control_variate_sigma

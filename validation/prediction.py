@@ -35,6 +35,7 @@ from frequency import coupling as _coupling
 import frequency
 from frequency import moving_load as ml
 from frequency import roughness as _rough
+from validation import statistics as _st
 from validation.records import WHEEL_QUANTITIES
 
 if TYPE_CHECKING:
@@ -67,21 +68,10 @@ def generator_variance_factor(pred: FDPrediction, kind: str, name: str,
     :func:`railmbs.plan.passage_profile_lines`) whose powers P_k integrate S over each bin
     clipped to the band, so the profile variance is exact; the response variance still differs
     from the integral where |u|^2 varies across a bin. The factor is
-    sum_k P_k |u(v F_k)|^2 w / int S |u|^2 w df.
+    sum_k P_k |u(v F_k)|^2 w / int S |u|^2 w df (:meth:`FDPrediction.line_variance` over the
+    quadrature of the sigmas compared).
     """
-    F = lines.F[1:]
-    ft = F * pred.speed
-    F = F[ft <= pred.f_hz[-1]]
-    ft = ft[: F.size]
-    scenario: Any = pred.scenario
-    S_lines = _rough.bin_power(scenario.roughness, F, lines.dF)  # [m^2] per line, as generated
-    u = pred.phasor(kind, name)
-    u2 = np.stack([np.interp(ft, pred.f_hz, np.abs(u[:, i]) ** 2) for i in range(u.shape[1])],
-                  axis=1)
-    wl = weight(ft) if weight is not None else 1.0
-    lines = np.sum(S_lines[:, None] * u2 * np.atleast_1d(wl)[:, None], axis=0)
-    cont = pred.sigma(kind, name, weight) ** 2  # the same quadrature as the sigmas compared
-    return lines / cont
+    return pred.line_variance(name, lines, weight, kind) / pred.sigma(kind, name, weight) ** 2
 
 
 def band_taper(f_hz: ArrayLike, roughness_psd: ArrayLike, fraction: float = 0.1) -> np.ndarray:
@@ -213,6 +203,35 @@ class FDPrediction:
             scenario.roughness, self.speed, (float(self.f_hz[0]), float(self.f_hz[-1])), a,
             phasors, a.size, weight=weight)
         return integral.value
+
+    def line_variance(self, name: str, lines: _rough.ProfileLines,
+                      weight: Callable[[np.ndarray], np.ndarray] | None = None,
+                      kind: str | None = None) -> np.ndarray:
+        """Expected window variance of :meth:`predict` of a profile of ``lines`` [unit^2], (p,).
+
+        The lines F_k (:func:`railmbs.plan.passage_profile_lines`) with powers P_k
+        (:meth:`frequency.roughness.ProfileLines.powers`) and random phases, through the FRFs at
+        v F_k (|u|^2 interpolated linearly between grid lines), the band taper squared and the
+        ``weight`` (the window's mean removal):
+        :func:`validation.statistics.expected_line_variance`; lines above the grid left out.
+        ``kind`` default ``moving`` when present, else ``standing``. It is the known mean of
+        the control variate (:func:`validation.statistics.control_variate_sigma`).
+        """
+        kind = kind or ("moving" if "moving" in self.frf else "standing")
+        scenario: Any = self.scenario
+        F = lines.F[1:]
+        P = lines.powers(scenario.roughness)[1:]
+        ft = F * self.speed
+        keep = (ft <= self.f_hz[-1]) & (P > 0)
+        ft, P = ft[keep], P[keep]
+        u = self.phasor(kind, name)
+        u2 = np.stack([np.interp(ft, self.f_hz, np.abs(u[:, i]) ** 2)
+                       for i in range(u.shape[1])], axis=1)
+        taper = self.taper if self.taper is not None else np.ones_like(self.f_hz)
+        w = np.interp(ft, self.f_hz, taper) ** 2
+        if weight is not None:
+            w = w * weight(ft)
+        return _st.expected_line_variance(P, u2, w)
 
     def predict(self, r: np.ndarray, kind: str, names: Sequence[str] | None = None
                 ) -> dict[str, np.ndarray]:

@@ -10,6 +10,9 @@ Walden [2], ch. 6):
   interval whose degrees of freedom are estimated from the scatter of the passage variances
   (Satterthwaite [3]): nu = 2 N mean(s^2)^2 / var(s^2). This is model-free (it also holds for
   the non-Gaussian records of the Hertz contact).
+* Control variate (Lavenberg & Welch [4], :func:`control_variate_sigma`): the passage variances
+  y_i regressed on the variances x_i of the same passages' roughness through the frequency-domain
+  filter, whose mean :func:`expected_line_variance` is known exactly from the profile's lines.
 * Welch estimate with K segments (window w, step S) per record: nu = 2 K / (1 + 2 sum_j (1 - j/K)
   rho_j^2), rho_j = sum w_n w_{n+jS} / sum w_n^2 [2, eq. 292b]; N independent records add their
   degrees of freedom. The (1 - alpha) band of an estimate around its expectation S_e is
@@ -26,6 +29,8 @@ References
        Cambridge University Press, section 6.17.
 .. [3] Satterthwaite, F. E. (1946). An approximate distribution of estimates of variance
        components. Biometrics Bulletin 2, 110-114.
+.. [4] Lavenberg, S. S. & Welch, P. D. (1981). A perspective on the use of control variables to
+       increase the efficiency of Monte Carlo simulations. Management Science 27, 322-335.
 """
 from __future__ import annotations
 
@@ -43,7 +48,8 @@ __all__ = [
     "SigmaEstimate", "equivalent_bandwidth", "chi2_sigma_interval", "ensemble_sigma",
     "required_duration", "relative_halfwidth", "welch_dof", "WelchEstimate", "ensemble_welch",
     "chi2_band", "expected_welch", "mean_removal_weight", "gaussian_loss_fraction",
-    "peak_factor", "skewness",
+    "peak_factor", "skewness", "control_variate_sigma", "expected_line_variance",
+    "control_variate_dof", "student_factor",
 ]
 
 
@@ -300,3 +306,107 @@ def peak_factor(x: ArrayLike) -> np.ndarray:
 def skewness(x: ArrayLike) -> np.ndarray:
     """Sample skewness per column [-]."""
     return scipy.stats.skew(np.asarray(x, dtype=float), axis=0)
+
+
+def student_factor(passages: int, confidence: float) -> float:
+    """(z / t_{N-2})^2 at the two-sided ``confidence``: Student's width with N - 2 dof [-]."""
+    q = 0.5 + 0.5 * confidence
+    return float((scipy.stats.norm.ppf(q) / scipy.stats.t.ppf(q, int(passages) - 2)) ** 2)
+
+
+def expected_line_variance(powers: ArrayLike, gain2: ArrayLike, weight: ArrayLike) -> np.ndarray:
+    """Expected window variance of a filtered sum of random-phase lines [unit^2].
+
+    A generated profile is a sum of lines of powers P_k with independent uniform phases
+    (:class:`frequency.roughness.ProfileLines`), so the window variance about the window mean of
+    its response through a filter of power gain |u(f_k)|^2 has the expectation
+    sum_k P_k |u(f_k)|^2 w(f_k), w the mean-removal weight (:func:`mean_removal_weight`, times
+    any band limit): the cross terms of two lines vanish with their random phases, and the
+    window mean of each takes |D_n(f_k)|^2 of its power. This is the known mean of the control
+    variate of :func:`control_variate_sigma`.
+
+    Parameters
+    ----------
+    powers : array_like (n,)
+        Line powers P_k [m^2].
+    gain2 : array_like (n, p)
+        |u(f_k)|^2 per output [unit^2/m^2].
+    weight : array_like (n,)
+        w(f_k) [-].
+
+    Returns
+    -------
+    ndarray (p,)
+    """
+    P = np.asarray(powers, dtype=float)
+    return np.sum(P[:, None] * np.asarray(gain2, dtype=float)
+                  * np.asarray(weight, dtype=float)[:, None], axis=0)
+
+
+def control_variate_dof(passages: int, dof_per_passage: float, correlation: float,
+                        confidence: float) -> float:
+    """Expected degrees of freedom of :func:`control_variate_sigma` for N passages [-].
+
+    The passage variances y_i carry nu_1 = ``dof_per_passage`` degrees of freedom each
+    (2 B_e T), Var y = 2 sigma^4 / nu_1; regressed on a control variate of correlation rho the
+    residual variance is (1 - rho^2) Var y, so the estimate's variance is about
+    (1 - rho^2) 2 sigma^4 / (nu_1 N) and its Satterthwaite degrees of freedom
+    N nu_1 / (1 - rho^2), times the Student factor (z / t_{N-2})^2 the interval applies.
+    """
+    n = int(passages)
+    if n < 3:
+        return 0.0
+    return float(n * dof_per_passage / max(1.0 - correlation**2, 1e-12)
+                 * student_factor(n, confidence))
+
+
+def control_variate_sigma(y: np.ndarray, x: np.ndarray, mu_x: float, confidence: float
+                          ) -> dict[str, float]:
+    """Ensemble sigma of variances ``y`` with the control variate ``x`` of known mean ``mu_x``.
+
+    theta = mean(y) - b (mean(x) - mu_x), b the least-squares slope of y on x (Lavenberg &
+    Welch 1981); its variance s^2 (1/N + (mean(x) - mu_x)^2 / sum (x - mean(x))^2), s^2 the
+    residual variance with N - 2 degrees of freedom. The degrees of freedom handed to the
+    chi-square interval of sqrt(theta) (:func:`chi2_sigma_interval`, as
+    the sigma test of :mod:`validation.policy` rebuilds it) are Satterthwaite's
+    2 theta^2 / var(theta) times (z / t_{N-2})^2 at ``confidence``, so that the (then nearly
+    normal) interval is as wide as Student's interval with N - 2 degrees of freedom.
+
+    Parameters
+    ----------
+    y : array_like (N,)
+        Window variances of the time-domain passages [unit^2].
+    x : array_like (N,)
+        Window variances of the same passages through the frequency-domain filter [unit^2].
+    mu_x : float
+        Expected value of x (:meth:`validation.prediction.FDPrediction.line_variance`,
+        :meth:`validation.periodic.PeriodicPrediction.line_variance`) [unit^2].
+    confidence : float
+        Level of the interval (the per-test level of the rule) [-].
+
+    Returns
+    -------
+    dict
+        ``sigma``, ``low``, ``high``, ``dof``, ``slope``, ``correlation``, ``sigma_plain``
+        (sqrt of mean(y)), ``mean_ratio`` mean(x)/mu_x.
+    """
+    y = np.asarray(y, dtype=float)
+    x = np.asarray(x, dtype=float)
+    n = y.size
+    if n < 3:
+        raise ValueError(f"the control-variate interval needs >= 3 passages, got {n}")
+    xm, ym = float(x.mean()), float(y.mean())
+    sxx = float(np.sum((x - xm) ** 2))
+    b = float(np.sum((x - xm) * (y - ym)) / sxx) if sxx > 0 else 0.0
+    theta = ym - b * (xm - mu_x)
+    res = y - ym - b * (x - xm)
+    s2 = float(np.sum(res**2) / (n - 2))
+    var = s2 * (1.0 / n + ((xm - mu_x) ** 2 / sxx if sxx > 0 else 0.0))
+    student = student_factor(n, confidence)
+    dof = 2.0 * theta**2 / var * student if var > 0 else 1e12
+    dof = float(min(dof, 1e12))
+    sig = float(np.sqrt(max(theta, 0.0)))
+    lo, hi = chi2_sigma_interval(sig, dof, confidence)
+    corr = float(np.corrcoef(x, y)[0, 1]) if sxx > 0 and np.var(y) > 0 else float("nan")
+    return {"sigma": sig, "low": float(lo), "high": float(hi), "dof": dof, "slope": b,
+            "correlation": corr, "sigma_plain": float(np.sqrt(ym)), "mean_ratio": xm / mu_x}
