@@ -82,8 +82,11 @@ def test_passage_split_sums_the_phases():
 
 
 def test_api_verdict_with_few_passages_is_unresolved(tmp_path):
-    """6 passages of a correct stand-in cannot resolve sigma_Q to 3 %: UNRESOLVED."""
-    s = pipeline.validate(None, tmp_path, passages=6, support="continuous", kind="serial",
+    """2 passages of a correct stand-in cannot resolve sigma_Q to 3 %: UNRESOLVED.
+
+    (Too few for the control variate: the plain interval, 2 B_e N T degrees of freedom.)
+    """
+    s = pipeline.validate(None, tmp_path, passages=2, support="continuous", kind="serial",
                           passage_fn=standin_moving, progress=False, figures=False)
     assert s.acceptance is not None and s.acceptance.verdict == "UNRESOLVED"
     assert "continuous/Q" in s.acceptance.unresolved
@@ -104,9 +107,10 @@ def test_cli_validate_and_linearity_with_standin(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(pipeline, "validate_linearity",
                         functools.partial(pipeline.validate_linearity,
                                           passage_fn=standin_passage))
-    rc = main(["validate", "-o", str(tmp_path / "a"), "--passages", "6", "--support",
+    rc = main(["validate", "-o", str(tmp_path / "a"), "--passages", "2", "--support",
                "continuous", "--executor", "serial", "--no-progress"])
-    # 6 passages cannot resolve sigma_Q to 3 %: the verdict says so, exit code 3
+    # 2 passages (the plain interval, too few for the control variate) cannot resolve sigma_Q
+    # to 3 %: the verdict says so, exit code 3
     printed = capsys.readouterr().out
     assert "acceptance: UNRESOLVED" in printed
     assert "  phases: prepare " in printed and "continuous passages " in printed
@@ -125,18 +129,26 @@ def test_cli_validate_and_linearity_with_standin(tmp_path, capsys, monkeypatch):
 def test_sizing_targets_the_halfwidth():
     """With validation.target_halfwidth set, the ensemble is sized for that interval.
 
-    +-1.5 % at the per-test level, by the bandwidth formula; capped at max_passages.
+    +-1.5 % at the per-test level: the least N whose control-variate interval (at the assumed
+    correlation floor) is that narrow; capped at max_passages.
     """
+    from validation import statistics as st
+
     sc = frequency.load_scenario("one_axle_uic60", ["validation.target_halfwidth=0.015",
+                                                    "validation.min_passages=3",
                                                     "validation.max_passages=1000"])
     win = Window(dt=1e-4, n_samples=12001, n_window=10001, window_s=1.0001)
     s = size_ensemble(sc, win, sc.validation)
     assert 20 < s.bandwidth_hz < 60
     assert s.per_test_confidence == pytest.approx(1 - 0.05 / 8)
-    assert s.expected_halfwidth == pytest.approx(0.015, abs=0.001)
+    assert s.expected_halfwidth <= 0.015
+    wider = st.control_variate_dof(s.passages - 1, s.dof_per_passage, s.assumed_correlation,
+                                   s.per_test_confidence)
+    assert st.relative_halfwidth(wider, s.per_test_confidence) > 0.015
     assert not s.capped
-    capped = size_ensemble(sc, win, sc.validation.model_copy(update={"max_passages": 100}))
-    assert capped.capped and capped.passages == 100
+    tight = sc.validation.model_copy(update={"max_passages": 20, "target_halfwidth": 0.002})
+    capped = size_ensemble(sc, win, tight)
+    assert capped.capped and capped.passages == 20
 
 
 def test_reduced_acceptance_case_with_exudyn(tmp_path):

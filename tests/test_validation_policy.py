@@ -7,6 +7,7 @@ that carry a bias or noise (``tests/standin.py``) and must produce ``fail``, ``u
 an acceptance FAIL; a correct stand-in must PASS at the stated rate.
 """
 import functools
+import json
 import sys
 from pathlib import Path
 
@@ -91,11 +92,18 @@ def test_dof_for_power_solves_the_power_equation():
     sc = frequency.load_scenario("one_axle_uic60")
     win = Window(dt=1e-4, n_samples=12001, n_window=10001, window_s=1.0001)
     s = size_ensemble(sc, win, sc.validation)
-    n = s.passages
     dof = lambda k: 2 * s.bandwidth_hz * k * win.window_s  # noqa: E731
     assert s.required_dof == pytest.approx(nu)
+    n = s.plain_passages_needed  # the plain interval's need, the least such n
     assert policy.pass_probability(dof(n), tol, conf) >= power
-    assert policy.pass_probability(dof(n - 1), tol, conf) < power  # the least such n
+    assert policy.pass_probability(dof(n - 1), tol, conf) < power
+    # control variate at the correlation floor: N nu_1 / (1 - rho^2) (z / t_{N-2})^2, written
+    # out here; the least such N, at least min_passages
+    rho, zq = s.assumed_correlation, scipy.stats.norm.ppf(0.5 + conf / 2)
+    cv = lambda k: dof(k) / (1 - rho**2) * (zq / scipy.stats.t.ppf(0.5 + conf / 2, k - 2)) ** 2  # noqa: E731
+    assert cv(s.passages_needed) >= nu > cv(s.passages_needed - 1)
+    assert s.passages == max(s.passages_needed, sc.validation.min_passages)
+    assert s.passages < n / 10
     assert s.expected_pass_probability >= power
 
 
@@ -129,41 +137,61 @@ def test_acceptance_combination():
 
 # ---------------------------------------------------------------- stand-in ensembles
 def test_biased_and_noisy_standin_fail_the_acceptance(tmp_path, cached):
-    """A 10 % gain on v1 and 5 % noise on M1 fail them, and the acceptance.
+    """A 10 % gain on v1 and 5 % noise on M1 fail them, and the acceptance, with 8 passages.
 
-    v1 fails its sigma (and rms) check, M1 its rms check: acceptance FAIL whatever Q; z (band)
-    stays unresolved and the report says how many passages would resolve it.
+    v1 fails its sigma (and rms) check, M1 its rms check (its sigma, 0.1 % high from the
+    noise, passes): acceptance FAIL whatever Q. z is judged over the whole window by the
+    control variate (its band-measured plain entry kept under ``band``) and passes.
     """
     fn = functools.partial(standin.standin_moving, bias={"v1": 0.10}, noise={"M1": 0.05})
-    s = pipeline.validate(None, tmp_path, support="continuous", passages=60, kind="serial",
+    s = pipeline.validate(None, tmp_path, support="continuous", passages=8, kind="serial",
                           passage_fn=fn, progress=False, figures=False)
     c = s.cases["continuous"]
     q = c.quantities
-    assert q["Q"].status != "fail"
+    assert q["Q"].status == "pass"
     assert q["v1"].status == "fail" and q["v1"].verdict.checks["sigma"] == "fail"
-    assert q["v1"].ratio == pytest.approx(1.10, abs=0.03)
+    assert q["v1"].ratio == pytest.approx(1.10, abs=0.002)
     assert q["M1"].status == "fail"
-    assert q["M1"].verdict.checks["rms"] == "fail" and q["M1"].verdict.checks["sigma"] != "fail"
+    assert q["M1"].verdict.checks["rms"] == "fail" and q["M1"].verdict.checks["sigma"] == "pass"
     assert q["M1"].verdict.checks["psd"] == "pass"
     assert q["M1"].rms_difference == pytest.approx(0.05, rel=0.1)
-    assert q["z"].sigma_measure == "band" and q["z"].status == "unresolved"
-    assert q["z"].verdict.passages_to_resolve > c.passages
+    assert q["z"].sigma_measure == "window" and q["z"].status == "pass"
     acc = s.acceptance
     assert acc.verdict == "FAIL" and not acc.passed
     assert set(acc.failed) == {"continuous/v1", "continuous/M1"}
-    assert "continuous/z" in acc.unresolved
-    assert any("continuous/z" in w for w in s.warnings)
     md = (tmp_path / "report.md").read_text()
-    assert "**acceptance: FAIL" in md and "continuous/z" in md
+    assert "**acceptance: FAIL" in md
     assert "issue 4" not in md
 
 
-def test_few_passages_leave_the_verdict_unresolved(tmp_path, cached):
-    """A correct stand-in with 12 passages cannot resolve sigma_Q to 3 %: UNRESOLVED.
+@pytest.mark.parametrize("gain, verdict", [(0.0, "PASS"), (0.05, "FAIL"), (-0.04, "FAIL")])
+def test_small_ensemble_tells_a_q_gain(tmp_path, cached, monkeypatch, gain, verdict):
+    """8 passages, sigma by the control variate: a 4-5 % gain on Q FAILS, none PASSES.
 
-    Not PASS, and with the number of passages that would resolve it.
+    8 is the sized ensemble's floor (min_passages). The same-realisation rms check would
+    catch the gain too; its tolerance is lifted here so
+    that the sigma test alone decides.
     """
-    s = pipeline.validate(None, tmp_path, support="continuous", passages=12, kind="serial",
+    t = policy.TOLERANCES["Q"]
+    monkeypatch.setitem(policy.TOLERANCES, "Q", policy.Tolerance(1.0, t.sigma, t.reason, t.band))
+    fn = functools.partial(standin.standin_moving, bias={"Q": gain})
+    s = pipeline.validate(None, tmp_path, support="continuous", passages=8, kind="serial",
+                          passage_fn=fn, progress=False, figures=False)
+    q = s.cases["continuous"].quantities["Q"]
+    assert s.acceptance.verdict == verdict, s.acceptance.failed
+    assert q.verdict.checks["sigma"] == ("pass" if gain == 0 else "fail")
+    assert q.ratio == pytest.approx(1 + gain, abs=0.002)
+    js = json.loads((tmp_path / "validation.json").read_text())
+    assert js["cases"]["continuous"]["quantities"]["Q"]["ci_method"] == "control_variate"
+
+
+def test_few_passages_leave_the_verdict_unresolved(tmp_path, cached):
+    """A correct stand-in with 2 passages cannot resolve sigma_Q to 3 %: UNRESOLVED.
+
+    Too few for the control variate (>= 3): the plain interval. Not PASS, and with the number
+    of passages that would resolve it.
+    """
+    s = pipeline.validate(None, tmp_path, support="continuous", passages=2, kind="serial",
                           passage_fn=CORRECT, progress=False, figures=False)
     q = s.cases["continuous"].quantities["Q"]
     assert q.status == "unresolved" and q.verdict.sigma.fd_in_ci

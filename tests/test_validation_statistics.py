@@ -115,3 +115,45 @@ def test_gaussian_loss_and_shape_statistics():
     g = rng.standard_normal((200000, 1))
     assert abs(st.skewness(g)[0]) < 0.02
     assert 4.0 < st.peak_factor(g)[0] < 5.5
+
+
+def test_control_variate_covers_continuous_records():
+    """Monte Carlo: the control-variate interval of filtered random-phase line profiles.
+
+    Synthetic continuous-support records: a profile of lines off the window's grid (random
+    phases, as generated), through a filter u1 (the "frequency domain", x) and through a filter
+    u2 = u1 (1 + 4 % ripple) plus white noise (the "time domain", y). E x is known exactly
+    (:func:`validation.statistics.expected_line_variance` with the mean-removal weight), E y
+    too; the interval of 8 passages covers sqrt(E y) at its level and is far narrower than the
+    plain interval.
+    """
+    rng = np.random.default_rng(7)
+    dt, n, K, N, R, conf = 1e-3, 2000, 600, 8, 250, 0.95
+    # five lines per 1/T bin (a profile period longer than the window), off the bin grid [Hz]
+    f = (np.arange(1, K + 1) + 0.37) * 0.1
+    P = 1e-8 / (1.0 + (f / 15.0) ** 2)
+    g1 = 1.0 / np.abs(1.0 - (f / 40.0) ** 2 + 0.3j * f / 40.0) ** 2
+    g2 = g1 * (1.0 + 0.04 * np.sin(f / 7.0))
+    w = st.mean_removal_weight(f, n, dt)
+    mu_x = float(st.expected_line_variance(P, g1[:, None], w)[0])
+    s_noise = 0.05 * np.sqrt(mu_x)
+    mu_y = float(st.expected_line_variance(P, g2[:, None], w)[0]) + s_noise**2 * (1 - 1 / n)
+    t = dt * np.arange(n)
+    C, S = np.cos(2 * np.pi * t[:, None] * f), np.sin(2 * np.pi * t[:, None] * f)
+    phi = rng.uniform(0, 2 * np.pi, (K, R * N))
+    a1, a2 = np.sqrt(2 * P * g1)[:, None], np.sqrt(2 * P * g2)[:, None]
+    x_rec = C @ (a1 * np.cos(phi)) - S @ (a1 * np.sin(phi))
+    y_rec = C @ (a2 * np.cos(phi)) - S @ (a2 * np.sin(phi)) \
+        + s_noise * rng.standard_normal((n, R * N))
+    x = x_rec.var(axis=0).reshape(R, N)
+    y = y_rec.var(axis=0).reshape(R, N)
+    assert x.mean() == pytest.approx(mu_x, rel=0.01)  # the expectation is exact
+    cover, width, plain = 0, [], []
+    for i in range(R):
+        e = st.control_variate_sigma(y[i], x[i], mu_x, conf)
+        cover += e["low"] ** 2 <= mu_y <= e["high"] ** 2
+        width.append((e["high"] - e["low"]) / e["sigma"])
+        p = st.ensemble_sigma(y[i], conf)
+        plain.append((p.high - p.low) / p.sigma)
+    assert 0.91 <= cover / R <= 0.98
+    assert np.median(width) < 0.2 * np.median(plain)
