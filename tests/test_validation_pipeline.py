@@ -152,27 +152,31 @@ def test_sizing_targets_the_halfwidth():
 
 
 def test_reduced_acceptance_case_with_exudyn(tmp_path):
-    """Reduced acceptance case (real time-domain model, 32 passages, continuous, linear)."""
+    """Reduced acceptance case (real time-domain model, 8 passages, continuous, linear)."""
     pytest.importorskip("exudyn")
-    s = pipeline.validate(None, tmp_path, support="continuous", passages=32, progress=False,
+    s = pipeline.validate(None, tmp_path, support="continuous", passages=8, progress=False,
                           figures=False).to_dict()
     c = s["cases"]["continuous"]
     q = c["quantities"]["Q"]
     assert q["rms_difference"] < 0.02
-    assert q["in_ci"]
-    assert abs(q["ratio"] - 1) < 0.03
+    # the control-variate interval (+-0.05 % here) may exclude sigma_FD (measured TD/FD
+    # 1.0022 on 8 passages) and still lie in the +-3 % band: pass
+    assert q["ci_method"] == "control_variate" and q["status"] == "pass"
+    assert abs(q["ratio"] - 1) < 0.01
     assert q["psd_fraction_in_band"] >= 0.9
     assert c["quantities"]["v1"]["rms_difference"] < 0.02
-    # under-wheel support quantities at the contact point (measured, 32 passages: Q1 rms 4.5 %,
-    # 0.8 % without the v/l_e lines, sigma ratio 0.991; M1 rms 0.8 %; a2 rms 1.8 %); 32
-    # passages resolve no sigma to the tolerances at the Bonferroni level: none may fail
+    # under-wheel support quantities at the contact point (measured earlier, 32 passages: Q1 rms
+    # 4.5 %, 0.8 % without the v/l_e lines; M1 rms 0.8 %; a2 rms 1.8 %); by the control variate
+    # 8 passages resolve every sigma (main job: all pass, TD/FD 1.0012-1.0029)
     q1 = c["quantities"]["Q1"]
     assert q1["status"] != "fail" and q1["rms_difference_no_lines"] < 0.02
     assert q1["rms_difference"] < 0.07
     for n, tol in (("M1", 0.02), ("a2", 0.03), ("v2", 0.03), ("Q2", 0.03)):
         assert c["quantities"][n]["rms_difference"] < tol, n
         assert c["quantities"][n]["status"] != "fail", n
-    assert s["acceptance"]["verdict"] in ("PASS", "UNRESOLVED")
+    assert s["acceptance"]["verdict"] == "PASS"
+    assert c["control_variate"]["control_variate"]["Q"][0]["correlation"] > 0.999
+    assert c["control_variate"]["plain"]["Q"][0]["ci_method"] == "satterthwaite"
     assert not s["acceptance"]["failed"]
     assert abs(c["load_motion_effect"]["Q"]) < 0.01
     assert not c["ensemble"]["failed"]

@@ -363,7 +363,13 @@ def _compare_continuous(case: CaseRun, pred: FDPrediction, kind: str, names: lis
     cv = apply_control_variate(case.stat[kind], recs, fd, names, line_var, level)
     return {"method": CONTROL_VARIATE_NOTE if cv else
             "plain ensemble interval (fewer than 3 passages for the control variate)",
-            "reference": kind, "line_variance": line_var, "control_variate": cv}
+            "reference": kind, "line_variance": line_var, "control_variate": cv,
+            "plain": plain_intervals(case.stat[kind], names)}
+
+
+def plain_intervals(stat: dict[str, Any], names: Sequence[str]) -> dict[str, list[Any]]:
+    """The plain ensemble intervals kept by :func:`apply_control_variate`, name -> per wheel."""
+    return {n: [e.get("plain") for e in stat["quantities"][n]["per_wheel"]] for n in names}
 
 
 def _compare_periodic(case: CaseRun, pred: per.PeriodicPrediction, names: list[str],
@@ -428,7 +434,7 @@ def _compare_periodic(case: CaseRun, pred: per.PeriodicPrediction, names: list[s
                     "load and the contact stiffness are those of the linearisation at the "
                     "static load; the verdict is taken for linear contact only)"),
         "judged": linear, "line_variance": line_var, "sigma_fd_weighted": sig_w,
-        "control_variate": cv}
+        "control_variate": cv, "plain": plain_intervals(stat, names)}
 
 
 #: what the control variate is, for the JSON and the reports

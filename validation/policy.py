@@ -20,9 +20,12 @@ support with linear contact against the moving periodic model, :mod:`validation.
 * ``lines`` (discrete support): the sleeper-passing lines of the quantity as lines
   (:func:`validation.discrete.compare_lines`, 3 % per judged line above the amplitude floor).
 
-On discrete support the sigma is that of the random part (the deterministic, periodic part of
+On both supports the sigma is estimated with the control variate of the same passages through
+the reference filter (:func:`validation.statistics.control_variate_sigma`, every quantity over
+the whole window; the plain ensemble interval kept as ``plain``). On discrete support the sigma is
+that of the random part (the deterministic, periodic part of
 the ensemble removed) over a whole number of bays, estimated with the control variate of the same
-passages through the time-periodic filter (:func:`validation.periodic.control_variate_sigma`),
+passages through the time-periodic filter,
 and the ``rms`` check is the same-realisation comparison through that filter. A Hertz-contact
 case on discrete support is informative: the moving periodic model is linear (its contact
 stiffness the linearisation at the static load), so its statuses are computed with the same
@@ -48,7 +51,11 @@ decision needs). The acceptance verdict is
   them, and do not block the verdict.
 
 The ensemble is sized so that a correct model's primary quantity passes with probability
-``power`` (:func:`dof_for_power`, exact under the chi-square model of the variance estimate).
+``power`` (:func:`dof_for_power`, exact under the chi-square model of the variance estimate),
+with the degrees of freedom the control variate gives at an assumed correlation floor
+(:mod:`validation.sizing`: rho >= 0.999, measured 0.9999); if the measured interval is then too
+wide the quantity is *unresolved* and :func:`judge_quantity` gives the passages that would
+resolve it from the measured degrees of freedom per passage.
 
 References
 ----------

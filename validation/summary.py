@@ -233,6 +233,10 @@ class CaseSummary:
         Discrete support: how the moving periodic reference was compared
         (:attr:`validation.cases.CaseRun.periodic`: whole-bay window, truncation N, the
         deterministic part removed, control-variate sigmas, the contact law's treatment).
+    control_variate : dict or None
+        Continuous support: the control-variate sigmas
+        (:attr:`validation.cases.CaseRun.control_variate`: method, expected filtered variances,
+        estimates, slopes, correlations and the plain intervals under ``plain``).
     wall_per_passage_s : float or None
         Mean wall time of a passage [s].
     """
@@ -259,6 +263,7 @@ class CaseSummary:
     sleeper_passing: dict[str, Any] | None = None
     discrete_lines: dict[str, Any] | None = None
     periodic: dict[str, Any] | None = None
+    control_variate: dict[str, Any] | None = None
     wall_per_passage_s: float | None = None
 
     @property
@@ -315,6 +320,8 @@ class CaseSummary:
             out["discrete_lines"] = self.discrete_lines
         if self.periodic is not None:
             out["periodic"] = self.periodic
+        if self.control_variate is not None:
+            out["control_variate"] = self.control_variate
         if self.wall_per_passage_s is not None:
             out["wall_per_passage_s"] = self.wall_per_passage_s
         return out
@@ -377,7 +384,7 @@ def summarise_case(case: CaseRun, rule: policy.Rule | None = None,
         band_hz=case.stat[ref]["band_hz"], welch=case.stat[ref]["welch"],
         passing_lines_hz=case.lines_hz[:8], quantities=q,
         sleeper_passing=case.sleeper_passing, discrete_lines=case.discrete_lines,
-        periodic=case.periodic)
+        periodic=case.periodic, control_variate=case.control_variate)
     if "moving" in pred.kinds and not discrete:
         out.load_motion_effect = {
             n: e.sigma_fd / e.sigma_fd_by_kind["standing_infinite"] - 1.0 for n, e in q.items()}
