@@ -102,9 +102,12 @@ def validate_tables(summary: dict) -> str:
                        f"{100 * sp['quantities']['Q']['share']:.2f} %")
     if summary["cases"]:
         names = list(next(iter(summary["cases"].values()))["quantities"])
-        out.append(_wrap("FD: frequency domain (eq. 2.10), TD: time-domain ensemble; rms diff: "
-                         "rms of the TD record minus the FD FRF applied to the same roughness, "
-                         "over sigma; PSD in band: share of Welch bins inside the FD band.", ""))
+        out.append(_wrap("FD: frequency domain (the reference named in each case's title), "
+                         "TD: time-domain ensemble; CI of sigma TD by the control variate (the "
+                         "passages' own roughness through the FD filter; the chi-square interval "
+                         "below 3 passages); rms diff: rms of the TD record minus the FD filter "
+                         "applied to the same roughness, over sigma; PSD in band: share of Welch "
+                         "bins inside the FD band.", ""))
         out.append(quantity_legend(names))
     for label, v in summary.get("numerics", {}).get("variants", {}).items():
         if "quantities" in v:
