@@ -8,6 +8,7 @@ an acceptance FAIL; a correct stand-in must PASS at the stated rate.
 """
 import functools
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -18,6 +19,7 @@ import scipy.stats
 import frequency
 from validation import cases, pipeline, policy
 from validation.sizing import size_ensemble
+from validation.windows import window_plan
 from validation.windows import Window
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -189,7 +191,8 @@ def test_few_passages_leave_the_verdict_unresolved(tmp_path, cached):
     """A correct stand-in with 2 passages cannot resolve sigma_Q to 3 %: UNRESOLVED.
 
     Too few for the control variate (>= 3): the plain interval. Not PASS, and with the number
-    of passages that would resolve it.
+    of passages that would resolve it: the control variate's (the a-priori sizing of the case
+    needs 5 for Q; the plain chi-square interval would need ~150).
     """
     s = pipeline.validate(None, tmp_path, support="continuous", passages=2, kind="serial",
                           passage_fn=CORRECT, progress=False, figures=False)
@@ -197,7 +200,9 @@ def test_few_passages_leave_the_verdict_unresolved(tmp_path, cached):
     assert q.status == "unresolved" and q.verdict.sigma.fd_in_ci
     acc = s.acceptance
     assert acc.verdict == "UNRESOLVED" and not acc.passed and not acc.failed
-    assert 60 < acc.resolve_passages["continuous/Q"] < 400
+    sc = frequency.load_scenario("one_axle_uic60")
+    need = size_ensemble(sc, window_plan(sc), sc.validation).passages_needed
+    assert 3 <= acc.resolve_passages["continuous/Q"] <= 2 * need
 
 
 def test_psd_fraction_setting_drives_the_verdict(tmp_path, cached):
@@ -271,3 +276,31 @@ def test_correct_standin_pass_rate_with_the_real_table(tmp_path, cached):
     stated = rule.power - (1 - rule.confidence)
     assert verdicts.count("PASS") >= scipy.stats.binom.ppf(0.001, R, stated)
     assert verdicts.count("FAIL") <= scipy.stats.binom.isf(0.001, R, 0.10)
+
+
+def test_passages_to_resolve_after_a_plain_interval_are_the_control_variates():
+    """Below 3 passages: the passages to resolve are the control variate's, not chi-square's.
+
+    The chi-square interval is used below 3 passages; what it tells the user to run is the
+    number the control variate (used from 3 passages on) needs.
+
+    Reference: the Satterthwaite degrees of freedom N nu_1 / (1 - rho^2) (z / t_{N-2})^2 of the
+    control variate, written out here, at the correlation floor.
+    """
+    rule = policy.Rule.from_settings(frequency.load_scenario("one_axle_uic60").validation, 8)
+    tol = policy.TOLERANCES["Q"]
+    need = policy.dof_for_power(tol.sigma, rule.test_confidence, rule.power)
+    nu1 = 70.0  # plain degrees of freedom per passage (2 B_e T)
+    kw = dict(sigma_td=1.0, dof=2 * nu1, sigma_fd=1.0, rms=0.0, psd_fraction=1.0, rule=rule,
+              passages=2)
+    plain = policy.judge_quantity("Q", **kw)
+    assert plain.passages_to_resolve == math.ceil(need / nu1)  # the chi-square count
+    cv = policy.judge_quantity("Q", **kw, ci_method="chi2")
+    z = scipy.stats.norm.ppf(0.5 + rule.test_confidence / 2)
+
+    def dof(n):
+        return n * nu1 / (1 - 0.999**2) * (z / scipy.stats.t.ppf(0.5 + rule.test_confidence / 2,
+                                                                  n - 2))**2
+    expected = next(n for n in range(3, 1000) if dof(n) >= need)
+    assert cv.passages_to_resolve == expected
+    assert 3 <= expected < plain.passages_to_resolve / 10

@@ -377,7 +377,8 @@ def _combine(statuses: Sequence[Status]) -> Status:
 
 def judge_quantity(name: str, sigma_td: float, dof: float, sigma_fd: float, rms: float,
                    psd_fraction: float, rule: Rule, passages: int,
-                   tolerance: Tolerance | None = None) -> QuantityVerdict:
+                   tolerance: Tolerance | None = None,
+                   ci_method: str = "control_variate") -> QuantityVerdict:
     """Status of one quantity by the rule (module docstring).
 
     Parameters
@@ -396,6 +397,12 @@ def judge_quantity(name: str, sigma_td: float, dof: float, sigma_fd: float, rms:
         Passages of the ensemble (for ``passages_to_resolve``) [-].
     tolerance : Tolerance, optional
         Overrides the table (the discrete support widens sigma).
+    ci_method : str
+        How ``dof`` was obtained. Anything but ``"control_variate"`` (the chi-square interval
+        of fewer than 3 passages, which the control variate needs) makes ``passages_to_resolve``
+        the control variate's, from the plain degrees of freedom per passage and
+        :data:`validation.statistics.CORRELATION_FLOOR` (the estimator a rerun with more
+        passages would use).
     """
     tol = tolerance or TOLERANCES[name]
     sig = sigma_test(sigma_td, dof, sigma_fd, tol.sigma, rule.test_confidence)
@@ -407,6 +414,9 @@ def judge_quantity(name: str, sigma_td: float, dof: float, sigma_fd: float, rms:
     need = dof_for_power(tol.sigma, rule.test_confidence, rule.power)
     per = dof / passages if passages > 0 else float("nan")
     n_res = int(math.ceil(need / per)) if per > 0 and math.isfinite(per) else None
+    if n_res is not None and ci_method != "control_variate":
+        n_res = st.control_variate_passages(need, per, st.CORRELATION_FLOOR,
+                                            rule.test_confidence, max(n_res, 3))
     return QuantityVerdict(name, _combine(list(checks.values())), checks, sig, float(rms),
                            float(psd_fraction), tol, n_res)
 
@@ -469,7 +479,8 @@ def judge_case(case: CaseRun, rule: Rule) -> dict[str, QuantityVerdict]:
         if n in LINE_JUDGED and det["rms_difference_no_lines"] is not None:
             rms_used = det["rms_difference_no_lines"]
         v = judge_quantity(n, w0["sigma_td"], w0["dof"], w0["sigma_fd"], rms_used,
-                           st_ref["psd"]["fraction_in_band"], rule, n_pass, tolerance=tol)
+                           st_ref["psd"]["fraction_in_band"], rule, n_pass, tolerance=tol,
+                           ci_method=w0.get("ci_method", "control_variate"))
         if n in lines:
             checks = {**v.checks, "lines": lines[n]["status"]}
             v = dataclasses.replace(v, checks=checks, status=_combine(list(checks.values())))

@@ -38,9 +38,8 @@ if TYPE_CHECKING:
 
 __all__ = ["Sizing", "size_ensemble", "CORRELATION_FLOOR", "control_variate_passages"]
 
-#: least correlation assumed between a passage's window variance and that of its roughness
-#: through the frequency-domain filter when sizing (measured 0.9999 and above) [-]
-CORRELATION_FLOOR = 0.999
+#: least correlation assumed when sizing (:data:`validation.statistics.CORRELATION_FLOOR`)
+CORRELATION_FLOOR = st.CORRELATION_FLOOR
 
 
 @dataclass(frozen=True)
@@ -144,14 +143,4 @@ def size_ensemble(scenario: Scenario, window: Window, vs: ValidationSection,
                   plain_passages_needed=policy.passages_for(nu, Be, window.window_s))
 
 
-def control_variate_passages(dof: float, dof_per_passage: float, correlation: float,
-                             confidence: float, limit: int) -> int:
-    """Least N >= 3 whose control-variate estimate has ``dof`` degrees of freedom [-].
-
-    :func:`validation.statistics.control_variate_dof` (N, nu_1, rho) >= ``dof``; ``limit`` + 1
-    when even ``limit`` passages do not reach it.
-    """
-    for n in range(3, int(limit) + 1):
-        if st.control_variate_dof(n, dof_per_passage, correlation, confidence) >= dof:
-            return n
-    return int(limit) + 1
+control_variate_passages = st.control_variate_passages

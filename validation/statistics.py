@@ -49,7 +49,7 @@ __all__ = [
     "required_duration", "relative_halfwidth", "welch_dof", "WelchEstimate", "ensemble_welch",
     "chi2_band", "expected_welch", "mean_removal_weight", "gaussian_loss_fraction",
     "peak_factor", "skewness", "control_variate_sigma", "expected_line_variance",
-    "control_variate_dof", "student_factor",
+    "control_variate_dof", "student_factor", "control_variate_passages", "CORRELATION_FLOOR",
 ]
 
 
@@ -341,6 +341,25 @@ def expected_line_variance(powers: ArrayLike, gain2: ArrayLike, weight: ArrayLik
     P = np.asarray(powers, dtype=float)
     return np.sum(P[:, None] * np.asarray(gain2, dtype=float)
                   * np.asarray(weight, dtype=float)[:, None], axis=0)
+
+
+#: least correlation assumed between a passage's window variance and that of its roughness
+#: through the frequency-domain filter when no ensemble has measured it (sizing; measured
+#: 0.9999 and above) [-]
+CORRELATION_FLOOR = 0.999
+
+
+def control_variate_passages(dof: float, dof_per_passage: float, correlation: float,
+                             confidence: float, limit: int) -> int:
+    """Least N >= 3 whose control-variate estimate has ``dof`` degrees of freedom [-].
+
+    :func:`control_variate_dof` (N, nu_1, rho) >= ``dof``; ``limit`` + 1 when even ``limit``
+    passages do not reach it.
+    """
+    for n in range(3, int(limit) + 1):
+        if control_variate_dof(n, dof_per_passage, correlation, confidence) >= dof:
+            return n
+    return int(limit) + 1
 
 
 def control_variate_dof(passages: int, dof_per_passage: float, correlation: float,
