@@ -94,9 +94,9 @@ from frequency.quantities import psd_unit, unit, wheel_column
 
 __all__ = [
     "MovingSystem", "moving_system", "wavenumber_nodes", "TransferTable", "hill_operator",
-    "hill_matrix", "sideband_transfers", "period_averaged_psd", "LineResult", "lines",
-    "ContinuousResult", "continuous", "converged_nharm", "MovingPeriodicResult", "solve_moving",
-    "sideband_response", "OUTPUTS",
+    "hill_matrix", "hill_outputs", "sideband_transfers", "period_averaged_psd", "LineResult",
+    "lines", "ContinuousResult", "continuous", "converged_nharm", "MovingPeriodicResult",
+    "solve_moving", "sideband_response", "OUTPUTS",
 ]
 
 #: quantities of the moving periodic model (names and units of :mod:`frequency.quantities`)
@@ -343,6 +343,29 @@ def hill_operator(sy: MovingSystem, omega: np.ndarray, nharm: int,
     return res
 
 
+def _seat_kernels(pt: _per.PeriodicTrack, omf: np.ndarray, kap: np.ndarray, wq: np.ndarray,
+                  out: Any, table: TransferTable | None
+                  ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None, np.ndarray]:
+    """Seat impedance K, sleeper transfers W2, Gr and C(kappa) times the quadrature weight.
+
+    At the fixed-frame frequencies ``omf`` (nc, nk) [rad/s], from ``table`` when given; W2 and
+    Gr are None unless ``out`` names an output that needs them; C = K / (d + K S) with the
+    periodic flexibility S, times ``wq``.
+    """
+    W2: np.ndarray | None
+    Gr: np.ndarray | None
+    if table is not None:
+        tab = table(omf)
+        K, W2, Gr = tab[..., 0], tab[..., 1], tab[..., 2]
+    else:
+        K = pt.seat_impedance(omf)
+        W2 = pt.foundation.sleeper.W2(omf) if {"v2", "a2"} & set(out) else None
+        Gr = pt.foundation.sleeper.ground(omf) if "Q2" in out else None
+    d = pt.spacing
+    S = _bay.periodic_flexibility(pt.beam, omf, kap[None, :], d)
+    return K, W2, Gr, K / (d + K * S) * wq
+
+
 def _operators_centre(sy: MovingSystem, om: np.ndarray, nharm: int, outputs: tuple[str, ...],
                       nodes: tuple[np.ndarray, np.ndarray, float], table: TransferTable | None
                       ) -> dict[str, list[np.ndarray]]:
@@ -389,17 +412,7 @@ def _operators_centre(sy: MovingSystem, om: np.ndarray, nharm: int, outputs: tup
     for s0 in range(0, om.size, chunk):
         omf = om[s0:s0 + chunk, None] + kap[None, :] * v  # (nc, nk)
         nc = omf.shape[0]
-        W2: np.ndarray | None
-        Gr: np.ndarray | None
-        if table is not None:
-            tab = table(omf)
-            K, W2, Gr = tab[..., 0], tab[..., 1], tab[..., 2]
-        else:
-            K = pt.seat_impedance(omf)
-            W2 = pt.foundation.sleeper.W2(omf) if {"v2", "a2"} & set(out) else None
-            Gr = pt.foundation.sleeper.ground(omf) if "Q2" in out else None
-        S = _bay.periodic_flexibility(b, omf, kap[None, :], d)
-        Cw = K / (d + K * S) * wq  # (nc, nk): C(kappa) with the quadrature weight
+        K, W2, Gr, Cw = _seat_kernels(pt, omf, kap, wq, out, table)
         G = 1.0 / _bay.beam_stiffness(b, beta[:, None, :], omf[None])  # (nh, nc, nk), real
         ncol = np.multiply(G, -Cw[None])  # minus the column factor C G(beta_m), (nh, nc, nk)
         P = np.empty((n_kern, nc, nk), dtype=complex)
@@ -473,17 +486,7 @@ def _operators_all_rows(sy: MovingSystem, om: np.ndarray, nharm: int,
     for s0 in range(0, om.size, chunk):
         omf = om[s0:s0 + chunk, None] + kap[None, :] * v  # (nc, nk)
         nc = omf.shape[0]
-        W2: np.ndarray | None
-        Gr: np.ndarray | None
-        if table is not None:
-            tab = table(omf)
-            K, W2, Gr = tab[..., 0], tab[..., 1], tab[..., 2]
-        else:
-            K = pt.seat_impedance(omf)
-            W2 = pt.foundation.sleeper.W2(omf) if {"v2", "a2"} & set(out) else None
-            Gr = pt.foundation.sleeper.ground(omf) if "Q2" in out else None
-        S = _bay.periodic_flexibility(b, omf, kap[None, :], d)
-        Cw = K / (d + K * S) * wq  # (nc, nk): C(kappa) with the quadrature weight
+        K, W2, Gr, Cw = _seat_kernels(pt, omf, kap, wq, out, table)
         G = 1.0 / _bay.beam_stiffness(b, beta[None], omf[:, None, :])  # (nc, nh, nk)
         # columns (k, m): C e^{i beta_m x_k} G(beta_m)
         CW = np.swapaxes((G[:, :, None, :] * Ec[None]).reshape(nc, M, nk) * Cw[:, None, :], 1, 2)
@@ -651,6 +654,34 @@ class ContinuousResult:
     nharm: int
 
 
+def hill_outputs(sy: MovingSystem, omega: np.ndarray, ops: dict[str, np.ndarray],
+                 X: np.ndarray, nharm: int, outputs: tuple[str, ...]) -> dict[str, np.ndarray]:
+    """Outputs at harmonic n = 0 of a solved Hill system, for any right-hand sides.
+
+    ``X`` (nb, (2N+1) p, r): the wheel forces of r right-hand sides (:func:`hill_matrix`
+    solved), ``ops`` the centre-row operators of :func:`hill_operator` at ``omega`` (nb,)
+    [rad/s]. Q is the n = 0 force block, v1 = A X, a1 = -w^2 v1, z = -alpha_w Q (az = -w^2 z),
+    the other quantities their operator times X. Returns name -> (nb, p, r).
+    """
+    p = sy.positions.size
+    Q = X[:, nharm * p:(nharm + 1) * p]
+    v1 = np.matmul(ops["v1"][:, nharm * p:(nharm + 1) * p], X)
+    w2 = (omega**2)[:, None, None]
+    res: dict[str, np.ndarray] = {}
+    for o in outputs:
+        if o == "Q":
+            res[o] = Q
+        elif o in ("v1", "a1"):
+            res[o] = v1 if o == "v1" else -w2 * v1
+        elif o in ("z", "az"):
+            aw = _vehicle.wheel_receptance(sy.vehicle, np.where(omega == 0, 1e-9, omega))
+            z = -np.matmul(aw, Q)
+            res[o] = z if o == "z" else -w2 * z
+        else:
+            res[o] = np.matmul(ops[o], X)
+    return res
+
+
 def sideband_transfers(sy: MovingSystem, f_hz: np.ndarray, nharm: int, outputs: tuple[str, ...],
                panel: float | None, chunk: int = 32, table: TransferTable | None = None,
                coherence_speed: float | None = None) -> dict[str, np.ndarray]:
@@ -673,7 +704,6 @@ def sideband_transfers(sy: MovingSystem, f_hz: np.ndarray, nharm: int, outputs: 
     if table is None and f.size > 16:
         table = TransferTable(sy.track, float(np.max(np.abs(om))) + kn[2] * sy.speed)
     res: dict[str, list[np.ndarray]] = {o: [] for o in outputs}
-    c0 = slice(N * p, (N + 1) * p)
     for s0 in range(0, f.size, chunk):
         w = om[s0:s0 + chunk]
         ops = hill_operator(sy, w, N, extra, rows="centre", nodes=kn, table=table)
@@ -685,22 +715,7 @@ def sideband_transfers(sy: MovingSystem, f_hz: np.ndarray, nharm: int, outputs: 
         for i in range(nh):
             R[:, i * p:(i + 1) * p, i] = rho[:, i]
         X = np.linalg.solve(H, R)  # (nc, M, nh)
-        Q = X[:, c0]
-        v1 = np.matmul(A[:, c0], X)
-        aw = _vehicle.wheel_receptance(sy.vehicle, np.where(w == 0, 1e-9, w))
-        for o in outputs:
-            if o == "Q":
-                u = Q
-            elif o == "v1":
-                u = v1
-            elif o == "a1":
-                u = -(w**2)[:, None, None] * v1
-            elif o in ("z", "az"):
-                u = -np.matmul(aw, Q)
-                if o == "az":
-                    u = -(w**2)[:, None, None] * u
-            else:
-                u = np.matmul(ops[o], X)
+        for o, u in hill_outputs(sy, w, ops, X, N, outputs).items():
             res[o].append(u)
     return {o: np.concatenate(v, axis=0) for o, v in res.items()}
 

@@ -28,7 +28,6 @@ from __future__ import annotations
 import numpy as np
 
 from frequency import moving_periodic as mp
-from frequency import vehicle as _vehicle
 
 __all__ = ["wheel_transfers", "coherent"]
 
@@ -70,29 +69,13 @@ def wheel_transfers(sy: mp.MovingSystem, f_hz: np.ndarray, nharm: int,
     kn = mp.wavenumber_nodes(sy, float(np.max(np.abs(om))) + N * sy.passing, N)
     if table is None and f.size > 16:
         table = mp.TransferTable(sy.track, float(np.max(np.abs(om))) + kn[2] * sy.speed)
-    c0 = slice(N * p, (N + 1) * p)
     res: dict[str, list[np.ndarray]] = {o: [] for o in outputs}
     for s0 in range(0, f.size, chunk):
         w = om[s0:s0 + chunk]
         ops = mp.hill_operator(sy, w, N, extra, rows="centre", nodes=kn, table=table)
         A = ops["v1"]
         X = np.linalg.inv(mp.hill_matrix(sy, A, w, N))  # columns (m, k), n-major as the rows
-        Q = X[:, c0]
-        v1 = np.matmul(A[:, c0], X)
-        aw = _vehicle.wheel_receptance(sy.vehicle, np.where(w == 0, 1e-9, w))
-        for o in outputs:
-            if o == "Q":
-                u = Q
-            elif o == "v1":
-                u = v1
-            elif o == "a1":
-                u = -(w**2)[:, None, None] * v1
-            elif o in ("z", "az"):
-                u = -np.matmul(aw, Q)
-                if o == "az":
-                    u = -(w**2)[:, None, None] * u
-            else:
-                u = np.matmul(ops[o], X)
+        for o, u in mp.hill_outputs(sy, w, ops, X, N, outputs).items():
             # (nc, p_out, nh * p_in) -> (nc, p_out, p_in, nh)
             res[o].append(np.moveaxis(u.reshape(w.size, p, nh, p), 2, 3))
     return {o: np.concatenate(v, axis=0) for o, v in res.items()}
