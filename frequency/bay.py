@@ -325,13 +325,24 @@ def periodic_flexibility(beam: BeamSection, omega: np.ndarray, kappa: np.ndarray
     kap = np.asarray(kappa)
     if not (np.iscomplexobj(om) or np.iscomplexobj(kap)):
         return _periodic_flexibility_real(beam, om, kap, d)
-    b = beam.rhoI * om**2
-    c = beam.m * om**2
-    disc = np.sqrt((b * b + 4.0 * beam.EI * c).astype(complex))
-    p = (b + disc) / (2.0 * beam.EI)
-    q = (b - disc) / (2.0 * beam.EI)
+    p, q = _roots(beam, om**2, complex_=True)
     Fp = _sum_inv_quadratic(np.broadcast_to(p, np.broadcast(p, kap).shape), kap, d)
     Fq = _sum_inv_quadratic(np.broadcast_to(q, np.broadcast(q, kap).shape), kap, d)
+    return _divided_difference(beam, Fp, Fq, p, q, kap, d)
+
+
+def _roots(beam: BeamSection, w2: np.ndarray, complex_: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Roots p, q in s = k^2 of E I s^2 - rho I w^2 s - m w^2 (``w2`` = w^2) [1/m^2]."""
+    b = beam.rhoI * w2
+    c = beam.m * w2
+    arg = b * b + 4.0 * beam.EI * c
+    disc = np.sqrt(arg.astype(complex) if complex_ else arg)
+    return (b + disc) / (2.0 * beam.EI), (b - disc) / (2.0 * beam.EI)
+
+
+def _divided_difference(beam: BeamSection, Fp: np.ndarray, Fq: np.ndarray, p: np.ndarray,
+                        q: np.ndarray, kap: np.ndarray, d: float) -> np.ndarray:
+    """S = (F(p) - F(q)) / (E I (p - q)), its static limit where p - q vanishes [m^2/N]."""
     pq = p - q
     tiny = np.abs(pq) * d**2 < 1e-12
     # static limit (w = 0): sum_m kappa_m^-4 = -dF/dp at p = 0 by the series of F
@@ -353,12 +364,7 @@ def _periodic_flexibility_real(beam: BeamSection, om: np.ndarray, kap: np.ndarra
     complex ones (sin(i s d) / (i s) = sinh(s d) / s, cos(i s d) = cosh(s d)); the functions
     of w alone are evaluated on the shape of ``omega``, before it is broadcast against ``kappa``.
     """
-    w2 = om**2
-    b = beam.rhoI * w2
-    c = beam.m * w2
-    disc = np.sqrt(b * b + 4.0 * beam.EI * c)
-    p = (b + disc) / (2.0 * beam.EI)
-    q = (b - disc) / (2.0 * beam.EI)
+    p, q = _roots(beam, om**2, complex_=False)
     a = np.sqrt(p)
     s = np.sqrt(-q)
     ad, sd = a * d, s * d
@@ -373,11 +379,4 @@ def _periodic_flexibility_real(beam: BeamSection, om: np.ndarray, kap: np.ndarra
     ck = np.cos(kap * d)
     Fp = 0.5 * d * sinc_a / (np.cos(ad) - ck)
     Fq = 0.5 * d * sinc_s / (np.cosh(sd) - ck)
-    pq = p - q
-    tiny = np.abs(pq) * d**2 < 1e-12
-    out = (Fp - Fq) / (beam.EI * np.where(tiny, 1.0, pq))
-    if np.any(tiny):
-        kd = kap * d
-        stat = d**4 * (2.0 + np.cos(kd)) / (12.0 * (1.0 - np.cos(kd)) ** 2) / beam.EI
-        out = np.where(tiny, stat, out)
-    return out
+    return _divided_difference(beam, Fp, Fq, p, q, kap, d)

@@ -203,6 +203,18 @@ def sleeper_frf(track: Track, omega: np.ndarray, modes: int | None = None) -> Sl
 _MODAL_COND = 1e10
 
 
+def _first_order_modes(r: SleeperRitz) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """M^-1 and the eigen-decomposition (lam, V) of A = [[0, I], [-M^-1 K, -M^-1 C]]."""
+    n = r.n
+    Minv = np.linalg.inv(r.M)
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -Minv @ r.K
+    A[n:, n:] = -Minv @ r.C
+    lam, V = np.linalg.eig(A)
+    return Minv, lam, V
+
+
 @functools.lru_cache(maxsize=32)
 def _modal_system(track: Track, modes: int | None
                   ) -> tuple[SleeperRitz, np.ndarray, np.ndarray, np.ndarray] | None:
@@ -214,12 +226,7 @@ def _modal_system(track: Track, modes: int | None
     """
     r = ritz_matrices(track, modes)
     n = r.n
-    Minv = np.linalg.inv(r.M)
-    A = np.zeros((2 * n, 2 * n))
-    A[:n, n:] = np.eye(n)
-    A[n:, :n] = -Minv @ r.K
-    A[n:, n:] = -Minv @ r.C
-    lam, V = np.linalg.eig(A)
+    Minv, lam, V = _first_order_modes(r)
     if not np.linalg.cond(V) < _MODAL_COND:
         return None
     return r, lam, V[:n], np.linalg.inv(V)[:, n:] @ Minv
@@ -477,12 +484,7 @@ def modal_sleeper(track: Track, modes: int | None = None) -> ModalSleeper:
     """
     r = ritz_matrices(track, modes)
     n = r.n
-    Minv = np.linalg.inv(r.M)
-    A = np.zeros((2 * n, 2 * n))
-    A[:n, n:] = np.eye(n)
-    A[n:, :n] = -Minv @ r.K
-    A[n:, n:] = -Minv @ r.C
-    lam, V = np.linalg.eig(A)
+    Minv, lam, V = _first_order_modes(r)
     Vi = np.linalg.inv(V)
     b = Vi[:, n:] @ (Minv @ r.seat)  # modal participation of a unit seat force
     Vq = V[:n]  # displacement part of the modes
