@@ -9,12 +9,7 @@ workers import from their ``PYTHONPATH``, as a user's cluster imports the projec
 """
 from __future__ import annotations
 
-import os
-import shutil
-import socket
-import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -24,23 +19,11 @@ from validation import pipeline
 from validation.records import load_record
 
 sys.path.insert(0, str(Path(__file__).parent))
+from dask_cluster import started_cluster  # noqa: E402
 from standin import standin_moving  # noqa: E402
 
 TESTS = Path(__file__).resolve().parent
 ROOT = TESTS.parent
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def _dask() -> list[str]:
-    exe = shutil.which("dask") or str(Path(sys.executable).with_name("dask"))
-    if not Path(exe).exists():
-        pytest.skip("the dask command is not installed")
-    return [exe]
 
 
 def _records(out: Path) -> list:
@@ -50,47 +33,11 @@ def _records(out: Path) -> list:
 @pytest.mark.slow
 def test_validate_on_a_started_cluster_equals_process_pool(tmp_path):
     """Two ``dask worker`` processes give the passages of the process pool, bit for bit."""
-    pytest.importorskip("distributed")
-    port = _free_port()
-    addr = f"tcp://127.0.0.1:{port}"
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), str(TESTS)]),
-               OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
-    logs = [open(tmp_path / f"{n}.log", "w") for n in ("scheduler", "worker1", "worker2")]
-    procs = [subprocess.Popen(_dask() + ["scheduler", "--host", "127.0.0.1", "--port",
-                                         str(port), "--no-dashboard"],
-                              env=env, stdout=logs[0], stderr=subprocess.STDOUT)]
-    try:
-        for log in logs[1:]:
-            procs.append(subprocess.Popen(
-                _dask() + ["worker", addr, "--nworkers", "1", "--nthreads", "1",
-                           "--no-dashboard", "--memory-limit", "0"],
-                env=env, stdout=log, stderr=subprocess.STDOUT))
-        from distributed import Client
-
-        t0 = time.monotonic()
-        while True:  # the scheduler needs a moment before it accepts connections
-            try:
-                with Client(addr, timeout=10) as c:
-                    c.wait_for_workers(2, timeout=240)
-                break
-            except OSError:
-                if time.monotonic() - t0 > 240:
-                    raise
-                time.sleep(1.0)
+    with started_cluster(tmp_path, [ROOT, TESTS]) as addr:
         common = dict(support="continuous", passages=4, passage_fn=standin_moving,
                       progress=False, figures=False)
         res_d = pipeline.validate(None, tmp_path / "dask", kind="dask", scheduler=addr, **common)
         res_p = pipeline.validate(None, tmp_path / "pool", kind="process", workers=2, **common)
-    finally:
-        for p in procs[::-1]:  # the processes this test started, by their handles
-            p.terminate()
-        for p in procs:
-            try:
-                p.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                p.kill()
-        for log in logs:
-            log.close()
     assert res_d.acceptance is not None and res_p.acceptance is not None
     assert res_d.acceptance.verdict == res_p.acceptance.verdict
     rd, rp = _records(tmp_path / "dask"), _records(tmp_path / "pool")

@@ -7,8 +7,6 @@ passage run directly by :func:`validation.passages.td_passage` with the seed the
 import hashlib
 import json
 import os
-import shutil
-import socket
 import subprocess
 import sys
 import time
@@ -300,44 +298,12 @@ def test_killed_cli_sweep_resumes_with_the_missing_points(tmp_path, capsys):
 @pytest.mark.slow
 def test_td_sweep_on_a_started_dask_cluster_equals_serial(tmp_path, capsys):
     """``dask scheduler`` + two ``dask worker`` processes: the sweep of the serial run."""
-    pytest.importorskip("distributed")
-    from distributed import Client
+    from dask_cluster import started_cluster
 
-    exe = shutil.which("dask") or str(Path(sys.executable).with_name("dask"))
-    if not Path(exe).exists():
-        pytest.skip("the dask command is not installed")
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    addr = f"tcp://127.0.0.1:{port}"
-    env = dict(os.environ, PYTHONPATH=str(ROOT), OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
-    log = open(tmp_path / "cluster.log", "w")
-    procs = [subprocess.Popen([exe, "scheduler", "--host", "127.0.0.1", "--port", str(port),
-                               "--no-dashboard"], env=env, stdout=log, stderr=subprocess.STDOUT)]
-    try:
-        for _ in range(2):
-            procs.append(subprocess.Popen(
-                [exe, "worker", addr, "--nworkers", "1", "--nthreads", "1", "--no-dashboard",
-                 "--memory-limit", "0"], env=env, stdout=log, stderr=subprocess.STDOUT))
-        t0 = time.monotonic()
-        while True:  # the scheduler needs a moment before it accepts connections
-            try:
-                with Client(addr, timeout=10) as c:
-                    c.wait_for_workers(2, timeout=240)
-                break
-            except OSError:
-                if time.monotonic() - t0 > 240:
-                    raise
-                time.sleep(1.0)
+    with started_cluster(tmp_path, [ROOT]) as addr:
         argv = _sweep_cmd(tmp_path / "dask", "15,20,25")[3:] + ["--scheduler", addr]
         rc, out, _ = _cli(argv, capsys)
         assert rc == 0 and "3 cases computed" in out
-    finally:
-        for p in reversed(procs):
-            p.terminate()
-        for p in procs:
-            p.wait(timeout=60)
-        log.close()
     rc, _, _ = _cli(_sweep_cmd(tmp_path / "serial", "15,20,25")[3:], capsys)
     assert rc == 0
     with xr.open_dataset(tmp_path / "serial" / "sweep.nc") as a, \
