@@ -36,7 +36,7 @@ import json
 import os
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import Executor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -298,29 +298,28 @@ def run_td_sweep(data: dict[str, Any], out: str | Path,
         values[i] = res
         computed.append(i)
 
+    def settle(i: int, get: Callable[[], dict[str, Any]]) -> None:
+        """Point ``i``'s result from ``get``: stored, or its error kept (the others go on)."""
+        try:
+            res = get()
+        except Exception as exc:  # noqa: BLE001 - reported, other points go on
+            failed[i] = f"{type(exc).__name__}: {exc}"
+        else:
+            finish(i, res)
+
     with tqdm(total=len(plan), initial=len(reused), desc=f"sweep ({sw.run})", unit="point",
               disable=tqdm_disable(progress)) as bar:
         if executor is None:
             for i in todo:
-                try:
-                    res = run_point(plan[i][1], sw.run, plan[i][3], passage_fn)
-                except Exception as exc:  # noqa: BLE001 - reported, other points go on
-                    failed[i] = f"{type(exc).__name__}: {exc}"
-                else:
-                    finish(i, res)
+                settle(i, functools.partial(run_point, plan[i][1], sw.run, plan[i][3],
+                                            passage_fn))
                 bar.update()
         else:
             futs = {executor.submit(run_point, plan[i][1], sw.run, plan[i][3], passage_fn): i
                     for i in todo}
             try:
                 for fut in as_completed(futs):
-                    i = futs[fut]
-                    try:
-                        res = fut.result()
-                    except Exception as exc:  # noqa: BLE001 - reported, other points go on
-                        failed[i] = f"{type(exc).__name__}: {exc}"
-                    else:
-                        finish(i, res)
+                    settle(futs[fut], fut.result)
                     bar.update()
             finally:
                 for fut in futs:
