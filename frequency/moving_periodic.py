@@ -94,9 +94,9 @@ from frequency.quantities import psd_unit, unit, wheel_column
 
 __all__ = [
     "MovingSystem", "moving_system", "wavenumber_nodes", "TransferTable", "hill_operator",
-    "hill_matrix", "hill_outputs", "sideband_transfers", "period_averaged_psd", "LineResult",
-    "lines", "ContinuousResult", "continuous", "converged_nharm", "MovingPeriodicResult",
-    "solve_moving", "sideband_response", "OUTPUTS",
+    "hill_matrix", "hill_outputs", "transfer_setup", "sideband_transfers",
+    "period_averaged_psd", "LineResult", "lines", "ContinuousResult", "continuous",
+    "converged_nharm", "MovingPeriodicResult", "solve_moving", "sideband_response", "OUTPUTS",
 ]
 
 #: quantities of the moving periodic model (names and units of :mod:`frequency.quantities`)
@@ -682,6 +682,23 @@ def hill_outputs(sy: MovingSystem, omega: np.ndarray, ops: dict[str, np.ndarray]
     return res
 
 
+def transfer_setup(sy: MovingSystem, om: np.ndarray, nharm: int, outputs: tuple[str, ...],
+                   panel: float | None = None, table: TransferTable | None = None
+                   ) -> tuple[tuple[str, ...], tuple[np.ndarray, np.ndarray, float],
+                              TransferTable | None]:
+    """What the transfers at ``om`` [rad/s] share: operator outputs, nodes, sleeper table.
+
+    The outputs that need their own operator rows, the wavenumber nodes up to
+    max |om| + N w_s, and the sleeper table (built when none is given and there are more than
+    16 frequencies).
+    """
+    extra = tuple(o for o in outputs if o in _SUPPORT + ("M1",))
+    kn = wavenumber_nodes(sy, float(np.max(np.abs(om))) + nharm * sy.passing, nharm, panel)
+    if table is None and om.size > 16:
+        table = TransferTable(sy.track, float(np.max(np.abs(om))) + kn[2] * sy.speed)
+    return extra, kn, table
+
+
 def sideband_transfers(sy: MovingSystem, f_hz: np.ndarray, nharm: int, outputs: tuple[str, ...],
                panel: float | None, chunk: int = 32, table: TransferTable | None = None,
                coherence_speed: float | None = None) -> dict[str, np.ndarray]:
@@ -699,10 +716,7 @@ def sideband_transfers(sy: MovingSystem, f_hz: np.ndarray, nharm: int, outputs: 
     p = sy.positions.size
     nh = n.size
     a = sy.behind
-    extra = tuple(o for o in outputs if o in _SUPPORT + ("M1",))
-    kn = wavenumber_nodes(sy, float(np.max(np.abs(om))) + N * sy.passing, N, panel)
-    if table is None and f.size > 16:
-        table = TransferTable(sy.track, float(np.max(np.abs(om))) + kn[2] * sy.speed)
+    extra, kn, table = transfer_setup(sy, om, N, outputs, panel, table)
     res: dict[str, list[np.ndarray]] = {o: [] for o in outputs}
     for s0 in range(0, f.size, chunk):
         w = om[s0:s0 + chunk]

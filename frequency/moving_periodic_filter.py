@@ -31,8 +31,6 @@ from frequency import moving_periodic as mp
 
 __all__ = ["wheel_transfers", "coherent"]
 
-_TRACK_EXTRA = ("M1", "Q1", "v2", "Q2", "a2")
-
 
 def wheel_transfers(sy: mp.MovingSystem, f_hz: np.ndarray, nharm: int,
                     outputs: tuple[str, ...], chunk: int = 32,
@@ -65,10 +63,7 @@ def wheel_transfers(sy: mp.MovingSystem, f_hz: np.ndarray, nharm: int,
     n = np.arange(-N, N + 1)
     p = sy.positions.size
     nh = n.size
-    extra = tuple(o for o in outputs if o in _TRACK_EXTRA)
-    kn = mp.wavenumber_nodes(sy, float(np.max(np.abs(om))) + N * sy.passing, N)
-    if table is None and f.size > 16:
-        table = mp.TransferTable(sy.track, float(np.max(np.abs(om))) + kn[2] * sy.speed)
+    extra, kn, table = mp.transfer_setup(sy, om, N, outputs, table=table)
     res: dict[str, list[np.ndarray]] = {o: [] for o in outputs}
     for s0 in range(0, f.size, chunk):
         w = om[s0:s0 + chunk]
