@@ -8,11 +8,17 @@ starting a cluster; ``--scheduler ADDRESS`` measures a running cluster instead.
 Usage::
 
     python benchmarks/bench_validation.py [--passages 8] [--workers 2] [--scheduler ADDRESS]
+        [--set KEY=VALUE ...]
+
+``--set`` takes scenario overrides as ``railmbs --set`` does; issue 16's "69 passages per minute"
+was measured on the mesh of that time, ``--set simulation.elements_per_wavelength=10`` (the
+default became 20 with issue 11), which gives the like-for-like figure of the start-up work.
 """
 from __future__ import annotations
 
 import argparse
 import functools
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -34,7 +40,7 @@ def _bench(label, scenario, n, kind, workers, scheduler, tmp):
     per = np.mean([r.info.get("wall_passage", np.nan) for r in run.records])
     print(f"{label:<22} {name:<18} {n:>4} passages  {wall:7.1f} s  "
           f"{60 * n / wall:6.1f} passages/min  (executor start {t_up:4.1f} s, "
-          f"one passage {per:4.2f} s, failed {len(run.failed)})")
+          f"one passage {per:4.2f} s, failed {len(run.failed)}, load {os.getloadavg()[0]:.2f})")
     return 60 * n / wall
 
 
@@ -44,15 +50,24 @@ def main(argv=None) -> int:
     ap.add_argument("--passages", type=int, default=8)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--scheduler", default=None, help="address of a running Dask scheduler")
+    ap.add_argument("--set", dest="overrides", action="append", default=[],
+                    metavar="KEY=VALUE", help="scenario override (repeatable)")
+    ap.add_argument("--skip", nargs="*", default=[], choices=["serial", "process", "dask"],
+                    help="executors not to run")
     args = ap.parse_args(argv)
 
     import frequency
 
-    sc = frequency.load_scenario("one_axle_uic60")
+    sc = frequency.load_scenario("one_axle_uic60", args.overrides)
+    if args.overrides:
+        print("overrides:", " ".join(args.overrides))
     with tempfile.TemporaryDirectory() as tmp:
-        _bench("serial (1 process)", sc, max(2, args.passages // 4), "serial", 1, None, tmp)
-        _bench("process pool", sc, args.passages, "process", args.workers, None, tmp)
-        _bench("dask LocalCluster", sc, args.passages, "dask", args.workers, None, tmp)
+        if "serial" not in args.skip:
+            _bench("serial (1 process)", sc, max(2, args.passages // 4), "serial", 1, None, tmp)
+        if "process" not in args.skip:
+            _bench("process pool", sc, args.passages, "process", args.workers, None, tmp)
+        if "dask" not in args.skip:
+            _bench("dask LocalCluster", sc, args.passages, "dask", args.workers, None, tmp)
         if args.scheduler:
             _bench("dask scheduler", sc, args.passages, "dask", None, args.scheduler, tmp)
     return 0
