@@ -10,7 +10,8 @@ recording (:func:`railmbs.simulate._outputs` plus the passage record), the proce
 the integration (steadier than wall time on a shared machine), with the load average (timings on
 a loaded machine are slower; the shares are more telling). Reported, never asserted.
 
-Run: ``python benchmarks/bench_passage_split.py [--passages 2] [--scenario NAME] [--steps N]``
+Run: ``python benchmarks/bench_passage_split.py [--passages 2] [--scenario NAME] [--steps N]
+[--set KEY=VALUE ...]``
 """
 from __future__ import annotations
 
@@ -26,6 +27,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--passages", type=int, default=2)
     ap.add_argument("--scenario", default="one_axle_uic60")
     ap.add_argument("--contact", default="linear")
+    ap.add_argument("--set", dest="overrides", action="append", default=[],
+                    metavar="KEY=VALUE", help="scenario override (repeatable)")
     ap.add_argument("--steps", type=int, default=None,
                     help="integrate only this many steps (default: the whole passage)")
     args = ap.parse_args(argv)
@@ -35,7 +38,7 @@ def main(argv: list[str] | None = None) -> int:
     from railmbs.plan import make_plan
 
     sim = importlib.import_module("railmbs.simulate")
-    sc = frequency.load_scenario(args.scenario)
+    sc = frequency.load_scenario(args.scenario, args.overrides)
     built: dict[str, float] = {}
     build = rmodel.build_model
 
