@@ -162,17 +162,19 @@ class CaseRun:
             return out
         out.update({"pred": self.pred, "reference": self.reference, "lines_hz": self.lines_hz,
                     "det": self.det, "stat": self.stat})
-        if self.sleeper_passing is not None:
-            out["sleeper_passing"] = self.sleeper_passing
-        if self.discrete_lines is not None:
-            out["discrete_lines"] = self.discrete_lines
-        if self.periodic is not None:
-            out["periodic"] = self.periodic
-        if self.control_variate is not None:
-            out["control_variate"] = self.control_variate
+        out.update(optional_fields(self, OPTIONAL_CASE_FIELDS))
         out.update({"generator_factor": self.generator_factor,
                     "compare_wall_s": self.compare_wall_s})
         return out
+
+
+#: comparison fields a case has only for some supports or runs (left out of mappings when None)
+OPTIONAL_CASE_FIELDS = ("sleeper_passing", "discrete_lines", "periodic", "control_variate")
+
+
+def optional_fields(obj: Any, names: tuple[str, ...]) -> dict[str, Any]:
+    """The attributes ``names`` of ``obj`` that are not None, as a mapping (for ``to_dict``)."""
+    return {n: getattr(obj, n) for n in names if getattr(obj, n) is not None}
 
 
 def engine_label(fn: Callable[..., PassageRecord]) -> str:

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from frequency import outputs
-from validation import policy
+from validation import cases, policy
 from validation.records import WHEEL_QUANTITIES
 
 if TYPE_CHECKING:
@@ -310,20 +310,9 @@ class CaseSummary:
             "passing_lines_hz": self.passing_lines_hz,
             "quantities": {n: q.to_dict() for n, q in self.quantities.items()},
         }
-        if self.load_motion_effect is not None:
-            out["load_motion_effect"] = self.load_motion_effect
-        if self.finite_track_effect is not None:
-            out["finite_track_effect"] = self.finite_track_effect
-        if self.sleeper_passing is not None:
-            out["sleeper_passing"] = self.sleeper_passing
-        if self.discrete_lines is not None:
-            out["discrete_lines"] = self.discrete_lines
-        if self.periodic is not None:
-            out["periodic"] = self.periodic
-        if self.control_variate is not None:
-            out["control_variate"] = self.control_variate
-        if self.wall_per_passage_s is not None:
-            out["wall_per_passage_s"] = self.wall_per_passage_s
+        out.update(cases.optional_fields(
+            self, ("load_motion_effect", "finite_track_effect", *cases.OPTIONAL_CASE_FIELDS,
+                   "wall_per_passage_s")))
         return out
 
 
