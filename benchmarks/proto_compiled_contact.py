@@ -332,6 +332,7 @@ SETTINGS: dict[str, Callable[[Any], None]] = {
                          setattr(ss.timeIntegration.newton, "absoluteTolerance",
                                  ss.timeIntegration.newton.absoluteTolerance * 1e-2)),
     "resmode1": lambda ss: setattr(ss.timeIntegration.newton, "residualMode", 1),
+    "pivot": lambda ss: setattr(ss.linearSolver, "pivotThreshold", 0.01),
     "symmetric": lambda ss: setattr(ss.linearSolver, "solverType",
                                     ss.linearSolver.solverType.EigenSparseSymmetric),
 }
@@ -465,7 +466,7 @@ def main(argv: list[str] | None = None) -> int:
         breakdown(sc, plan, [nm for nm in names if nm in best])
     print(f"{'variant':22s} {'sim/cpu':>7s} {'sim/wall':>8s} {'/floor':>6s} {'Newton':>6s} "
           f"{'Jac':>6s} {'upd us':>6s} {'dQ rms/Q':>9s} {'max|dQ| N':>9s} {'dv1 rel':>8s}"
-          "  (differences against model with the same +setting, if run)")
+          "  (differences against model with the same +setting if run, model+s against model)")
     for nm in names:
         if nm in failed:
             print(f"{nm:22s} failed: {failed[nm]}")
@@ -473,7 +474,9 @@ def main(argv: list[str] | None = None) -> int:
         b = best[nm]
         rc, rw = b["sim"] / b["cpu"], b["sim"] / b["wall"]
         dq = dqm = dv = np.nan
-        ref = best.get("model+" + nm.partition("+")[2], best.get("model"))
+        base, _, setting = nm.partition("+")
+        ref = best.get("model") if base == "model" else best.get("model+" + setting,
+                                                                  best.get("model"))
         if ref is not None and "Q" in b:
             Q0, Q1 = ref["Q"][mask], b["Q"][mask]
             dq = np.sqrt(np.mean((Q1 - Q0) ** 2)) / np.sqrt(np.mean(Q0 ** 2))

@@ -39,8 +39,9 @@ a step of the whole model without contact; blocks of 4 cut the step of the 10-DO
 ~10 % (same numbers, bitwise), for 2 blocks (16 coordinates) instead of 3 nodes (6) per wheel
 in the contact object. When a wheel enters the next element,
 the pre-step function of :mod:`railmbs.simulate` gives the object its new nodes
-(``nodeNumbers``, then ``AssembleLTGLists``: ~3 us; Exudyn accepts it between steps, the Jacobian
-is assembled from triplets every update). One Python call per evaluation serves the whole train,
+(``nodeNumbers``, then ``AssembleLTGLists``: ~40 us for the 1612 coordinates of the 10-DOF car on
+60 m, once per element crossing, i.e. < 1 us per step; Exudyn accepts it between steps, the
+Jacobian is assembled from triplets every update). One Python call per evaluation serves the whole train,
 on N + 4 p ``block`` coordinates (74 for four wheels on the 10-DOF vehicle, N + 6 p = 34 with
 ``block = 1``).
 """

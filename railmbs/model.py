@@ -90,7 +90,8 @@ class BuiltModel:
         """Move the contact object's rail nodes to the elements under the wheels at time t.
 
         Between steps only (pre-step function): ``nodeNumbers`` and the local-to-global lists
-        are updated (~3 us). Returns True if the nodes changed.
+        are updated (~40 us for 1612 coordinates, once per element crossing). Returns True if the
+        nodes changed.
         """
         if self.contact is None or not self.contact.follow(t):
             return False
