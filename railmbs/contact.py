@@ -41,9 +41,9 @@ in the contact object. When a wheel enters the next element,
 the pre-step function of :mod:`railmbs.simulate` gives the object its new nodes
 (``nodeNumbers``, then ``AssembleLTGLists``: ~40 us for the 1612 coordinates of the 10-DOF car on
 60 m, once per element crossing, i.e. < 1 us per step; Exudyn accepts it between steps, the
-Jacobian is assembled from triplets every update). One Python call per evaluation serves the whole train,
-on N + 4 p ``block`` coordinates (74 for four wheels on the 10-DOF vehicle, N + 6 p = 34 with
-``block = 1``).
+Jacobian is assembled from triplets every update). One Python call per evaluation serves the
+whole train, on N + 4 p ``block`` coordinates (74 for four wheels on the 10-DOF vehicle,
+N + 6 p = 34 with ``block = 1``).
 """
 from __future__ import annotations
 
