@@ -384,12 +384,16 @@ def _compare_periodic(case: CaseRun, pred: per.PeriodicPrediction, names: list[s
     """
     scenario, vs = case.scenario, case.scenario.validation
     d = float(scenario.track.sleeper.spacing)
-    recs, bays = per.whole_bay_records(per.low_pass(case.records, names, pred), d)
     fp = pred.passing_hz
     kind = per.KIND
-    status(f"{case.name}: {plural(len(recs), 'passage')} through the time-periodic filter",
-           progress)
+    status(f"{case.name}: {plural(len(case.records), 'passage')} through the time-periodic "
+           "filter", progress)
+    recs = per.low_pass(case.records, names, pred)
     fd = [pred.predict(r.wheel["r"], kind, names) for r in recs]
+    guard = per.end_guard(pred)  # filtered on the whole records, compared short of their end
+    recs, fd = per.trim_end(recs, fd, guard)
+    recs, bays = per.whole_bay_records(recs, d)
+    bays["end_guard_s"] = guard
     parts = per.deterministic_part(recs, names, fp, float(pred.f_hz[-1]), fd)
     rand = per.random_part(recs, parts)
     linear = case.records[0].info.get("contact", case.contact) == "linear"
@@ -400,7 +404,7 @@ def _compare_periodic(case: CaseRun, pred: per.PeriodicPrediction, names: list[s
                 if n in policy.TOLERANCES}
         case.discrete_lines = compare_lines(recs, scenario, names, predicted=fd,
                                             tolerances=tols)
-    case.det[kind] = cmp.deterministic(rand, pred, kind, names, lines_hz=lines)
+    case.det[kind] = cmp.deterministic(rand, pred, kind, names, lines_hz=lines, predicted=fd)
     stat = cmp.statistical(rand, pred, kind, names, vs.confidence, seg, lines_hz=lines)
     n_win = int(np.count_nonzero(rand[0].window))
     dt = rand[0].dt

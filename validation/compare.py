@@ -90,7 +90,9 @@ def notch_lines(x: np.ndarray, dt: float, lines_hz: Sequence[float], width_hz: f
 
 def deterministic(records: Sequence[PassageRecord], pred: FDPrediction, kind: str,
                   names: Sequence[str], lines_hz: Sequence[float] = (),
-                  line_width_hz: float = 3.0) -> dict[str, dict[str, Any]]:
+                  line_width_hz: float = 3.0,
+                  predicted: Sequence[dict[str, np.ndarray]] | None = None
+                  ) -> dict[str, dict[str, Any]]:
     """Same-realisation comparison of every passage with its filtered roughness.
 
     Parameters
@@ -109,6 +111,10 @@ def deterministic(records: Sequence[PassageRecord], pred: FDPrediction, kind: st
         around them removed from both records.
     line_width_hz : float
         Half width of the removed bands [Hz].
+    predicted : sequence of dict, optional
+        Each record's prediction, name -> (nt, p), when it was computed on a longer record than
+        the one compared (:func:`validation.periodic.trim_end`); default ``pred.predict`` of
+        the record's roughness.
 
     Returns
     -------
@@ -123,7 +129,7 @@ def deterministic(records: Sequence[PassageRecord], pred: FDPrediction, kind: st
             "num_nl": 0.0, "den_nl": 0.0} for n in names}
     example: dict[str, dict[str, np.ndarray]] = {}
     for k, rec in enumerate(records):
-        y = pred.predict(rec.wheel["r"], kind, names)
+        y = pred.predict(rec.wheel["r"], kind, names) if predicted is None else predicted[k]
         w = rec.window
         for n in names:
             td = rec.wheel[n][w]

@@ -17,6 +17,10 @@ Time-domain side
 * **Whole bays** (:func:`whole_bay_records`): the evaluation window is shortened at its start to
   the largest whole number of bays, length k d/v (k integer, to half a time step when d/(v dt) is
   not an integer), so that window averages are period averages of the cyclostationary response.
+* **End guard** (:func:`end_guard`, :func:`trim_end`): the band limit and the filter run on the
+  whole records; the compared window then stops 2.5/B short of the record's end (B the band
+  taper's width: 50 ms for a 500 Hz band), where the padding of either side rings back.
+  The band limit is a cosine taper over the last tenth of the band (:meth:`band_limit`).
 * **Random part** (:func:`deterministic_part`, :func:`random_part`): the deterministic
   (sleeper-passing) part is the periodic part of the ensemble mean of (record minus the same
   passage's roughness through the time-periodic filter) over the window: its mean and harmonics
@@ -44,7 +48,8 @@ Frequency-domain side
 * **Same realisation** (:meth:`PeriodicPrediction.predict`, the time-periodic filter): each
   wheel's roughness record x_k(t) padded as for the continuous prediction; for each sideband m the
   spectrum of x_k(t) exp(-i 2 pi m (v/d) t) is X_k(f + m v/d) on the FFT grid (exact for any v/d,
-  commensurate with the grid or not), and Y_X(f) = sum_{m, k} u_X(f; m, k) X_k(f + m v/d) with the
+  commensurate with the grid or not; not band-limited: the output is), and
+  Y_X(f) = sum_{m, k} u_X(f; m, k) X_k(f + m v/d) with the
   per-wheel transfers of :func:`frequency.moving_periodic_filter.wheel_transfers` (the
   time-domain passage fades every wheel's roughness in at the same time, so over the first a_k/v
   the wheels do not see delayed copies of one record: with the leading wheel's record alone the
@@ -84,7 +89,8 @@ if TYPE_CHECKING:
     from validation.records import PassageRecord
 
 __all__ = ["KIND", "PeriodicPrediction", "build_periodic", "whole_bay_records", "low_pass",
-           "deterministic_part", "random_part", "control_variate_sigma", "GRID"]
+           "deterministic_part", "random_part", "control_variate_sigma", "GRID", "end_guard",
+           "trim_end", "END_GUARD_WIDTHS"]
 
 #: prediction kind of the moving periodic model
 KIND = "periodic"
@@ -114,6 +120,7 @@ class PeriodicPrediction(FDPrediction):
     f_grid: np.ndarray | None = None
     transfers: dict[str, np.ndarray] = field(default_factory=dict)
     _cache: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+    _limit: np.ndarray | None = field(default=None, repr=False)
     _splines: dict[str, Any] = field(default_factory=dict, repr=False)
 
     @property
@@ -185,16 +192,23 @@ class PeriodicPrediction(FDPrediction):
         return np.sqrt(res.value)
 
     def band_limit(self, g: np.ndarray) -> np.ndarray:
-        """Band limit at frequencies |g| [Hz]: the band taper, zero above the grid [-].
+        """Band limit at frequencies |g| [Hz]: a taper over the last tenth, zero above [-].
 
-        Applied to the filter's input and output, to the PSD (squared) and to the time-domain
-        records compared (:func:`low_pass`): the model covers the grid's band only, while a
+        Applied to the filter's output, to the PSD (squared) and to the time-domain records
+        compared (:func:`low_pass`): the model covers the grid's band only, while a
         time-domain passage can respond above it (two-axle wagon at 40 m/s: a resonance at
         500-800 Hz, above ``frequency.max_hz`` = 500 Hz, driven through the sidebands, 13 % of
-        sigma_Q).
+        sigma_Q). Both sides are limited alike, so the taper spans the last tenth of the band
+        even where the roughness reaches past it (:func:`validation.prediction.band_taper`
+        ``within``; a brickwall limit rings back from the record's end, :func:`end_guard`).
+        Not applied to the filter's input at f + m v/d: the passage sees that roughness (the
+        two-axle wagon's reaches 800 Hz at 40 m/s), and the PSD and :meth:`line_variance`
+        count it; limiting it took the same-realisation rms difference of Q1 / a2 from
+        0.72 / 0.80 % to 3.5 / 4.0 % (6 passages, default mesh, with the end guard).
         """
-        taper = (self.taper if self.taper is not None
-                 else band_taper(self.f_hz, self.roughness_psd))
+        if self._limit is None:  # both sides are band-limited alike: a taper in any case
+            self._limit = band_taper(self.f_hz, self.roughness_psd, within=True)
+        taper = self._limit
         return np.interp(np.abs(g), self.f_hz, taper, left=float(taper[0]), right=0.0)
 
     def predict(self, r: np.ndarray, kind: str, names: Sequence[str] | None = None
@@ -218,8 +232,9 @@ class PeriodicPrediction(FDPrediction):
         u = {n: self.wheel_sideband(n, np.r_[self.f_hz[0], self.f_hz]) for n in names}
         Y = {n: np.zeros((K + 1, p), dtype=complex) for n in names}
         for i, m in enumerate(range(-N, N + 1)):
+            # the input at f + m v/d unlimited (the passage sees it; as in the PSD and
+            # line_variance); only the output is band-limited
             Xm = np.fft.fft(x * np.exp(-2j * np.pi * m * fs * t)[:, None], axis=0)[:K + 1]
-            Xm = Xm * self.band_limit(fk + m * fs)[:, None]  # (K + 1, p_in)
             for n in names:
                 Y[n] += np.einsum("fjk,fk->fj", u[n][:, :, :, i], Xm)
         lim = self.band_limit(fk)[:, None]
@@ -334,6 +349,55 @@ def low_pass(records: Sequence[PassageRecord], names: Sequence[str],
             wheel[n] = y + a[0]
         out.append(dataclasses.replace(r, wheel=wheel))
     return out
+
+
+#: the compared window ends this many 1/B before the record's end, B [Hz] the width of the band
+#: taper (:func:`end_guard`)
+END_GUARD_WIDTHS = 2.5
+
+
+def end_guard(pred: PeriodicPrediction) -> float:
+    """Length [s] cut from the end of the compared window: :data:`END_GUARD_WIDTHS` / B.
+
+    The band limit (:meth:`PeriodicPrediction.band_limit`) is a zero-phase filter whose impulse
+    response lasts a few 1/B, B [Hz] the width of its cosine taper (50 Hz for a 500 Hz band), so
+    the record's end (the time-domain record padded by reflection, the roughness by
+    :func:`validation.prediction.padded_record`: neither is the passage that did not happen)
+    rings into the last 1/B of the window, on the two sides unequally. Measured (two-axle wagon,
+    discrete, 40 m/s, linear contact, 6 passages, default mesh, rms difference of Q / M1):
+    2.48 / 2.74 % with the window to the record's end (the last 50 ms alone 5.8 % on the
+    leading wheel, 0.4 % before), 0.40 / 2.38 % at 1/B, 0.39 / 2.34 % at 2.5/B, and
+    0.39-0.40 / 2.34-2.41 % for the window filtered on a record 0.02-0.2 s longer. The start
+    of the window needs no guard: the passage settles before it.
+    """
+    taper = pred.band_limit(pred.f_hz)
+    below = np.nonzero(taper < 1.0)[0]
+    width = float(pred.f_hz[-1] - pred.f_hz[max(below[0] - 1, 0)]) if below.size else 0.0
+    if width <= 0.0:
+        raise ValueError("the band limit has no taper")
+    return END_GUARD_WIDTHS / width
+
+
+def trim_end(records: Sequence[PassageRecord], predicted: Sequence[dict[str, np.ndarray]],
+             guard: float) -> tuple[list[PassageRecord], list[dict[str, np.ndarray]]]:
+    """The records and their predictions without their last ``guard`` [s] (:func:`end_guard`).
+
+    Applied after the band limit and the filter have run on the whole records.
+    """
+    rec0 = records[0]
+    n = rec0.t.size - int(round(guard / rec0.dt))
+    if n <= int(np.argmax(rec0.window)):
+        raise ValueError(f"evaluation window of {np.count_nonzero(rec0.window) * rec0.dt:g} s is "
+                         f"not longer than the end guard {guard:g} s")
+
+    def cut(r: PassageRecord) -> PassageRecord:
+        return dataclasses.replace(
+            r, t=r.t[:n], wheel={k: v[:n] for k, v in r.wheel.items()},
+            sleeper={k: v[:n] for k, v in r.sleeper.items()},
+            wheel_x=None if r.wheel_x is None else r.wheel_x[:n])
+
+    return ([cut(r) for r in records],
+            [{k: np.asarray(v)[:n] for k, v in y.items()} for y in predicted])
 
 
 def whole_bay_records(records: Sequence[PassageRecord], spacing: float

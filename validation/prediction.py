@@ -74,17 +74,24 @@ def generator_variance_factor(pred: FDPrediction, kind: str, name: str,
     return pred.line_variance(name, lines, weight, kind) / pred.sigma(kind, name, weight) ** 2
 
 
-def band_taper(f_hz: ArrayLike, roughness_psd: ArrayLike, fraction: float = 0.1) -> np.ndarray:
+def band_taper(f_hz: ArrayLike, roughness_psd: ArrayLike, fraction: float = 0.1,
+               within: bool = False) -> np.ndarray:
     """Cosine taper to zero at the top of the predicted band [-].
 
     It starts above the roughness band (where the input has no power, so nothing in the band is
     changed) or over the last ``fraction`` of the band, whichever is higher; it keeps the
     band-limited impulse responses short (a brickwall limit rings before and after any kink).
+    With ``within`` it spans the last ``fraction`` of the band wherever the roughness band
+    ends: for comparisons that band-limit both sides alike (the discrete-support reference,
+    :meth:`validation.periodic.PeriodicPrediction.band_limit`). Without it a roughness band
+    reaching past 0.95 f_top leaves a brickwall limit, whose ringing from the record's end
+    reaches far into the window (the two-axle wagon's roughness reaches 800 Hz at 40 m/s).
     """
     f = np.asarray(f_hz, dtype=float)
     nz = np.nonzero(np.asarray(roughness_psd) > 0)[0]
     f_r = f[nz[-1]] if nz.size else f[-1]
-    f0 = min(max(f_r * 1.05, (1.0 - fraction) * f[-1]), f[-1])
+    f0 = (1.0 - fraction) * f[-1] if within else min(max(f_r * 1.05, (1.0 - fraction) * f[-1]),
+                                                      f[-1])
     w = np.ones_like(f)
     sel = f > f0
     if np.any(sel) and f[-1] > f0:
