@@ -338,20 +338,23 @@ def test_time_domain_discrete_passes(tmp_path, name, speed):
 
 @pytest.mark.slow
 def test_time_domain_two_axle_40():
-    """Two-axle wagon at 40 m/s: every sigma within 0.3 %, every line within 3 %.
+    """Two-axle wagon at 40 m/s, default mesh (l_e = 0.1 m, v/l_e = 400 Hz): every quantity passes.
 
-    The same-realisation rms of Q (3.6 %) and M1 (3.3 %) exceed their 2 % and 3 %: the
-    difference of Q sits at 400-500 Hz, around the time domain's element-passing frequency
-    v/l_e = 400 Hz of the default mesh (l_e = 0.1 m), which the heavier wagon excites more
-    than the one-axle vehicle (0.2 % at 40 m/s); M1's at 0-100 Hz. Measured and kept as the
-    statement of what the default mesh does at this speed.
+    Until the band limit was fixed (``validation.periodic.end_guard``, ``band_limit``) Q's and
+    M1's same-realisation rms differences were 3.6 % and 3.3 % (tolerances 2 % and 3 %): a
+    brickwall limit at 500 Hz (the wagon's roughness reaches 800 Hz at this speed) ringing back
+    from the record's end, and the filter's input band-limited where the passage's is not. The
+    mesh was not the cause (``tests/test_td_mesh_speed.py``: l_e / 2 changes Q by 0.008 %).
+    Measured now: Q 0.39 %, M1 2.34 %, a2 0.80 %, every sigma within 0.15 %.
     """
     import tempfile
 
     with tempfile.TemporaryDirectory() as d:
         case, v = _td_case(Path(d), "two_axle_uic60", 40.0, 6)
+    bad = {n: (q.checks, round(q.sigma.ratio, 4), round(q.rms, 4)) for n, q in v.items()
+           if q.status != "pass"}
+    assert not bad, bad
+    assert v["Q"].rms < 0.01 and v["M1"].rms < 0.03
     for n, q in v.items():
-        assert q.checks["sigma"] == "pass" and q.checks["lines"] == "pass", n
         assert q.sigma.ratio == pytest.approx(1.0, abs=0.003), n
-    assert v["Q"].checks["rms"] == "fail" and 0.02 < v["Q"].rms < 0.05
-    assert v["Q1"].status == "pass" and v["Q2"].status == "pass" and v["v1"].status == "pass"
+    assert case.periodic["end_guard_s"] == pytest.approx(2.5 / 50.0, rel=0.02)
