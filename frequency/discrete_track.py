@@ -39,7 +39,8 @@ from frequency.rail import RailFRF, interp_matrix
 if TYPE_CHECKING:
     from frequency.scenario import Rail
 
-__all__ = ["rail_discrete_exact", "BayChain", "bay_chain"]
+__all__ = ["rail_discrete_exact", "rail_discrete_operator", "ChainOperator", "BayChain",
+           "bay_chain"]
 
 #: the first clamped-clamped frequency of every (sub-)bay stays above this multiple of the
 #: highest frequency solved [-]
@@ -244,6 +245,73 @@ def _assemble(Kt: np.ndarray, chain: BayChain, K_support: np.ndarray,
     return A, B
 
 
+def _left_sweep(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Forward block elimination of the chain: (Ginv, M, SL), each (n, 2, 2, nf).
+
+    Left Schur complements SL_0 = A_0, SL_i = A_i - M_i B_{i-1}, their inverses Ginv_i and the
+    multipliers M_i = B_{i-1}^T Ginv_{i-1} (M_0 unused) [2, section 4.5.1].
+    """
+    n = A.shape[0]
+    Ginv = np.empty_like(A)
+    M = np.empty_like(A)
+    SL = np.empty_like(A)
+    SL[0] = A[0]
+    Ginv[0] = _inv2(A[0])
+    for i in range(1, n):  # nodes, not frequencies
+        M[i] = _mul(_tr(B[i - 1]), Ginv[i - 1])
+        SL[i] = A[i] - _mul(M[i], B[i - 1])
+        Ginv[i] = _inv2(SL[i])
+    return Ginv, M, SL
+
+
+def _right_sweep(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Backward block elimination: right Schur complements SR and the ratios Phi, (n, 2, 2, nf).
+
+    SR_{n-1} = A_{n-1}, SR_i = A_i - B_i SR_{i+1}^-1 B_i^T = A_i + B_i Phi_{i+1}, with
+    Phi_i = -SR_i^-1 B_{i-1}^T (i >= 1): below a unit load at node k, the columns of the
+    inverse obey G_{i,k} = Phi_i G_{i-1,k} for i > k.
+    """
+    n = A.shape[0]
+    SR = np.empty_like(A)
+    Phi = np.empty_like(A)
+    SR[-1] = A[-1]
+    for i in range(n - 1, 0, -1):  # nodes, not frequencies
+        Phi[i] = -_mul(_inv2(SR[i]), _tr(B[i - 1]))
+        SR[i - 1] = A[i - 1] + _mul(B[i - 1], Phi[i])
+    return SR, Phi
+
+
+def _load_receptance(A: np.ndarray, SL: np.ndarray, SR: np.ndarray, Phi: np.ndarray,
+                     load_node: np.ndarray) -> np.ndarray:
+    """Deflection at the load nodes per unit force (on w) at each, (p, p, nf); symmetric.
+
+    The diagonal blocks of the inverse are G_kk = (SL_k + SR_k - A_k)^-1; the force column
+    of G_kk is carried down the chain by the ratios ``Phi`` (:func:`_right_sweep`) to the later
+    load nodes, and the upper triangle is its transpose (reciprocity, K symmetric): one
+    propagation per pair of loads instead of a back substitution of every load at every node.
+    Load nodes are distinct.
+    """
+    order = np.argsort(load_node, kind="stable")
+    nodes = load_node[order]
+    p, nf = nodes.size, A.shape[-1]
+    Ws = np.empty((p, p, nf), dtype=complex)
+    X: np.ndarray | None = None  # (2, k, nf): force columns of the loads met, at node i
+    i = -1
+    for k, j in enumerate(nodes):  # loads, not frequencies
+        if X is not None:
+            for m in range(i + 1, j + 1):  # nodes between the previous load and this one
+                X = _mul(Phi[m], X)
+            Ws[k, :k] = X[0]
+            Ws[:k, k] = X[0]
+        G = _inv2(SL[j] + SR[j] - A[j])
+        Ws[k, k] = G[0, 0]
+        X = G[:, :1] if X is None else np.concatenate([X, G[:, :1]], axis=1)
+        i = int(j)
+    W = np.empty_like(Ws)
+    W[order[:, None], order[None, :]] = Ws
+    return W
+
+
 def _thomas(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.ndarray:
     """Block-Thomas solution u (n, 2, p, nf) for unit forces (on w) at the nodes ``load_node``."""
     n, _, _, nf = A.shape
@@ -257,16 +325,13 @@ def _thomas(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.ndarray:
     met = np.sort(nodes)
     load_of = np.full(n, -1)
     load_of[nodes] = np.arange(p)
-    Ginv = np.empty_like(A)
+    Ginv, M, _ = _left_sweep(A, B)
     y = np.zeros((n, 2, p, nf), dtype=complex)
-    Ginv[0] = _inv2(A[0])
     for i in range(1, n):  # nodes, not frequencies
-        Mi = _mul(_tr(B[i - 1]), Ginv[i - 1])
-        Ginv[i] = _inv2(A[i] - _mul(Mi, B[i - 1]))
         k = int(np.searchsorted(met, i - 1, side="right"))  # columns not zero any more
         if k:
             cols = slice(p - k, p) if desc else slice(0, k)
-            y[i, :, cols] = -_mul(Mi, y[i - 1, :, cols])
+            y[i, :, cols] = -_mul(M[i], y[i - 1, :, cols])
         if load_of[i] >= 0:
             y[i, 0, load_of[i]] += 1.0
     u = np.empty_like(y)
@@ -278,6 +343,32 @@ def _thomas(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.ndarray:
     out = np.empty_like(u)
     out[:, :, order] = u
     return out
+
+
+def _solve_one(Ginv: np.ndarray, M: np.ndarray, B: np.ndarray, load_node: np.ndarray,
+               h: np.ndarray) -> np.ndarray:
+    """Block-Thomas solution u (n, 2, nf) for the forces ``h`` (p, nf) on w at ``load_node``.
+
+    One right-hand side on the factors of :func:`_left_sweep` (the loads' sum, not a column
+    per load).
+    """
+    n, _, _, nf = Ginv.shape
+    f = np.zeros((n, nf), dtype=complex)
+    f[load_node] = h
+    first = int(load_node.min())
+    y = np.zeros((n, 2, nf), dtype=complex)
+    y[first, 0] = f[first]
+    for i in range(first + 1, n):  # nodes, not frequencies
+        y[i] = -(M[i][:, 0] * y[i - 1, 0] + M[i][:, 1] * y[i - 1, 1])
+        y[i, 0] += f[i]
+    u = np.empty_like(y)
+    G = Ginv[-1]
+    u[-1] = G[:, 0] * y[-1, 0] + G[:, 1] * y[-1, 1]
+    for i in range(n - 2, -1, -1):
+        r = y[i] - (B[i][:, 0] * u[i + 1, 0] + B[i][:, 1] * u[i + 1, 1])
+        G = Ginv[i]
+        u[i] = G[:, 0] * r[0] + G[:, 1] * r[1]
+    return u
 
 
 def _solve_chain(Kt: np.ndarray, chain: BayChain, K_support: np.ndarray,
@@ -298,13 +389,33 @@ def _solve_chain(Kt: np.ndarray, chain: BayChain, K_support: np.ndarray,
     A, B = _assemble(Kt, chain, K_support, keep)
     pos = np.searchsorted(keep, np.arange(n))       # kept index of each kept node
     u = _thomas(A, B, pos[wn])
-    k = chain.bay_kind[wn]
-    uw, ur = u[pos[wn]], u[pos[wn + 1]]             # (p, 2, p, nf)
-    Kll, Klr = Kt[k, 1, :2], Kt[k, 1, 2:]           # (p, 2, nf)
-    moment = (Kll[:, 0, None] * uw[:, 0] + Kll[:, 1, None] * uw[:, 1]
-              + Klr[:, 0, None] * ur[:, 0] + Klr[:, 1, None] * ur[:, 1])
+    moment = _wheel_moment(Kt, chain, u[pos[wn]], u[pos[wn + 1]])
     nodes = keep if read is None else np.asarray(read)
     return u[pos[nodes], 0], moment
+
+
+def _wheel_moment(Kt: np.ndarray, chain: BayChain, uw: np.ndarray, ur: np.ndarray) -> np.ndarray:
+    """Rail moment -E I w'' at the wheels, (p, ..., nf) [N m], from the wheel nodes' states.
+
+    ``uw``, ``ur`` (p, 2, ..., nf): [w, theta] at each wheel node and at the next node; the
+    moment is the end moment (row 1) of the bay to the right of the wheel node.
+    """
+    k = chain.bay_kind[chain.wheel_node]
+    ex = (slice(None),) + (None,) * (uw.ndim - 3)
+    Kll, Klr = Kt[k, 1, :2], Kt[k, 1, 2:]           # (p, 2, nf)
+    return (Kll[:, 0][ex] * uw[:, 0] + Kll[:, 1][ex] * uw[:, 1]
+            + Klr[:, 0][ex] * ur[:, 0] + Klr[:, 1][ex] * ur[:, 1])
+
+
+def _setup(rail: Rail, L: float, x: np.ndarray, omega: np.ndarray, xs: np.ndarray
+           ) -> tuple[_bay.BeamSection, BayChain, np.ndarray, np.ndarray]:
+    """Beam section, bay chain, wheel-to-sleeper interpolation (p, ns) and its sleepers used."""
+    beam = _bay.beam_section(rail)
+    omax = float(np.max(np.abs(omega))) if omega.size else 0.0
+    chain = bay_chain(L, x, xs, _max_bay_length(beam, omax))
+    interp = interp_matrix(x, xs)                  # (p, ns), two sleepers per wheel
+    near = np.flatnonzero(np.any(interp != 0.0, axis=0))
+    return beam, chain, interp, near
 
 
 def rail_discrete_exact(rail: Rail, L: float, x: np.ndarray, omega: np.ndarray,
@@ -341,11 +452,7 @@ def rail_discrete_exact(rail: Rail, L: float, x: np.ndarray, omega: np.ndarray,
     x = np.asarray(x, dtype=float)
     xs = np.asarray(xs, dtype=float)
     K_support = np.asarray(K_support)
-    beam = _bay.beam_section(rail)
-    omax = float(np.max(np.abs(omega))) if omega.size else 0.0
-    chain = bay_chain(L, x, xs, _max_bay_length(beam, omax))
-    interp = interp_matrix(x, xs)                  # (p, ns), two sleepers per wheel
-    near = np.flatnonzero(np.any(interp != 0.0, axis=0))
+    beam, chain, interp, near = _setup(rail, L, x, omega, xs)
     sl_read = np.arange(xs.size) if support_forces else near
     read = None if support_forces else chain.sleeper_node[near]
     n_read = chain.nodes.size if support_forces else near.size + 3 * x.size
@@ -369,3 +476,93 @@ def rail_discrete_exact(rail: Rail, L: float, x: np.ndarray, omega: np.ndarray,
     if support_forces:
         return RailFRF(W, M, seat, 0, F, xs)
     return RailFRF(W, M, seat, 0)
+
+
+@dataclass(frozen=True)
+class _Factor:
+    """One frequency block of :class:`ChainOperator`: the chain's factors and read-out data."""
+
+    fslice: slice
+    Ginv: np.ndarray
+    M: np.ndarray
+    B: np.ndarray
+    Kt: np.ndarray
+    pos: np.ndarray
+    K_support: np.ndarray
+
+
+@dataclass(frozen=True)
+class ChainOperator:
+    """The exact discrete rail under the wheels as an operator on the contact forces.
+
+    Attributes
+    ----------
+    receptance : ndarray (nf, p, p)
+        Rail deflection at wheel i per unit force at wheel j [m/N] (symmetric).
+    chain : BayChain
+        Nodes and bays of the cut rail.
+    seat_interp : ndarray (p, nr)
+        Railpad force under each wheel from the forces at the sleepers read [-].
+    read : ndarray (nr,) of int
+        Chain nodes of the sleepers read.
+    blocks : tuple of _Factor
+        The factored chain per frequency block.
+    """
+
+    receptance: np.ndarray
+    chain: BayChain
+    seat_interp: np.ndarray
+    read: np.ndarray
+    blocks: tuple[_Factor, ...]
+
+    def respond(self, h: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Deflection, railpad force and moment at the wheels under the contact forces ``h``.
+
+        ``h`` (nf, p) [N] at the operator's frequencies; returns (v1, Q1, M1), each (nf, p)
+        [m, N, N m], by one solve of the factored chain for the forces' sum: the same as
+        the FRF matrices of :func:`rail_discrete_exact` applied to ``h``
+        (:meth:`frequency.rail.RailFRF.respond`), without forming them.
+        """
+        wn = self.chain.wheel_node
+        out = [np.empty(h.shape, dtype=complex) for _ in range(3)]
+        for b in self.blocks:  # memory blocks of frequencies
+            u = _solve_one(b.Ginv, b.M, b.B, b.pos[wn], h[b.fslice].T)
+            seat = self.seat_interp @ (b.K_support * u[b.pos[self.read], 0])
+            moment = _wheel_moment(b.Kt, self.chain, u[b.pos[wn]], u[b.pos[wn + 1]])
+            for o, v in zip(out, (u[b.pos[wn], 0], seat, moment)):
+                o[b.fslice] = v.T
+        return out[0], out[1], out[2]
+
+
+def rail_discrete_operator(rail: Rail, L: float, x: np.ndarray, omega: np.ndarray,
+                           K_support: np.ndarray, xs: np.ndarray) -> ChainOperator:
+    """The exact discrete rail as an operator: its receptance at the wheels and a solver.
+
+    Parameters as :func:`rail_discrete_exact`. The receptance matrix comes from the diagonal
+    blocks of the inverse chain and one propagation per pair of wheels
+    (:func:`_load_receptance`); the railpad forces and moments are then solved for given
+    contact forces (:meth:`ChainOperator.respond`): what the sigma quadrature needs, about
+    twice as fast as the FRF matrices of :func:`rail_discrete_exact` (the same to rounding;
+    ``tests/test_fd_speed_paths.py``).
+    """
+    omega = np.asarray(omega, dtype=float)
+    x = np.asarray(x, dtype=float)
+    xs = np.asarray(xs, dtype=float)
+    K_support = np.asarray(K_support)
+    beam, chain, interp, near = _setup(rail, L, x, omega, xs)
+    n, wn = chain.nodes.size, chain.wheel_node
+    read = chain.sleeper_node[near]
+    keep = np.unique(np.concatenate([[0, n - 1], read, wn, wn + 1]))
+    pos = np.searchsorted(keep, np.arange(n))
+    block = max(1, _BLOCK_ENTRIES // (keep.size * 4 * 7))
+    Ws, blocks = [], []
+    for i0 in range(0, omega.size, block):  # memory blocks of frequencies
+        om = omega[i0:i0 + block]
+        ks = K_support[i0:i0 + block]
+        Kt = np.moveaxis(_bay.stiffness_entries(beam, om, chain.lengths), 2, 0)  # (nl,4,4,nf)
+        A, B = _assemble(Kt, chain, ks, keep)
+        Ginv, M, SL = _left_sweep(A, B)
+        SR, Phi = _right_sweep(A, B)
+        Ws.append(np.moveaxis(_load_receptance(A, SL, SR, Phi, pos[wn]), -1, 0))
+        blocks.append(_Factor(slice(i0, i0 + om.size), Ginv, M, B, Kt, pos, ks))
+    return ChainOperator(np.concatenate(Ws), chain, interp[:, near], read, tuple(blocks))

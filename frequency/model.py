@@ -224,14 +224,34 @@ def _build_model(scenario: Scenario) -> _Model:
 
 def _receptances(model: _Model, f: np.ndarray) -> tuple[Any, Any, np.ndarray, np.ndarray]:
     """Sleeper and rail FRFs, wheel receptance and contact FRF H (eq. 2.6) at ``f`` [Hz]."""
+    sl, rl, alpha_w, C = _compliances(model, f, operator=False)
+    return sl, rl, alpha_w, np.linalg.inv(C)  # (nf, p, p)
+
+
+def _compliances(model: _Model, f: np.ndarray, operator: bool
+                 ) -> tuple[Any, Any, np.ndarray, np.ndarray]:
+    """Sleeper FRF, rail, wheel receptance and the compliance C = H^-1 of eq. 2.6 at ``f``.
+
+    ``operator``: the exact discrete rail as a :class:`frequency.discrete_track.ChainOperator`
+    (receptance and a solver for given contact forces, what the phasors need) instead of
+    its FRF matrices; other rails are their :class:`frequency.rail.RailFRF` either way.
+    """
     omega = 2.0 * np.pi * f
-    tr = model.scenario.track
+    sc = model.scenario
+    tr = sc.track
     sl_full = _sleeper.sleeper_frf(tr, omega, model.sleeper_modes)
-    sl, rl = track_receptances(model.scenario, f, model.x, model.L, model.rail.modes, sl_full,
-                               support_forces=False)
+    if operator and tr.support == "discrete" and tr.discrete.method == "exact":
+        sl = sl_full
+        xs = _rail.sleeper_positions(model.L, tr.sleeper.spacing, model.x[0],
+                                     tr.discrete.wheel_offset)
+        rl: Any = _discrete_track.rail_discrete_operator(
+            tr.rail, model.L, model.x, omega, support_stiffness(sc, omega, sl), xs)
+    else:
+        sl, rl = track_receptances(sc, f, model.x, model.L, model.rail.modes, sl_full,
+                                   support_forces=False)
     alpha_w = _vehicle.wheel_receptance(model.vm, omega)
-    H = _coupling.contact_force_frf(alpha_w, rl.receptance, model.k_lin)  # (nf, p, p)
-    return sl, rl, alpha_w, H
+    C = _coupling.wheel_contact_compliance(alpha_w, model.k_lin) + rl.receptance
+    return sl, rl, alpha_w, C
 
 
 def _chain_rules(sl: Any, rl: Any, alpha_w: np.ndarray, omega: np.ndarray
@@ -240,39 +260,54 @@ def _chain_rules(sl: Any, rl: Any, alpha_w: np.ndarray, omega: np.ndarray
 
     ``base`` None: the quantity's transfer is the matrix ``x`` (nf, p, p) (``Q``: x None, the
     identity); otherwise it is the scalar ``x`` (nf,) per frequency times the transfer of
-    ``base`` (sleeper transfers of the railpad force, -w^2 of a displacement). The FRFs and the
-    phasors of the sigma quadrature both follow them (a derived phasor is one product per
-    frequency and wheel, not a (p, p) product).
+    ``base`` (:func:`_derived_rules`). The FRFs and the phasors of the sigma quadrature both
+    follow them (a derived phasor is one product per frequency and wheel, not a (p, p)
+    product).
+    """
+    direct: dict[str, np.ndarray | None] = {
+        "Q": None, "Q1": rl.seat_force, "v1": rl.receptance, "z": -alpha_w, "M1": rl.moment}
+    derived = {name: (base, x) for name, base, x in _derived_rules(sl, omega)}
+    rules: list[tuple[str, str | None, np.ndarray | None]] = []
+    for name in _OUTPUT_ORDER:
+        if name in direct:
+            rules.append((name, None, direct[name]))
+        elif name in derived:
+            rules.append((name, *derived[name]))
+    return rules
+
+
+#: output order of the quantities (those a model does not give are left out)
+_OUTPUT_ORDER = ("Q", "Q1", "Q2", "v1", "v2", "z", "M1", "M2_seat", "M2_centre", "a1", "a2", "az")
+
+
+def _derived_rules(sl: Any, omega: np.ndarray) -> list[tuple[str, str, np.ndarray]]:
+    """The quantities that are a scalar per frequency times another: (name, base, x (nf,)).
+
+    Sleeper transfers of the railpad force Q1 and -w^2 of a displacement, in an order where
+    each base comes first.
     """
     w2 = -(omega**2)
-    rules: list[tuple[str, str | None, np.ndarray | None]] = [
-        ("Q", None, None),
-        ("Q1", None, rl.seat_force),
-        ("Q2", "Q1", sl.ground),
-        ("v1", None, rl.receptance),
-        ("v2", "Q1", sl.W2),
-        ("z", None, -alpha_w),
-        ("M1", None, rl.moment),
-    ]
+    rules = [("Q2", "Q1", sl.ground), ("v2", "Q1", sl.W2)]
     if sl.moment_seat is not None and sl.moment_centre is not None:
         rules += [("M2_seat", "Q1", sl.moment_seat), ("M2_centre", "Q1", sl.moment_centre)]
     return rules + [("a1", "v1", w2), ("a2", "v2", w2), ("az", "z", w2)]
 
 
 def _phasors(model: _Model, f: np.ndarray) -> dict[str, np.ndarray]:
-    """Response of every quantity to the common roughness, (T H) rho, shape (nf, p) [unit/m]."""
-    sl, rl, alpha_w, H = _receptances(model, f)
-    hr = _coupling.apply_frf(H, _coupling.roughness_phasors(f, model.a, model.scenario.speed_ms))
-    u: dict[str, np.ndarray] = {}
-    for name, base, x in _chain_rules(sl, rl, alpha_w, 2.0 * np.pi * f):
-        if name == "Q":
-            u[name] = hr
-        elif base is None:
-            assert x is not None
-            u[name] = _coupling.apply_frf(x, hr)
-        else:
-            assert x is not None
-            u[name] = x[:, None] * u[base]
+    """Response of every quantity to the common roughness, (T H) rho, shape (nf, p) [unit/m].
+
+    The contact forces H rho by one solve of eq. 2.6 per frequency, the rail's outputs under
+    them by :meth:`~frequency.rail.RailFRF.respond` (the exact discrete rail solves its chain
+    for them), the derived quantities as a scalar per frequency times their base.
+    """
+    sl, rl, alpha_w, C = _compliances(model, f, operator=True)
+    rho = _coupling.roughness_phasors(f, model.a, model.scenario.speed_ms)
+    hr = np.linalg.solve(C, rho[..., None])[..., 0]
+    v1, q1, m1 = rl.respond(hr)
+    u: dict[str, np.ndarray] = {"Q": hr, "Q1": q1, "v1": v1, "M1": m1,
+                                "z": -_coupling.apply_frf(alpha_w, hr)}
+    for name, base, x in _derived_rules(sl, 2.0 * np.pi * f):
+        u[name] = x[:, None] * u[base]
     return u
 
 

@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from frequency import bay as _bay
+from frequency import coupling as _coupling
 
 if TYPE_CHECKING:
     from frequency.scenario import Rail
@@ -74,6 +75,16 @@ class RailFRF:
     modes: int
     support_forces: np.ndarray | None = None
     support_positions: np.ndarray | None = None
+
+    def respond(self, h: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Deflection, railpad force and moment at the wheels under the contact forces ``h``.
+
+        ``h`` (nf, p) [N]; returns (v1, Q1, M1), each (nf, p) [m, N, N m]: the FRF matrices
+        applied to ``h`` (the exact discrete track solves its chain for ``h`` instead:
+        :meth:`frequency.discrete_track.ChainOperator.respond`).
+        """
+        return (_coupling.apply_frf(self.receptance, h), _coupling.apply_frf(self.seat_force, h),
+                _coupling.apply_frf(self.moment, h))
 
 
 def bending_wavenumber(rail: Rail, omega: float) -> float:
