@@ -250,22 +250,41 @@ def wheel_receptance(vm: VehicleMatrices, omega: np.ndarray) -> np.ndarray:
     w = np.asarray(omega, dtype=float)[:, None, None]
     blocks = _uncoupled_blocks(vm)
     if len(blocks) == 1:
-        D = vm.K[None] + 1j * w * vm.B[None] - w**2 * vm.M[None]
-        E = np.zeros((vm.n_dof, vm.wheel_dofs.size))
-        E[vm.wheel_dofs, np.arange(vm.wheel_dofs.size)] = 1.0
-        X = np.linalg.solve(D, np.broadcast_to(E, D.shape[:1] + E.shape))
-        return X[:, vm.wheel_dofs, :]
+        return _block_receptance(vm.M, vm.B, vm.K, vm.wheel_dofs, w)
     p = vm.wheel_dofs.size
     out = np.zeros((w.shape[0], p, p), dtype=complex)
+    done: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
     for dofs in blocks:  # the vehicles of a train are uncoupled: one small solve each
         mine = np.flatnonzero(np.isin(vm.wheel_dofs, dofs))
         ix = np.ix_(dofs, dofs)
-        D = vm.K[ix][None] + 1j * w * vm.B[ix][None] - w**2 * vm.M[ix][None]
-        E = np.zeros((dofs.size, mine.size))
-        E[np.searchsorted(dofs, vm.wheel_dofs[mine]), np.arange(mine.size)] = 1.0
-        X = np.linalg.solve(D, np.broadcast_to(E, D.shape[:1] + E.shape))
-        out[:, mine[:, None], mine[None, :]] = X[:, np.searchsorted(dofs, vm.wheel_dofs[mine])]
+        Mb, Bb, Kb = vm.M[ix], vm.B[ix], vm.K[ix]
+        local = np.searchsorted(dofs, vm.wheel_dofs[mine])
+        for M0, B0, K0, loc0, X0 in done:  # identical vehicles (a rake of wagons): solved once
+            if (M0.shape == Mb.shape and np.array_equal(loc0, local) and np.array_equal(M0, Mb)
+                    and np.array_equal(B0, Bb) and np.array_equal(K0, Kb)):
+                X = X0
+                break
+        else:
+            X = _block_receptance(Mb, Bb, Kb, local, w)
+            done.append((Mb, Bb, Kb, local, X))
+        out[:, mine[:, None], mine[None, :]] = X
     return out
+
+
+def _block_receptance(M: np.ndarray, B: np.ndarray, K: np.ndarray, wheel_dofs: np.ndarray,
+                      w: np.ndarray) -> np.ndarray:
+    """Receptance (nf, p, p) at ``wheel_dofs`` of one vehicle's (K + i w B - w^2 M) [m/N].
+
+    ``w`` (nf, 1, 1) [rad/s]; the dynamic stiffness is built by its real and imaginary parts
+    (the same numbers as the complex expression, one temporary fewer).
+    """
+    D = np.empty(w.shape[:1] + K.shape, dtype=complex)
+    D.real = K[None] - w**2 * M[None]
+    D.imag = w * B[None]
+    E = np.zeros((K.shape[0], wheel_dofs.size))
+    E[wheel_dofs, np.arange(wheel_dofs.size)] = 1.0
+    X = np.linalg.solve(D, np.broadcast_to(E, D.shape[:1] + E.shape))
+    return X[:, wheel_dofs, :]
 
 
 def _uncoupled_blocks(vm: VehicleMatrices) -> list[np.ndarray]:
