@@ -5,7 +5,10 @@ mathematics; each is checked against the straightforward form (dense solves, the
 exponential by its Taylor series, the separable moving operator element by element):
 
 * the block-Thomas sweep of :mod:`frequency.discrete_track` (loads in ascending, descending and
-  mixed node order) against a dense solve of the assembled block-tridiagonal matrix;
+  mixed node order) against a dense solve of the assembled block-tridiagonal matrix; so are the
+  load receptance from the diagonal blocks of the inverse and the single solve of the chain
+  operator, which equals the FRF matrices applied to the contact forces; the sigma-quadrature
+  phasors (one solve of eq. 2.6, ``respond``) equal the FRF path's (T H) rho;
 * the bay stiffnesses of :func:`frequency.bay.stiffness_entries` against the weak-form
   definition with ``expm`` by the matrix Taylor series and a LAPACK inverse;
 * the Ritz sleeper through its modal form (:func:`frequency.sleeper.sleeper_frf`) against a
@@ -53,6 +56,83 @@ def test_thomas_equals_a_dense_solve(loads: list[int]) -> None:
         R[2 * ln, np.arange(ln.size)] = 1.0
         ref = np.linalg.solve(K, R).reshape(n, 2, ln.size)
         assert _rel(u[..., f], ref) < 1e-12
+
+
+def _chain_system(n: int, nf: int) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+    """A random symmetric block-tridiagonal chain (A, B) and its dense matrices per frequency."""
+    rng = np.random.default_rng(5)
+    A = rng.standard_normal((n, 2, 2, nf)) + 1j * rng.standard_normal((n, 2, 2, nf))
+    A = A + np.swapaxes(A, 1, 2) + 8.0 * np.eye(2)[None, :, :, None]
+    B = rng.standard_normal((n - 1, 2, 2, nf)) + 1j * rng.standard_normal((n - 1, 2, 2, nf))
+    Ks = []
+    for f in range(nf):
+        K = np.zeros((2 * n, 2 * n), dtype=complex)
+        for i in range(n):
+            K[2 * i:2 * i + 2, 2 * i:2 * i + 2] = A[i, :, :, f]
+            if i < n - 1:
+                K[2 * i:2 * i + 2, 2 * i + 2:2 * i + 4] = B[i, :, :, f]
+                K[2 * i + 2:2 * i + 4, 2 * i:2 * i + 2] = B[i, :, :, f].T
+        Ks.append(K)
+    return A, B, Ks
+
+
+@pytest.mark.parametrize("loads", [[2, 5, 7], [7, 5, 2], [5, 0, 8, 2], [4]])
+def test_load_receptance_and_one_solve_equal_a_dense_solve(loads: list[int]) -> None:
+    n, nf = 9, 4
+    A, B, Ks = _chain_system(n, nf)
+    ln = np.array(loads)
+    Ginv, M, SL = dt._left_sweep(A, B)
+    SR, Phi = dt._right_sweep(A, B)
+    W = dt._load_receptance(A, SL, SR, Phi, ln)
+    h = np.random.default_rng(8).standard_normal((ln.size, nf)) * (1 + 0.5j)
+    u = dt._solve_one(Ginv, M, B, ln, h)
+    for f in range(nf):
+        R = np.zeros((2 * n, ln.size))
+        R[2 * ln, np.arange(ln.size)] = 1.0
+        G = np.linalg.solve(Ks[f], R)
+        assert _rel(W[..., f], G[2 * ln]) < 1e-12
+        assert _rel(u[..., f], (G @ h[:, f]).reshape(n, 2)) < 1e-12
+
+
+@pytest.mark.parametrize("name", ["skoda_e699_r65_sb8", "train_e699_wagons"])
+def test_chain_operator_equals_the_frf_matrices(name: str) -> None:
+    from frequency import model as fm
+    from frequency import rail as frail
+    sc = load_scenario(name, ['track.support="discrete"', 'track.discrete.method="exact"'])
+    m = fm._build_model(sc)
+    tr = sc.track
+    om = 2 * np.pi * np.geomspace(2.0, 500.0, 40)
+    ks = fm.support_stiffness(sc, om, fsl.sleeper_frf(tr, om, m.sleeper_modes))
+    xs = frail.sleeper_positions(m.L, tr.sleeper.spacing, m.x[0], tr.discrete.wheel_offset)
+    ref = dt.rail_discrete_exact(tr.rail, m.L, m.x, om, ks, xs, support_forces=False)
+    op = dt.rail_discrete_operator(tr.rail, m.L, m.x, om, ks, xs)
+    assert _rel(op.receptance, ref.receptance) < 1e-10
+    h = np.random.default_rng(2).standard_normal((om.size, m.x.size)) * (1 - 0.3j)
+    for got, mat in zip(op.respond(h), (ref.receptance, ref.seat_force, ref.moment)):
+        assert _rel(got, np.einsum("fij,fj->fi", mat, h)) < 1e-10
+
+
+@pytest.mark.parametrize("support", ["continuous", "discrete"])
+def test_quadrature_phasors_equal_the_frf_path(support: str) -> None:
+    from frequency import coupling as fc
+    from frequency import model as fm
+    sc = load_scenario("train_e699_wagons", [f'track.support="{support}"'])
+    m = fm._build_model(sc)
+    f = np.geomspace(2.0, 400.0, 60)
+    sl, rl, alpha_w, H = fm._receptances(m, f)
+    rho = fc.roughness_phasors(f, m.a, sc.speed_ms)
+    got = fm._phasors(m, f)
+    ref: dict[str, np.ndarray] = {}
+    for name, base, x in fm._chain_rules(sl, rl, alpha_w, 2 * np.pi * f):
+        if base is None:
+            frf = H if x is None else x @ H
+            ref[name] = np.einsum("fij,fj->fi", frf, rho)
+        else:
+            assert x is not None
+            ref[name] = x[:, None] * ref[base]
+    assert set(got) == set(ref)
+    for name in ref:
+        assert _rel(got[name], ref[name]) < 1e-10, name
 
 
 def _stiffness_reference(beam: bay.BeamSection, om: np.ndarray, ell: float) -> np.ndarray:
