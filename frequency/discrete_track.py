@@ -123,10 +123,23 @@ def bay_chain(L: float, x: np.ndarray, xs: np.ndarray, max_bay: float = np.inf) 
 def _mul(X: np.ndarray, Y: np.ndarray) -> np.ndarray:
     """Product of stacks of 2 x 2 (or 2 x q) blocks stored frequency-last: (2, 2, nf) @ (2, q, nf).
 
-    Elementwise over the contiguous frequency axis: several times faster than ``np.matmul`` on
-    (nf, 2, 2) stacks.
+    Elementwise over the contiguous frequency axis, entry by entry (q <= 2) or row by row,
+    into one output array: several times faster than ``np.matmul`` on (nf, 2, 2) stacks and
+    than broadcast temporaries; the same arithmetic, x_i0 y_0j + x_i1 y_1j.
     """
-    return X[:, 0, None, :] * Y[None, 0] + X[:, 1, None, :] * Y[None, 1]
+    q = Y.shape[1]
+    out = np.empty((2,) + Y.shape[1:], dtype=np.result_type(X, Y))
+    if q <= 2:
+        for i in range(2):
+            for j in range(q):
+                np.add(X[i, 0] * Y[0, j], X[i, 1] * Y[1, j], out=out[i, j])
+        return out
+    tmp = np.empty(Y.shape[1:], dtype=out.dtype)
+    for i in range(2):
+        np.multiply(X[i, 0, None], Y[0], out=out[i])
+        np.multiply(X[i, 1, None], Y[1], out=tmp)
+        out[i] += tmp
+    return out
 
 
 def _inv2(G: np.ndarray) -> np.ndarray:
@@ -135,9 +148,10 @@ def _inv2(G: np.ndarray) -> np.ndarray:
     r = 1.0 / (a * d - b * c)
     out = np.empty(G.shape, dtype=r.dtype)
     np.multiply(d, r, out=out[0, 0])
-    np.multiply(b, -r, out=out[0, 1])
-    np.multiply(c, -r, out=out[1, 0])
     np.multiply(a, r, out=out[1, 1])
+    np.negative(r, out=r)
+    np.multiply(b, r, out=out[0, 1])
+    np.multiply(c, r, out=out[1, 0])
     return out
 
 
