@@ -120,15 +120,17 @@ def bay_chain(L: float, x: np.ndarray, xs: np.ndarray, max_bay: float = np.inf) 
     return BayChain(nodes, kind.ravel(), lengths, node_of(x), node_of(xs))
 
 
-def _mul(X: np.ndarray, Y: np.ndarray) -> np.ndarray:
+def _mul(X: np.ndarray, Y: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     """Product of stacks of 2 x 2 (or 2 x q) blocks stored frequency-last: (2, 2, nf) @ (2, q, nf).
 
     Elementwise over the contiguous frequency axis, entry by entry (q <= 2) or row by row,
-    into one output array: several times faster than ``np.matmul`` on (nf, 2, 2) stacks and
-    than broadcast temporaries; the same arithmetic, x_i0 y_0j + x_i1 y_1j.
+    into one output array (``out``, not overlapping ``X`` or ``Y``, if given): several times
+    faster than ``np.matmul`` on (nf, 2, 2) stacks and than broadcast temporaries; the same
+    arithmetic, x_i0 y_0j + x_i1 y_1j.
     """
     q = Y.shape[1]
-    out = np.empty((2,) + Y.shape[1:], dtype=np.result_type(X, Y))
+    if out is None:
+        out = np.empty((2,) + Y.shape[1:], dtype=np.result_type(X, Y))
     if q <= 2:
         for i in range(2):
             for j in range(q):
@@ -244,8 +246,13 @@ def _assemble(Kt: np.ndarray, chain: BayChain, K_support: np.ndarray,
     A = np.zeros((nk, 2, 2, nf), dtype=complex)
     B = np.empty((nk - 1, 2, 2, nf), dtype=complex)
     squares: dict[tuple[int, bool], list[_TwoPort]] = {}
+    segments: dict[tuple[bytes, bytes], _TwoPort] = {}  # equal segments (a train's bogies)
     for m, (a, b) in enumerate(zip(keep[:-1], keep[1:])):  # segments, not frequencies
-        seg = _segment(bays, chain.bay_kind[a:b], supported[a + 1:b], K_support, squares)
+        kinds, sup = chain.bay_kind[a:b], supported[a + 1:b]
+        key = (kinds.tobytes(), sup.tobytes())
+        seg = segments.get(key)
+        if seg is None:
+            seg = segments[key] = _segment(bays, kinds, sup, K_support, squares)
         A[m] += seg.K11
         A[m + 1] += seg.K22
         B[m] = seg.K12
@@ -341,17 +348,21 @@ def _thomas(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.ndarray:
     load_of[nodes] = np.arange(p)
     Ginv, M, _ = _left_sweep(A, B)
     y = np.zeros((n, 2, p, nf), dtype=complex)
+    ks = np.searchsorted(met, np.arange(n) - 1, side="right")  # columns not zero any more
     for i in range(1, n):  # nodes, not frequencies
-        k = int(np.searchsorted(met, i - 1, side="right"))  # columns not zero any more
+        k = int(ks[i])
         if k:
             cols = slice(p - k, p) if desc else slice(0, k)
-            y[i, :, cols] = -_mul(M[i], y[i - 1, :, cols])
+            yi = y[i, :, cols]
+            np.negative(_mul(M[i], y[i - 1, :, cols], out=yi), out=yi)
         if load_of[i] >= 0:
             y[i, 0, load_of[i]] += 1.0
     u = np.empty_like(y)
-    u[-1] = _mul(Ginv[-1], y[-1])
+    _mul(Ginv[-1], y[-1], out=u[-1])
+    r = np.empty_like(y[0])
     for i in range(n - 2, -1, -1):
-        u[i] = _mul(Ginv[i], y[i] - _mul(B[i], u[i + 1]))
+        np.subtract(y[i], _mul(B[i], u[i + 1], out=r), out=r)
+        _mul(Ginv[i], r, out=u[i])
     if order is None:
         return u
     out = np.empty_like(u)

@@ -19,6 +19,7 @@ References
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -275,8 +276,33 @@ def _block_receptance(M: np.ndarray, B: np.ndarray, K: np.ndarray, wheel_dofs: n
                       w: np.ndarray) -> np.ndarray:
     """Receptance (nf, p, p) at ``wheel_dofs`` of one vehicle's (K + i w B - w^2 M) [m/N].
 
-    ``w`` (nf, 1, 1) [rad/s]; the dynamic stiffness is built by its real and imaginary parts
-    (the same numbers as the complex expression, one temporary fewer).
+    ``w`` (nf, 1, 1) [rad/s]. By the vehicle's modes (:func:`_modal_receptance`) when they
+    reproduce the direct solve at a few check frequencies to ``_MODAL_RTOL``, else (or for a
+    handful of frequencies) by the direct solve (:func:`_direct_receptance`).
+    """
+    om = w[:, 0, 0]
+    if om.size > _MODAL_MIN_FREQS:
+        modal = _modal_receptance(M, B, K, wheel_dofs)
+        if modal is not None:
+            idx = np.unique(np.linspace(0, om.size - 1, 5).round().astype(int))
+            ref = _direct_receptance(M, B, K, wheel_dofs, w[idx])
+            if np.max(np.abs(modal(om[idx]) - ref)) <= _MODAL_RTOL * np.max(np.abs(ref)):
+                return modal(om)
+    return _direct_receptance(M, B, K, wheel_dofs, w)
+
+
+#: the modal receptance is used when it matches the direct solve to this [-]
+_MODAL_RTOL = 1e-12
+#: fewer frequencies than this are solved directly [-]
+_MODAL_MIN_FREQS = 32
+
+
+def _direct_receptance(M: np.ndarray, B: np.ndarray, K: np.ndarray, wheel_dofs: np.ndarray,
+                       w: np.ndarray) -> np.ndarray:
+    """:func:`_block_receptance` by one LAPACK solve per frequency.
+
+    The dynamic stiffness is built by its real and imaginary parts (the same numbers as the
+    complex expression, one temporary fewer).
     """
     D = np.empty(w.shape[:1] + K.shape, dtype=complex)
     D.real = K[None] - w**2 * M[None]
@@ -285,6 +311,53 @@ def _block_receptance(M: np.ndarray, B: np.ndarray, K: np.ndarray, wheel_dofs: n
     E[wheel_dofs, np.arange(wheel_dofs.size)] = 1.0
     X = np.linalg.solve(D, np.broadcast_to(E, D.shape[:1] + E.shape))
     return X[:, wheel_dofs, :]
+
+
+def _modal_receptance(M: np.ndarray, B: np.ndarray, K: np.ndarray, wheel_dofs: np.ndarray
+                      ) -> Callable[[np.ndarray], np.ndarray] | None:
+    """The wheel receptance as a sum over the vehicle's modes, a function of w [rad/s].
+
+    With M = L L^T and y = L^T q the system is (Kt + i w Bt - w^2 I) y = L^-1 f. The rigid-body
+    modes (null space of Kt, also of Bt: dampers act between bodies) contribute U0 U0^T / (i w)^2;
+    the flexible ones (lam^2 I + lam B1 + K1)^-1 = [I 0] (lam I - S)^-1 [0; I] with the
+    companion matrix S = [[0, I], [-K1, -B1]] = V diag(lam_k) V^-1 (Tisseur & Meerbergen 2001,
+    SIAM Rev. 43, 235-286, section 3.4), lam = i w: a sum over the 2m eigenvalues, one matrix
+    product over frequency instead of a solve per frequency (repeated eigenvalues of
+    symmetric bogies are fine as long as V is invertible; the caller checks the result).
+    None when M is not positive definite or a rigid-body mode is damped.
+    """
+    try:
+        L = np.linalg.cholesky(M)
+    except np.linalg.LinAlgError:
+        return None
+    Li = np.linalg.inv(L)
+    Kt = Li @ K @ Li.T
+    Bt = Li @ B @ Li.T
+    ev, U = np.linalg.eigh(0.5 * (Kt + Kt.T))
+    rigid = np.abs(ev) <= 1e-10 * np.max(np.abs(ev))
+    U0, U1 = U[:, rigid], U[:, ~rigid]
+    if np.max(np.abs(Bt @ U0), initial=0.0) > 1e-10 * np.max(np.abs(Bt)):
+        return None
+    m = U1.shape[1]
+    B1 = U1.T @ Bt @ U1
+    S = np.block([[np.zeros((m, m)), np.eye(m)], [-np.diag(ev[~rigid]), -B1]])
+    lam, V = np.linalg.eig(S)
+    Vi = np.linalg.inv(V)
+    P = Li.T[wheel_dofs]                      # wheel rows of L^-T
+    W0 = P @ U0                               # (p, r)
+    left = P @ U1 @ V[:m]                     # (p, 2m)
+    right = Vi[:, m:] @ (P @ U1).T            # (2m, p)
+    p = wheel_dofs.size
+    R0 = (W0 @ W0.T).ravel()
+    R = (left.T[:, :, None] * right[:, None, :]).reshape(2 * m, p * p)
+
+    def receptance(omega: np.ndarray) -> np.ndarray:
+        s = 1j * np.asarray(omega, dtype=float)
+        out = (1.0 / (s[:, None] - lam[None, :])) @ R
+        out += (1.0 / s**2)[:, None] * R0[None, :]
+        return out.reshape(s.size, p, p)
+
+    return receptance
 
 
 def _uncoupled_blocks(vm: VehicleMatrices) -> list[np.ndarray]:
