@@ -144,11 +144,14 @@ def _mul(X: np.ndarray, Y: np.ndarray, out: np.ndarray | None = None) -> np.ndar
     return out
 
 
-def _inv2(G: np.ndarray) -> np.ndarray:
-    """Inverse of 2 x 2 blocks (2, 2, nf) by the adjugate."""
+def _inv2(G: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """Inverse of 2 x 2 blocks (2, 2, nf) by the adjugate (into ``out``, not ``G``, if given)."""
     a, b, c, d = G[0, 0], G[0, 1], G[1, 0], G[1, 1]
-    r = 1.0 / (a * d - b * c)
-    out = np.empty(G.shape, dtype=r.dtype)
+    r = a * d
+    r -= b * c
+    np.divide(1.0, r, out=r)
+    if out is None:
+        out = np.empty(G.shape, dtype=r.dtype)
     np.multiply(d, r, out=out[0, 0])
     np.multiply(a, r, out=out[1, 1])
     np.negative(r, out=r)
@@ -277,11 +280,11 @@ def _left_sweep(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     M = np.empty_like(A)
     SL = np.empty_like(A)
     SL[0] = A[0]
-    Ginv[0] = _inv2(A[0])
+    _inv2(A[0], out=Ginv[0])
     for i in range(1, n):  # nodes, not frequencies
-        M[i] = _mul(_tr(B[i - 1]), Ginv[i - 1])
-        SL[i] = A[i] - _mul(M[i], B[i - 1])
-        Ginv[i] = _inv2(SL[i])
+        _mul(_tr(B[i - 1]), Ginv[i - 1], out=M[i])
+        np.subtract(A[i], _mul(M[i], B[i - 1], out=SL[i]), out=SL[i])
+        _inv2(SL[i], out=Ginv[i])
     return Ginv, M, SL
 
 
@@ -296,9 +299,10 @@ def _right_sweep(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     SR = np.empty_like(A)
     Phi = np.empty_like(A)
     SR[-1] = A[-1]
+    inv = np.empty_like(A[0])
     for i in range(n - 1, 0, -1):  # nodes, not frequencies
-        Phi[i] = -_mul(_inv2(SR[i]), _tr(B[i - 1]))
-        SR[i - 1] = A[i - 1] + _mul(B[i - 1], Phi[i])
+        np.negative(_mul(_inv2(SR[i], out=inv), _tr(B[i - 1]), out=Phi[i]), out=Phi[i])
+        np.add(A[i - 1], _mul(B[i - 1], Phi[i], out=SR[i - 1]), out=SR[i - 1])
     return SR, Phi
 
 

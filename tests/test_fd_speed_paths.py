@@ -13,8 +13,9 @@ exponential by its Taylor series, the separable moving operator element by eleme
   definition with ``expm`` by the matrix Taylor series and a LAPACK inverse;
 * the Ritz sleeper through its modal form (:func:`frequency.sleeper.sleeper_frf`) against a
   dense solve of (K + i w C - w^2 M) alpha = seat, 3 to 96 sine terms and w = 0;
-* the wheel receptance of a train solved vehicle by vehicle against the whole block-diagonal
-  matrix;
+* the wheel receptance of a train solved vehicle by vehicle (identical vehicles once) against
+  the whole block-diagonal matrix, and the modal wheel receptance (rigid-body modes apart)
+  against a direct solve;
 * :func:`frequency.moving_periodic.hill_operator` (the centre rows by sums over the distinct
   wheel distances, all rows by outer products) against the separable operator evaluated with
   e^{-i beta_n x_j} per element.
@@ -186,6 +187,29 @@ def test_train_wheel_receptance_equals_the_whole_matrix_solve() -> None:
     ref = np.linalg.solve(D, np.broadcast_to(E, D.shape[:1] + E.shape))[:, vm.wheel_dofs]
     assert len(vehicle._uncoupled_blocks(vm)) > 1
     assert _rel(vehicle.wheel_receptance(vm, om), ref) < 1e-12
+
+
+@pytest.mark.parametrize("name", ["skoda_e699_r65_sb8", "one_axle_uic60", "two_axle_uic60"])
+def test_modal_wheel_receptance_equals_a_direct_solve(name: str) -> None:
+    vm = vehicle.train_matrices(load_scenario(name))
+    om = 2 * np.pi * np.geomspace(0.5, 2000.0, 300)
+    D = vm.K[None] + 1j * om[:, None, None] * vm.B[None] - om[:, None, None] ** 2 * vm.M[None]
+    E = np.zeros((vm.n_dof, vm.wheel_dofs.size))
+    E[vm.wheel_dofs, np.arange(vm.wheel_dofs.size)] = 1.0
+    ref = np.linalg.solve(D, np.broadcast_to(E, D.shape[:1] + E.shape))[:, vm.wheel_dofs]
+    modal = vehicle._modal_receptance(vm.M, vm.B, vm.K, vm.wheel_dofs)
+    assert modal is not None
+    assert _rel(modal(om), ref) < 1e-12
+    assert _rel(vehicle.wheel_receptance(vm, om), ref) < 1e-12
+
+
+def test_modal_wheel_receptance_declines_a_damped_rigid_mode() -> None:
+    vm = vehicle.train_matrices(load_scenario("two_axle_uic60"))
+    B = vm.B + 1e3 * np.eye(vm.n_dof)  # dampers to the ground: no undamped rigid-body mode
+    assert vehicle._modal_receptance(vm.M, B, vm.K, vm.wheel_dofs) is None
+    M = vm.M.copy()
+    M[0, 0] = 0.0  # a massless DOF: no Cholesky factor
+    assert vehicle._modal_receptance(M, vm.B, vm.K, vm.wheel_dofs) is None
 
 
 def _hill_reference(sy: mp.MovingSystem, om: np.ndarray, N: int,
