@@ -151,12 +151,21 @@ def _expm_coefficients(alpha: np.ndarray, beta: np.ndarray) -> tuple[np.ndarray,
     a = alpha / 16.0**s
     b = beta / 4.0**s
     dt = np.result_type(alpha, beta, float)
-    t = [np.ones(a.shape, dtype=dt), np.zeros(a.shape, dtype=dt),
-         np.zeros(a.shape, dtype=dt), np.zeros(a.shape, dtype=dt)]
-    c = [x.copy() for x in t]
-    for n in range(1, 19):  # t <- Y t / n in the basis (I, Y, Y^2, Y^3)
-        t = [a * t[3] / n, t[0] / n, (t[1] + b * t[3]) / n, t[2] / n]
-        c = [ci + ti for ci, ti in zip(c, t)]
+    # t <- Y t / n in the basis (I, Y, Y^2, Y^3): Y^n has only even (I, Y^2) components for
+    # even n and odd (Y, Y^3) ones for odd n, so half of each step is exact zeros, skipped
+    t0, t1, t2, t3 = np.ones(a.shape, dtype=dt), None, None, None
+    c = [t0.copy(), np.zeros(a.shape, dtype=dt), np.zeros(a.shape, dtype=dt),
+         np.zeros(a.shape, dtype=dt)]
+    for n in range(1, 19):
+        if n % 2:  # odd: from the even t0, t2
+            t1, t3 = t0 / n, (t2 / n if t2 is not None else np.zeros(a.shape, dtype=dt))
+            c[1] = c[1] + t1
+            c[3] = c[3] + t3
+        else:  # even: from the odd t1, t3
+            assert t1 is not None and t3 is not None
+            t0, t2 = a * t3 / n, (t1 + b * t3) / n
+            c[0] = c[0] + t0
+            c[2] = c[2] + t2
     ab, a_b2 = a * b, a + b * b
     for i in range(int(s.max()) if s.size else 0):  # square those that still need it
         d = [sum(c[j] * c[m - j] for j in range(max(0, m - 3), min(m, 3) + 1))
@@ -164,7 +173,7 @@ def _expm_coefficients(alpha: np.ndarray, beta: np.ndarray) -> tuple[np.ndarray,
         sq = [d[0] + a * d[4] + ab * d[6], d[1] + a * d[5],
               d[2] + b * d[4] + a_b2 * d[6], d[3] + b * d[5]]
         need = s > i
-        c = [np.where(need, q, ci) for q, ci in zip(sq, c)]
+        c = sq if need.all() else [np.where(need, q, ci) for q, ci in zip(sq, c)]
     sc = 2.0 ** -s
     return c[0], c[1] * sc, c[2] * sc**2, c[3] * sc**3
 
