@@ -59,6 +59,18 @@ def test_thomas_equals_a_dense_solve(loads: list[int]) -> None:
         assert _rel(u[..., f], ref) < 1e-12
 
 
+def test_thomas_in_frequency_chunks_equals_one_block(monkeypatch: pytest.MonkeyPatch) -> None:
+    rng = np.random.default_rng(4)
+    n, nf = 7, 1300
+    A = rng.standard_normal((n, 2, 2, nf)) + 1j * rng.standard_normal((n, 2, 2, nf))
+    A = A + np.swapaxes(A, 1, 2) + 8.0 * np.eye(2)[None, :, :, None]
+    B = rng.standard_normal((n - 1, 2, 2, nf)) + 0j
+    ln = np.array([5, 3, 1])
+    one = dt._thomas_block(A, B, ln)
+    monkeypatch.setattr(dt, "_THOMAS_ENTRIES", 1)  # chunks of 512 frequencies
+    assert np.array_equal(dt._thomas(A, B, ln), one)
+
+
 def _chain_system(n: int, nf: int) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
     """A random symmetric block-tridiagonal chain (A, B) and its dense matrices per frequency."""
     rng = np.random.default_rng(5)
