@@ -11,6 +11,11 @@ unless the environment sets them). Speed is reported, never asserted.
 Targets (issue 16, idle 2-core machine): discrete E 699 default <= 0.05 s, ten-wheel train
 (``train_e699_wagons``) <= 0.3 s.
 
+Measured (best of 5, load 0.8-1.0, before / after the second speed pass of issue 16 target 1, in
+the same session): E 699 continuous 0.039 / 0.030 s, exact 0.064 / 0.054 s, Ritz 0.50 / 0.49 s;
+one-axle 0.006 / 0.006, 0.011 / 0.010, 0.11 / 0.11 s; two-axle 0.019 / 0.018, 0.031 / 0.028,
+0.42 / 0.41 s; ten-wheel train continuous 0.28 / 0.21 s, exact 0.47 / 0.28 s, Ritz 8.4 / 8.2 s.
+
 Run: ``python benchmarks/bench_frequency.py [--repeat 5] [--scenario NAME ...]``
 """
 from __future__ import annotations
