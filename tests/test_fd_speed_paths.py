@@ -5,13 +5,17 @@ mathematics; each is checked against the straightforward form (dense solves, the
 exponential by its Taylor series, the separable moving operator element by element):
 
 * the block-Thomas sweep of :mod:`frequency.discrete_track` (loads in ascending, descending and
-  mixed node order) against a dense solve of the assembled block-tridiagonal matrix;
+  mixed node order) against a dense solve of the assembled block-tridiagonal matrix; so are the
+  load receptance from the diagonal blocks of the inverse and the single solve of the chain
+  operator, which equals the FRF matrices applied to the contact forces; the sigma-quadrature
+  phasors (one solve of eq. 2.6, ``respond``) equal the FRF path's (T H) rho;
 * the bay stiffnesses of :func:`frequency.bay.stiffness_entries` against the weak-form
   definition with ``expm`` by the matrix Taylor series and a LAPACK inverse;
 * the Ritz sleeper through its modal form (:func:`frequency.sleeper.sleeper_frf`) against a
   dense solve of (K + i w C - w^2 M) alpha = seat, 3 to 96 sine terms and w = 0;
-* the wheel receptance of a train solved vehicle by vehicle against the whole block-diagonal
-  matrix;
+* the wheel receptance of a train solved vehicle by vehicle (identical vehicles once) against
+  the whole block-diagonal matrix, and the modal wheel receptance (rigid-body modes apart)
+  against a direct solve;
 * :func:`frequency.moving_periodic.hill_operator` (the centre rows by sums over the distinct
   wheel distances, all rows by outer products) against the separable operator evaluated with
   e^{-i beta_n x_j} per element.
@@ -53,6 +57,95 @@ def test_thomas_equals_a_dense_solve(loads: list[int]) -> None:
         R[2 * ln, np.arange(ln.size)] = 1.0
         ref = np.linalg.solve(K, R).reshape(n, 2, ln.size)
         assert _rel(u[..., f], ref) < 1e-12
+
+
+def test_thomas_in_frequency_chunks_equals_one_block(monkeypatch: pytest.MonkeyPatch) -> None:
+    rng = np.random.default_rng(4)
+    n, nf = 7, 1300
+    A = rng.standard_normal((n, 2, 2, nf)) + 1j * rng.standard_normal((n, 2, 2, nf))
+    A = A + np.swapaxes(A, 1, 2) + 8.0 * np.eye(2)[None, :, :, None]
+    B = rng.standard_normal((n - 1, 2, 2, nf)) + 0j
+    ln = np.array([5, 3, 1])
+    one = dt._thomas_block(A, B, ln)
+    monkeypatch.setattr(dt, "_THOMAS_ENTRIES", 1)  # chunks of 512 frequencies
+    assert np.array_equal(dt._thomas(A, B, ln), one)
+
+
+def _chain_system(n: int, nf: int) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+    """A random symmetric block-tridiagonal chain (A, B) and its dense matrices per frequency."""
+    rng = np.random.default_rng(5)
+    A = rng.standard_normal((n, 2, 2, nf)) + 1j * rng.standard_normal((n, 2, 2, nf))
+    A = A + np.swapaxes(A, 1, 2) + 8.0 * np.eye(2)[None, :, :, None]
+    B = rng.standard_normal((n - 1, 2, 2, nf)) + 1j * rng.standard_normal((n - 1, 2, 2, nf))
+    Ks = []
+    for f in range(nf):
+        K = np.zeros((2 * n, 2 * n), dtype=complex)
+        for i in range(n):
+            K[2 * i:2 * i + 2, 2 * i:2 * i + 2] = A[i, :, :, f]
+            if i < n - 1:
+                K[2 * i:2 * i + 2, 2 * i + 2:2 * i + 4] = B[i, :, :, f]
+                K[2 * i + 2:2 * i + 4, 2 * i:2 * i + 2] = B[i, :, :, f].T
+        Ks.append(K)
+    return A, B, Ks
+
+
+@pytest.mark.parametrize("loads", [[2, 5, 7], [7, 5, 2], [5, 0, 8, 2], [4]])
+def test_load_receptance_and_one_solve_equal_a_dense_solve(loads: list[int]) -> None:
+    n, nf = 9, 4
+    A, B, Ks = _chain_system(n, nf)
+    ln = np.array(loads)
+    Ginv, M, SL = dt._left_sweep(A, B)
+    SR, Phi = dt._right_sweep(A, B)
+    W = dt._load_receptance(A, SL, SR, Phi, ln)
+    h = np.random.default_rng(8).standard_normal((ln.size, nf)) * (1 + 0.5j)
+    u = dt._solve_one(Ginv, M, B, ln, h)
+    for f in range(nf):
+        R = np.zeros((2 * n, ln.size))
+        R[2 * ln, np.arange(ln.size)] = 1.0
+        G = np.linalg.solve(Ks[f], R)
+        assert _rel(W[..., f], G[2 * ln]) < 1e-12
+        assert _rel(u[..., f], (G @ h[:, f]).reshape(n, 2)) < 1e-12
+
+
+@pytest.mark.parametrize("name", ["skoda_e699_r65_sb8", "train_e699_wagons"])
+def test_chain_operator_equals_the_frf_matrices(name: str) -> None:
+    from frequency import model as fm
+    from frequency import rail as frail
+    sc = load_scenario(name, ['track.support="discrete"', 'track.discrete.method="exact"'])
+    m = fm._build_model(sc)
+    tr = sc.track
+    om = 2 * np.pi * np.geomspace(2.0, 500.0, 40)
+    ks = fm.support_stiffness(sc, om, fsl.sleeper_frf(tr, om, m.sleeper_modes))
+    xs = frail.sleeper_positions(m.L, tr.sleeper.spacing, m.x[0], tr.discrete.wheel_offset)
+    ref = dt.rail_discrete_exact(tr.rail, m.L, m.x, om, ks, xs, support_forces=False)
+    op = dt.rail_discrete_operator(tr.rail, m.L, m.x, om, ks, xs)
+    assert _rel(op.receptance, ref.receptance) < 1e-10
+    h = np.random.default_rng(2).standard_normal((om.size, m.x.size)) * (1 - 0.3j)
+    for got, mat in zip(op.respond(h), (ref.receptance, ref.seat_force, ref.moment)):
+        assert _rel(got, np.einsum("fij,fj->fi", mat, h)) < 1e-10
+
+
+@pytest.mark.parametrize("support", ["continuous", "discrete"])
+def test_quadrature_phasors_equal_the_frf_path(support: str) -> None:
+    from frequency import coupling as fc
+    from frequency import model as fm
+    sc = load_scenario("train_e699_wagons", [f'track.support="{support}"'])
+    m = fm._build_model(sc)
+    f = np.geomspace(2.0, 400.0, 60)
+    sl, rl, alpha_w, H = fm._receptances(m, f)
+    rho = fc.roughness_phasors(f, m.a, sc.speed_ms)
+    got = fm._phasors(m, f)
+    ref: dict[str, np.ndarray] = {}
+    for name, base, x in fm._chain_rules(sl, rl, alpha_w, 2 * np.pi * f):
+        if base is None:
+            frf = H if x is None else x @ H
+            ref[name] = np.einsum("fij,fj->fi", frf, rho)
+        else:
+            assert x is not None
+            ref[name] = x[:, None] * ref[base]
+    assert set(got) == set(ref)
+    for name in ref:
+        assert _rel(got[name], ref[name]) < 1e-10, name
 
 
 def _stiffness_reference(beam: bay.BeamSection, om: np.ndarray, ell: float) -> np.ndarray:
@@ -106,6 +199,29 @@ def test_train_wheel_receptance_equals_the_whole_matrix_solve() -> None:
     ref = np.linalg.solve(D, np.broadcast_to(E, D.shape[:1] + E.shape))[:, vm.wheel_dofs]
     assert len(vehicle._uncoupled_blocks(vm)) > 1
     assert _rel(vehicle.wheel_receptance(vm, om), ref) < 1e-12
+
+
+@pytest.mark.parametrize("name", ["skoda_e699_r65_sb8", "one_axle_uic60", "two_axle_uic60"])
+def test_modal_wheel_receptance_equals_a_direct_solve(name: str) -> None:
+    vm = vehicle.train_matrices(load_scenario(name))
+    om = 2 * np.pi * np.geomspace(0.5, 2000.0, 300)
+    D = vm.K[None] + 1j * om[:, None, None] * vm.B[None] - om[:, None, None] ** 2 * vm.M[None]
+    E = np.zeros((vm.n_dof, vm.wheel_dofs.size))
+    E[vm.wheel_dofs, np.arange(vm.wheel_dofs.size)] = 1.0
+    ref = np.linalg.solve(D, np.broadcast_to(E, D.shape[:1] + E.shape))[:, vm.wheel_dofs]
+    modal = vehicle._modal_receptance(vm.M, vm.B, vm.K, vm.wheel_dofs)
+    assert modal is not None
+    assert _rel(modal(om), ref) < 1e-12
+    assert _rel(vehicle.wheel_receptance(vm, om), ref) < 1e-12
+
+
+def test_modal_wheel_receptance_declines_a_damped_rigid_mode() -> None:
+    vm = vehicle.train_matrices(load_scenario("two_axle_uic60"))
+    B = vm.B + 1e3 * np.eye(vm.n_dof)  # dampers to the ground: no undamped rigid-body mode
+    assert vehicle._modal_receptance(vm.M, B, vm.K, vm.wheel_dofs) is None
+    M = vm.M.copy()
+    M[0, 0] = 0.0  # a massless DOF: no Cholesky factor
+    assert vehicle._modal_receptance(M, vm.B, vm.K, vm.wheel_dofs) is None
 
 
 def _hill_reference(sy: mp.MovingSystem, om: np.ndarray, N: int,
