@@ -297,8 +297,12 @@ def test_correct_periodic_standin_passes(tmp_path, periodic_cached):
         assert q.status == "pass", (n, q.checks, q.sigma.ratio, q.rms)
         assert q.checks["lines"] == "pass"
         assert q.sigma.ratio == pytest.approx(1.0, abs=0.01)
+    # the compared window: the records less the end guard, then whole bays
+    trimmed, _ = periodic.trim_end(case.records, [{} for _ in case.records],
+                                   case.periodic["end_guard_s"])
     assert case.periodic["bays"] * case.periodic["samples_per_bay"] == pytest.approx(
-        np.count_nonzero(periodic.whole_bay_records(case.records, 0.6)[0][0].window))
+        np.count_nonzero(periodic.whole_bay_records(trimmed, 0.6)[0][0].window))
+    assert case.periodic["end_guard_s"] == pytest.approx(2.5 / 50.0, rel=0.01)
     acc = policy.acceptance({"discrete": v}, policy.Rule.from_settings(case.scenario.validation, 8))
     assert acc.verdict == "PASS"
 
