@@ -179,16 +179,55 @@ def _join(t1: _TwoPort, t2: _TwoPort, D: np.ndarray | None) -> _TwoPort:
 
     Exact Schur complement of the middle node: S = K22' + K11'' + D,
     K11 = K11' - K12' S^-1 K21', K12 = -K12' S^-1 K12'', K22 = K22'' - K21'' S^-1 K12''.
+    K11, K22 and S are symmetric (reciprocity): three entries of each are computed and the
+    fourth copied; N = -S^-1 carries the signs, so every update is a sum of products.
     """
-    S = t1.K22 + t2.K11
+    P, Q = t1.K12, t2.K12
+    s00 = t1.K22[0, 0] + t2.K11[0, 0]
     if D is not None:
-        S = S.astype(complex, copy=True)
-        S[0, 0] += D
-    Sinv = _inv2(S)
-    X = _mul(t1.K12, Sinv)
-    Y = _mul(Sinv, t2.K12)
-    return _TwoPort(t1.K11 - _mul(X, _tr(t1.K12)), -_mul(X, t2.K12),
-                    t2.K22 - _mul(_tr(t2.K12), Y))
+        s00 = s00 + D
+    s01 = t1.K22[0, 1] + t2.K11[0, 1]
+    s11 = t1.K22[1, 1] + t2.K11[1, 1]
+    det = s00 * s11
+    det -= s01 * s01
+    dt = det.dtype
+    n01 = np.divide(s01, det)
+    r = np.divide(-1.0, det, out=det)
+    n00 = np.multiply(s11, r, out=s11 if s11.dtype == dt else None)
+    n11 = np.multiply(s00, r, out=s00 if s00.dtype == dt else None)
+    tmp = np.empty(det.shape, dtype=np.result_type(dt, P, Q))
+
+    def dot(out: np.ndarray, a0: np.ndarray, b0: np.ndarray, a1: np.ndarray, b1: np.ndarray,
+            c: np.ndarray | None = None) -> None:  # out = a0 b0 + a1 b1 (+ c)
+        np.multiply(a0, b0, out=out)
+        np.multiply(a1, b1, out=tmp)
+        out += tmp
+        if c is not None:
+            out += c
+
+    X = np.empty((2, 2) + det.shape, dtype=tmp.dtype)  # -K12' S^-1
+    for i in range(2):
+        dot(X[i, 0], P[i, 0], n00, P[i, 1], n01)
+        dot(X[i, 1], P[i, 0], n01, P[i, 1], n11)
+    K11 = np.empty_like(X)
+    dot(K11[0, 0], X[0, 0], P[0, 0], X[0, 1], P[0, 1], t1.K11[0, 0])
+    dot(K11[0, 1], X[0, 0], P[1, 0], X[0, 1], P[1, 1], t1.K11[0, 1])
+    dot(K11[1, 1], X[1, 0], P[1, 0], X[1, 1], P[1, 1], t1.K11[1, 1])
+    K11[1, 0] = K11[0, 1]
+    K12 = np.empty_like(X)
+    for i in range(2):
+        for j in range(2):
+            dot(K12[i, j], X[i, 0], Q[0, j], X[i, 1], Q[1, j])
+    Y = X  # reused: -S^-1 K12''
+    for j in range(2):
+        dot(Y[0, j], n00, Q[0, j], n01, Q[1, j])
+        dot(Y[1, j], n01, Q[0, j], n11, Q[1, j])
+    K22 = np.empty_like(X)
+    dot(K22[0, 0], Q[0, 0], Y[0, 0], Q[1, 0], Y[1, 0], t2.K22[0, 0])
+    dot(K22[0, 1], Q[0, 0], Y[0, 1], Q[1, 0], Y[1, 1], t2.K22[0, 1])
+    dot(K22[1, 1], Q[0, 1], Y[0, 1], Q[1, 1], Y[1, 1], t2.K22[1, 1])
+    K22[1, 0] = K22[0, 1]
+    return _TwoPort(K11, K12, K22)
 
 
 def _power(squares: list[_TwoPort], r: int, D: np.ndarray | None) -> _TwoPort:
