@@ -308,49 +308,66 @@ def _assemble(Kt: np.ndarray, chain: BayChain, K_support: np.ndarray,
     return A, B
 
 
-def _left_sweep(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Forward block elimination of the chain: (Ginv, M, SL), each (n, 2, 2, nf).
+def _left_sweep(A: np.ndarray, B: np.ndarray, at: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Forward block elimination of the chain: (Ginv, M) (n, 2, 2, nf) and SL at ``at``.
 
     Left Schur complements SL_0 = A_0, SL_i = A_i - M_i B_{i-1}, their inverses Ginv_i and the
-    multipliers M_i = B_{i-1}^T Ginv_{i-1} (M_0 unused) [2, section 4.5.1].
+    multipliers M_i = B_{i-1}^T Ginv_{i-1} (M_0 unused) [2, section 4.5.1]; SL is kept only at
+    the nodes ``at`` (k,), as (k, 2, 2, nf) (fewer large arrays: their first touch costs).
     """
     n = A.shape[0]
     Ginv = np.empty_like(A)
     M = np.empty_like(A)
-    SL = np.empty_like(A)
-    SL[0] = A[0]
+    slot = np.full(n, -1)
+    slot[at] = np.arange(at.size)
+    SLk = np.empty((at.size,) + A.shape[1:], dtype=A.dtype)
+    sl = np.empty_like(A[0])
     _inv2(A[0], out=Ginv[0])
+    if slot[0] >= 0:
+        SLk[slot[0]] = A[0]
     for i in range(1, n):  # nodes, not frequencies
         _mul(_tr(B[i - 1]), Ginv[i - 1], out=M[i])
-        np.subtract(A[i], _mul(M[i], B[i - 1], out=SL[i]), out=SL[i])
-        _inv2(SL[i], out=Ginv[i])
-    return Ginv, M, SL
+        np.subtract(A[i], _mul(M[i], B[i - 1], out=sl), out=sl)
+        _inv2(sl, out=Ginv[i])
+        if slot[i] >= 0:
+            SLk[slot[i]] = sl
+    return Ginv, M, SLk
 
 
-def _right_sweep(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Backward block elimination: right Schur complements SR and the ratios Phi, (n, 2, 2, nf).
+def _right_sweep(A: np.ndarray, B: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Backward block elimination: right Schur complements SR at ``at`` and the ratios Phi.
 
     SR_{n-1} = A_{n-1}, SR_i = A_i - B_i SR_{i+1}^-1 B_i^T = A_i + B_i Phi_{i+1}, with
-    Phi_i = -SR_i^-1 B_{i-1}^T (i >= 1): below a unit load at node k, the columns of the
-    inverse obey G_{i,k} = Phi_i G_{i-1,k} for i > k.
+    Phi_i = -SR_i^-1 B_{i-1}^T (i >= 1), (n, 2, 2, nf): below a unit load at node k, the
+    columns of the inverse obey G_{i,k} = Phi_i G_{i-1,k} for i > k. SR is kept only at the
+    nodes ``at`` (k,), as (k, 2, 2, nf).
     """
     n = A.shape[0]
-    SR = np.empty_like(A)
+    slot = np.full(n, -1)
+    slot[at] = np.arange(at.size)
+    SRk = np.empty((at.size,) + A.shape[1:], dtype=A.dtype)
     Phi = np.empty_like(A)
-    SR[-1] = A[-1]
+    sr = A[-1].copy()
     inv = np.empty_like(A[0])
     for i in range(n - 1, 0, -1):  # nodes, not frequencies
-        np.negative(_mul(_inv2(SR[i], out=inv), _tr(B[i - 1]), out=Phi[i]), out=Phi[i])
-        np.add(A[i - 1], _mul(B[i - 1], Phi[i], out=SR[i - 1]), out=SR[i - 1])
-    return SR, Phi
+        if slot[i] >= 0:
+            SRk[slot[i]] = sr
+        np.negative(_mul(_inv2(sr, out=inv), _tr(B[i - 1]), out=Phi[i]), out=Phi[i])
+        np.add(A[i - 1], _mul(B[i - 1], Phi[i], out=sr), out=sr)
+    if slot[0] >= 0:
+        SRk[slot[0]] = sr
+    return SRk, Phi
 
 
 def _load_receptance(A: np.ndarray, SL: np.ndarray, SR: np.ndarray, Phi: np.ndarray,
                      load_node: np.ndarray) -> np.ndarray:
     """Deflection at the load nodes per unit force (on w) at each, (p, p, nf); symmetric.
 
-    The diagonal blocks of the inverse are G_kk = (SL_k + SR_k - A_k)^-1; the force column
-    of G_kk is carried down the chain by the ratios ``Phi`` (:func:`_right_sweep`) to the later
+    ``SL``, ``SR`` (p, 2, 2, nf): the left and right Schur complements at the load nodes, in
+    the order of ``load_node`` (:func:`_left_sweep`, :func:`_right_sweep` with
+    ``at = load_node``). The diagonal blocks of the inverse are G_kk = (SL_k + SR_k - A_k)^-1;
+    the force column of G_kk is carried down the chain by the ratios ``Phi`` to the later
     load nodes, and the upper triangle is its transpose (reciprocity, K symmetric): one
     propagation per pair of loads instead of a back substitution of every load at every node.
     Load nodes are distinct.
@@ -367,7 +384,7 @@ def _load_receptance(A: np.ndarray, SL: np.ndarray, SR: np.ndarray, Phi: np.ndar
                 X = _mul(Phi[m], X)
             Ws[k, :k] = X[0]
             Ws[:k, k] = X[0]
-        G = _inv2(SL[j] + SR[j] - A[j])
+        G = _inv2(SL[order[k]] + SR[order[k]] - A[j])
         Ws[k, k] = G[0, 0]
         X = G[:, :1] if X is None else np.concatenate([X, G[:, :1]], axis=1)
         i = int(j)
@@ -398,7 +415,12 @@ def _thomas(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.ndarray:
 
 
 def _thomas_block(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.ndarray:
-    """:func:`_thomas` on one block of frequencies."""
+    """:func:`_thomas` on one block of frequencies.
+
+    The forward elimination of :func:`_left_sweep` and the forward substitution in one pass
+    (the multipliers are used at once, not stored), and the back substitution in place: two
+    large arrays (Ginv and the solution) instead of five, whose first touch is much of the cost.
+    """
     n, _, _, nf = A.shape
     p = load_node.size
     # the forward sweep carries only the columns of the loads already met: a prefix of the
@@ -410,22 +432,30 @@ def _thomas_block(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.nda
     met = np.sort(nodes)
     load_of = np.full(n, -1)
     load_of[nodes] = np.arange(p)
-    Ginv, M, _ = _left_sweep(A, B)
-    y = np.zeros((n, 2, p, nf), dtype=complex)
+    Ginv = np.empty_like(A)
+    Mi = np.empty_like(A[0])
+    sl = np.empty_like(A[0])
+    _inv2(A[0], out=Ginv[0])
+    u = np.zeros((n, 2, p, nf), dtype=complex)  # y of the forward pass, then u in place
     ks = np.searchsorted(met, np.arange(n) - 1, side="right")  # columns not zero any more
+    if load_of[0] >= 0:
+        u[0, 0, load_of[0]] = 1.0
     for i in range(1, n):  # nodes, not frequencies
+        _mul(_tr(B[i - 1]), Ginv[i - 1], out=Mi)
+        np.subtract(A[i], _mul(Mi, B[i - 1], out=sl), out=sl)
+        _inv2(sl, out=Ginv[i])
         k = int(ks[i])
         if k:
             cols = slice(p - k, p) if desc else slice(0, k)
-            yi = y[i, :, cols]
-            np.negative(_mul(M[i], y[i - 1, :, cols], out=yi), out=yi)
+            yi = u[i, :, cols]
+            np.negative(_mul(Mi, u[i - 1, :, cols], out=yi), out=yi)
         if load_of[i] >= 0:
-            y[i, 0, load_of[i]] += 1.0
-    u = np.empty_like(y)
-    _mul(Ginv[-1], y[-1], out=u[-1])
-    r = np.empty_like(y[0])
-    for i in range(n - 2, -1, -1):
-        np.subtract(y[i], _mul(B[i], u[i + 1], out=r), out=r)
+            u[i, 0, load_of[i]] += 1.0
+    r = np.empty_like(u[0])
+    _mul(Ginv[-1], u[-1], out=r)
+    u[-1] = r
+    for i in range(n - 2, -1, -1):  # nodes, not frequencies
+        np.subtract(u[i], _mul(B[i], u[i + 1], out=r), out=r)
         _mul(Ginv[i], r, out=u[i])
     if order is None:
         return u
@@ -650,8 +680,8 @@ def rail_discrete_operator(rail: Rail, L: float, x: np.ndarray, omega: np.ndarra
         ks = K_support[i0:i0 + block]
         Kt = np.moveaxis(_bay.stiffness_entries(beam, om, chain.lengths), 2, 0)  # (nl,4,4,nf)
         A, B = _assemble(Kt, chain, ks, keep)
-        Ginv, M, SL = _left_sweep(A, B)
-        SR, Phi = _right_sweep(A, B)
+        Ginv, M, SL = _left_sweep(A, B, pos[wn])
+        SR, Phi = _right_sweep(A, B, pos[wn])
         Ws.append(np.moveaxis(_load_receptance(A, SL, SR, Phi, pos[wn]), -1, 0))
         blocks.append(_Factor(slice(i0, i0 + om.size), Ginv, M, B, Kt, pos, ks))
     return ChainOperator(np.concatenate(Ws), chain, interp[:, near], read, tuple(blocks))
