@@ -39,6 +39,7 @@ References
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
 from typing import Any
 
 import numpy as np
@@ -135,47 +136,71 @@ def _expm(A: np.ndarray) -> np.ndarray:
     return E
 
 
+#: order K of the Taylor series of exp(Y): the even part C(Z) to Z^K, the odd part S(Z) to
+#: Y Z^K (Z = Y^2, degrees 2 K and 2 K + 1 in Y); with Y scaled to a spectral radius <= 0.64,
+#: the first term left out, Y^18 / 18!, is ~ 0.64^18 / 18! ~ 1e-19 of ||exp(Y)|| [-]
+_EXPM_ORDER = 8
+
+
 def _expm_coefficients(alpha: np.ndarray, beta: np.ndarray) -> tuple[np.ndarray, ...]:
     """Coefficients (c0, k1, k2, k3) of exp(X) = c0 I + k1 X + k2 X^2 + k3 X^3 (companion X).
 
-    By Cayley-Hamilton, X^4 = alpha I + beta X^2, so every power of Y = X / 2^s, and exp(Y),
-    is c0 I + c1 Y + c2 Y^2 + c3 Y^3 with scalar coefficients: the Taylor series (order 18,
-    spectral radius of Y <= 0.71) and the s squarings act on four numbers per frequency
-    instead of 4 x 4 matrices (about 10x faster than :func:`_expm`, same result to rounding);
-    k_j = c_j 2^-sj.
+    By Cayley-Hamilton, X^4 = alpha I + beta X^2: with Y = X / 2^s and Z = Y^2, every power
+    series in Y is P(Z) + Y Q(Z) with P, Q in the two-dimensional algebra span(I, Z),
+    Z^2 = a I + b Z (a = alpha 16^-s, b = beta 4^-s). The Taylor series of exp(Y) is summed
+    in that form by Horner's rule in Z (even part C, odd part S, to Y^17), and the squarings
+    exp(2 Y) = (C^2 + Z S^2) + Y (2 C S) act on four numbers per frequency instead of 4 x 4
+    matrices, each only on the entries that still need it (about 10x faster than
+    :func:`_expm`, the same to rounding; ``tests/test_discrete_exact.py``). ``s`` is the
+    smallest with max(|a|^1/4, |b|^1/2) <= 1/2 (spectral radius of Y <= 0.64); k_j =
+    c_j 2^-sj.
     """
-    alpha = np.asarray(alpha)
-    beta = np.asarray(beta)
-    r = np.maximum(np.abs(alpha) ** 0.25, np.abs(beta) ** 0.5)
-    s = np.maximum(0, np.ceil(np.log2(np.maximum(r, 1e-300) / 0.5))).astype(int)
-    a = alpha / 16.0**s
-    b = beta / 4.0**s
-    dt = np.result_type(alpha, beta, float)
-    # t <- Y t / n in the basis (I, Y, Y^2, Y^3): Y^n has only even (I, Y^2) components for
-    # even n and odd (Y, Y^3) ones for odd n, so half of each step is exact zeros, skipped
-    t0, t1, t2, t3 = np.ones(a.shape, dtype=dt), None, None, None
-    c = [t0.copy(), np.zeros(a.shape, dtype=dt), np.zeros(a.shape, dtype=dt),
-         np.zeros(a.shape, dtype=dt)]
-    for n in range(1, 19):
-        if n % 2:  # odd: from the even t0, t2
-            t1, t3 = t0 / n, (t2 / n if t2 is not None else np.zeros(a.shape, dtype=dt))
-            c[1] = c[1] + t1
-            c[3] = c[3] + t3
-        else:  # even: from the odd t1, t3
-            assert t1 is not None and t3 is not None
-            t0, t2 = a * t3 / n, (t1 + b * t3) / n
-            c[0] = c[0] + t0
-            c[2] = c[2] + t2
-    ab, a_b2 = a * b, a + b * b
+    shape = np.broadcast(alpha, beta).shape
+    alpha = np.broadcast_to(alpha, shape).ravel()
+    beta = np.broadcast_to(beta, shape).ravel()
+    # s = max(0, ceil(log2(2 max(|alpha|^1/4, |beta|^1/2)))); the scalings are powers of two
+    rho4 = np.maximum(np.abs(alpha), np.abs(beta) ** 2)
+    s = np.maximum(0.0, np.ceil(0.25 * np.log2(np.maximum(rho4, 1e-300)) + 1.0)).astype(int)
+    sc = np.ldexp(1.0, -s)
+    sc2 = sc * sc
+    a = alpha * (sc2 * sc2)
+    b = beta * sc2
+    fact = [float(math.factorial(n)) for n in range(2 * _EXPM_ORDER + 2)]
+    # C = c0 + c2 Z and S = c1 + c3 Z by Horner's rule, (u + v Z) Z + t = v a + t + (u + v b) Z
+    c = []
+    for odd in (0, 1):
+        u0, v0 = 1.0 / fact[2 * _EXPM_ORDER - 2 + odd], 1.0 / fact[2 * _EXPM_ORDER + odd]
+        u = v0 * a
+        u += 1.0 / fact[2 * _EXPM_ORDER - 4 + odd]
+        v = v0 * b
+        v += u0
+        for k in range(_EXPM_ORDER - 3, -1, -1):
+            t = v * a
+            t += 1.0 / fact[2 * k + odd]
+            v *= b
+            v += u
+            u = t
+        c += [u, v]
+    c = [c[0], c[2], c[1], c[3]]
+    flat = np.flatnonzero(s)
     for i in range(int(s.max()) if s.size else 0):  # square those that still need it
-        d = [sum(c[j] * c[m - j] for j in range(max(0, m - 3), min(m, 3) + 1))
-             for m in range(7)]
-        sq = [d[0] + a * d[4] + ab * d[6], d[1] + a * d[5],
-              d[2] + b * d[4] + a_b2 * d[6], d[3] + b * d[5]]
-        need = s > i
-        c = sq if need.all() else [np.where(need, q, ci) for q, ci in zip(sq, c)]
-    sc = 2.0 ** -s
-    return c[0], c[1] * sc, c[2] * sc**2, c[3] * sc**3
+        if i:
+            flat = flat[s[flat] > i]
+        p0, q0, p1, q1 = (np.take(x, flat) for x in c)
+        ai, bi = np.take(a, flat), np.take(b, flat)
+        # P = p0 + p1 Z, Q = q0 + q1 Z (Z^2 = a + b Z): P^2 + Z Q^2 and 2 P Q, with
+        # Q^2 = x0 + x1 Z and Z Q^2 = x1 a + (x0 + x1 b) Z
+        pp1 = p1 * p1
+        qq1 = q1 * q1
+        x0 = q0 * q0 + qq1 * ai
+        x1 = 2.0 * q0 * q1 + qq1 * bi
+        p1q1 = p1 * q1
+        new = (p0 * p0 + pp1 * ai + x1 * ai, 2.0 * (p0 * q0 + p1q1 * ai),
+               2.0 * p0 * p1 + pp1 * bi + x0 + x1 * bi, 2.0 * (p0 * q1 + p1 * q0 + p1q1 * bi))
+        for x, y in zip(c, new):
+            np.put(x, flat, y)
+    out = (c[0], c[1] * sc, c[2] * sc2, c[3] * (sc2 * sc))
+    return tuple(x.reshape(shape) for x in out)
 
 
 def _expm_entries(alpha: np.ndarray, beta: np.ndarray) -> list[list[np.ndarray]]:

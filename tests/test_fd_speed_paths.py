@@ -10,7 +10,10 @@ exponential by its Taylor series, the separable moving operator element by eleme
   operator, which equals the FRF matrices applied to the contact forces; the sigma-quadrature
   phasors (one solve of eq. 2.6, ``respond``) equal the FRF path's (T H) rho;
 * the bay stiffnesses of :func:`frequency.bay.stiffness_entries` against the weak-form
-  definition with ``expm`` by the matrix Taylor series and a LAPACK inverse;
+  definition with ``expm`` by the matrix Taylor series and a LAPACK inverse, and the
+  Cayley-Hamilton exponential of the companion matrix (Horner's rule in Z = Y^2, squarings
+  on the entries that need them) against that series entry by entry, to 1e-14 per frequency;
+* the symmetric Schur-complement join of two bays against a dense condensation;
 * the Ritz sleeper through its modal form (:func:`frequency.sleeper.sleeper_frf`) against a
   dense solve of (K + i w C - w^2 M) alpha = seat, 3 to 96 sine terms and w = 0;
 * the wheel receptance of a train solved vehicle by vehicle (identical vehicles once) against
@@ -162,6 +165,57 @@ def _stiffness_reference(beam: bay.BeamSection, om: np.ndarray, ell: float) -> n
     rot = (beam.rhoI * om**2)[:, None]
     return np.stack([beam.EI * E0[:, 3] + rot * E0[:, 1], -beam.EI * E0[:, 2],
                      -(beam.EI * Ed[:, 3] + rot * Ed[:, 1]), beam.EI * Ed[:, 2]], axis=1)
+
+
+def test_companion_exponential_equals_the_matrix_taylor_series_to_1e14() -> None:
+    beam = bay.beam_section(load_scenario("skoda_e699_r65_sb8").track.rail)
+    for om in (2 * np.pi * np.linspace(0.0, 500.0, 2048),
+               2 * np.pi * np.linspace(1.0, 500.0, 301) * (1 + 0.03j)):
+        squarings = set()
+        for ell in (0.02, 0.1, 0.3, 0.6):
+            A = bay.state_matrix(beam, om, ell)
+            alpha, beta = A[..., 3, 0], A[..., 3, 2]
+            r = np.maximum(np.abs(alpha) ** 0.25, np.abs(beta) ** 0.5)
+            sq = np.maximum(0, np.ceil(np.log2(np.maximum(2.0 * r, 1e-300))))
+            squarings |= set(sq.astype(int).tolist())
+            E = bay._expm_companion(alpha, beta)
+            ref = bay._expm(A)
+            err = np.max(np.abs(E - ref), axis=(1, 2)) / np.max(np.abs(ref), axis=(1, 2))
+            assert np.max(err) < 1e-14, (ell, np.max(err))
+        assert {0, 1, 2} <= squarings  # unscaled entries and one and two squarings, mixed
+    c = bay._expm_coefficients(np.array(2.0), np.array(-0.5))  # 0-d in, 0-d out
+    ref = bay._expm(bay.state_matrix(bay.BeamSection(1.0, 0.5, 2.0), np.array([1.0]), 1.0))[0]
+    assert all(np.ndim(x) == 0 for x in c)
+    assert abs(c[0] - ref[0, 0]) < 1e-15 and abs(c[3] - ref[0, 3]) < 1e-15
+
+
+def _dense_join(t1: dt._TwoPort, t2: dt._TwoPort, D: np.ndarray, f: int) -> np.ndarray:
+    """The 6 x 6 stiffness of two pieces in series condensed to its end nodes at frequency f."""
+    K = np.zeros((6, 6), dtype=complex)
+    for t, o in ((t1, 0), (t2, 2)):
+        K[o:o + 2, o:o + 2] += t.K11[..., f]
+        K[o:o + 2, o + 2:o + 4] += t.K12[..., f]
+        K[o + 2:o + 4, o:o + 2] += t.K12[..., f].T
+        K[o + 2:o + 4, o + 2:o + 4] += t.K22[..., f]
+    K[2, 2] += D[f]
+    e, m = [0, 1, 4, 5], [2, 3]
+    return K[np.ix_(e, e)] - K[np.ix_(e, m)] @ np.linalg.solve(K[np.ix_(m, m)], K[np.ix_(m, e)])
+
+
+def test_symmetric_join_equals_a_dense_condensation() -> None:
+    beam = bay.beam_section(load_scenario("skoda_e699_r65_sb8").track.rail)
+    om = 2 * np.pi * np.linspace(1.0, 500.0, 7)
+    Kt = np.moveaxis(bay.stiffness_entries(beam, om, np.array([0.2, 0.6])), 2, 0)
+    t1, t2 = (dt._TwoPort(K[:2, :2], K[:2, 2:], K[2:, 2:]) for K in Kt)
+    D = 5e7 * (1 + 0.1j) * np.ones(om.size)
+    for a, b in ((t1, t2), (t2, t1), (t1, dt._join(t1, t2, D))):  # real and complex pieces
+        got = dt._join(a, b, D)
+        for f in range(om.size):
+            ref = _dense_join(a, b, D, f)
+            blk = np.block([[got.K11[..., f], got.K12[..., f]],
+                            [got.K12[..., f].T, got.K22[..., f]]])
+            assert _rel(blk, ref) < 1e-12
+            assert np.array_equal(got.K11[0, 1], got.K11[1, 0])
 
 
 def test_batched_bay_stiffness_equals_the_taylor_reference() -> None:
