@@ -395,6 +395,13 @@ def _load_receptance(A: np.ndarray, SL: np.ndarray, SR: np.ndarray, Phi: np.ndar
 
 #: frequencies x loads of one block-Thomas pass (keeps its (2, p, nf) arrays in cache) [-]
 _THOMAS_ENTRIES = 2**13
+#: fewest frequencies of one block-Thomas pass [-]
+_THOMAS_MIN_CHUNK = 512
+
+
+def _thomas_chunk(nf: int, p: int) -> int:
+    """Frequencies of one block-Thomas pass for ``p`` loads: about ``_THOMAS_ENTRIES / p``."""
+    return max(_THOMAS_MIN_CHUNK, _THOMAS_ENTRIES // max(p, 1))
 
 
 def _thomas(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.ndarray:
@@ -404,7 +411,7 @@ def _thomas(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.ndarray:
     numbers; ~25 % faster for a train's ten loads).
     """
     nf = A.shape[-1]
-    chunk = max(512, _THOMAS_ENTRIES // max(load_node.size, 1))
+    chunk = _thomas_chunk(nf, load_node.size)
     if nf <= chunk:
         return _thomas_block(A, B, load_node)
     u = np.empty(A.shape[:2] + (load_node.size, nf), dtype=complex)
@@ -507,10 +514,17 @@ def _solve_chain(Kt: np.ndarray, chain: BayChain, K_support: np.ndarray,
         keep = np.unique(np.concatenate([[0, n - 1], read, wn, wn + 1]))
     A, B = _assemble(Kt, chain, K_support, keep)
     pos = np.searchsorted(keep, np.arange(n))       # kept index of each kept node
-    u = _thomas(A, B, pos[wn])
-    moment = _wheel_moment(Kt, chain, u[pos[wn]], u[pos[wn + 1]])
     nodes = keep if read is None else np.asarray(read)
-    return u[pos[nodes], 0], moment
+    nf, p = A.shape[-1], wn.size
+    w = np.empty((nodes.size, p, nf), dtype=complex)
+    moment = np.empty((p, p, nf), dtype=complex)
+    chunk = _thomas_chunk(nf, p)
+    for f0 in range(0, nf, chunk):  # frequency chunks: the solution of each read at once
+        fs = slice(f0, f0 + chunk)
+        u = _thomas_block(A[..., fs], B[..., fs], pos[wn])
+        moment[..., fs] = _wheel_moment(Kt[..., fs], chain, u[pos[wn]], u[pos[wn + 1]])
+        w[..., fs] = u[pos[nodes], 0]
+    return w, moment
 
 
 def _wheel_moment(Kt: np.ndarray, chain: BayChain, uw: np.ndarray, ur: np.ndarray) -> np.ndarray:
