@@ -11,6 +11,7 @@ S_q = S_xi |(T H) rho|^2 (eq. 2.10-2.12) and the sigma quadrature are those of
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time
 from dataclasses import dataclass
@@ -205,6 +206,25 @@ class _Model:
         return self.sleeper.modes if self.scenario.track.sleeper.model == "ritz_beam" else None
 
 
+@functools.lru_cache(maxsize=32)
+def _sleeper_convergence(track: Any, lo_hz: float, hi_hz: float
+                         ) -> tuple[_sleeper.SleeperFRF, ModeConvergence]:
+    """Sleeper FRFs at the check frequencies of [lo_hz, hi_hz] and their mode convergence.
+
+    :func:`frequency.sleeper.converged_sleeper_modes` at :func:`_check_freqs`, cached per
+    track and frequency range (a pure function of the scenario's ``[track]`` and
+    ``[frequency]`` range: solves that differ in vehicle, speed or grid share it); the arrays
+    are read-only.
+    """
+    fc = _check_freqs(np.array([lo_hz, hi_hz]))
+    sl, conv = _sleeper.converged_sleeper_modes(track, 2.0 * np.pi * fc)
+    for field in dataclasses.fields(sl):
+        v = getattr(sl, field.name)
+        if isinstance(v, np.ndarray):
+            v.flags.writeable = False
+    return sl, conv
+
+
 def _build_model(scenario: Scenario) -> _Model:
     """Vehicle matrices, static loads, k_lin, rail half length and converged mode counts."""
     vm = _vehicle.train_matrices(scenario)
@@ -215,9 +235,8 @@ def _build_model(scenario: Scenario) -> _Model:
     L = half_length(scenario, extent)
     x = 0.5 * extent - a  # wheel positions on the beam, centred
     f_range = np.asarray(frequency_range(scenario))
-    fc = _check_freqs(f_range)
     tr = scenario.track
-    sl_check, sl_conv = _sleeper.converged_sleeper_modes(tr, 2.0 * np.pi * fc)
+    sl_check, sl_conv = _sleeper_convergence(tr, *frequency_range(scenario))
     rail_conv = _converged_rail_modes(scenario, f_range, x, L, sl_check)
     return _Model(scenario, vm, loads, k_lin, kH, L, x, rail_conv, sl_conv)
 
