@@ -308,31 +308,30 @@ def _assemble(Kt: np.ndarray, chain: BayChain, K_support: np.ndarray,
     return A, B
 
 
-def _left_sweep(A: np.ndarray, B: np.ndarray, at: np.ndarray
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Forward block elimination of the chain: (Ginv, M) (n, 2, 2, nf) and SL at ``at``.
+def _left_sweep(A: np.ndarray, B: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Forward block elimination of the chain: the multipliers M (n, 2, 2, nf) and SL at ``at``.
 
-    Left Schur complements SL_0 = A_0, SL_i = A_i - M_i B_{i-1}, their inverses Ginv_i and the
-    multipliers M_i = B_{i-1}^T Ginv_{i-1} (M_0 unused) [2, section 4.5.1]; SL is kept only at
-    the nodes ``at`` (k,), as (k, 2, 2, nf) (fewer large arrays: their first touch costs).
+    Left Schur complements SL_0 = A_0, SL_i = A_i - M_i B_{i-1} and the multipliers
+    M_i = B_{i-1}^T SL_{i-1}^-1 (M_0 unused) [2, section 4.5.1]; SL is kept only at the nodes
+    ``at`` (k,), as (k, 2, 2, nf), and its inverses not at all (fewer large arrays: their
+    first touch costs). Above a unit load at node k the columns of the inverse obey
+    G_{i,k} = -SL_i^-1 B_i G_{i+1,k} = -M_{i+1}^T G_{i+1,k} for i < k (SL symmetric).
     """
     n = A.shape[0]
-    Ginv = np.empty_like(A)
     M = np.empty_like(A)
     slot = np.full(n, -1)
     slot[at] = np.arange(at.size)
     SLk = np.empty((at.size,) + A.shape[1:], dtype=A.dtype)
-    sl = np.empty_like(A[0])
-    _inv2(A[0], out=Ginv[0])
-    if slot[0] >= 0:
-        SLk[slot[0]] = A[0]
+    sl = A[0].copy()
+    inv = np.empty_like(A[0])
     for i in range(1, n):  # nodes, not frequencies
-        _mul(_tr(B[i - 1]), Ginv[i - 1], out=M[i])
+        if slot[i - 1] >= 0:
+            SLk[slot[i - 1]] = sl
+        _mul(_tr(B[i - 1]), _inv2(sl, out=inv), out=M[i])
         np.subtract(A[i], _mul(M[i], B[i - 1], out=sl), out=sl)
-        _inv2(sl, out=Ginv[i])
-        if slot[i] >= 0:
-            SLk[slot[i]] = sl
-    return Ginv, M, SLk
+    if slot[n - 1] >= 0:
+        SLk[slot[n - 1]] = sl
+    return M, SLk
 
 
 def _right_sweep(A: np.ndarray, B: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -361,8 +360,11 @@ def _right_sweep(A: np.ndarray, B: np.ndarray, at: np.ndarray) -> tuple[np.ndarr
 
 
 def _load_receptance(A: np.ndarray, SL: np.ndarray, SR: np.ndarray, Phi: np.ndarray,
-                     load_node: np.ndarray) -> np.ndarray:
+                     load_node: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Deflection at the load nodes per unit force (on w) at each, (p, p, nf); symmetric.
+
+    Also returns the diagonal blocks G_kk of the inverse at the load nodes, (p, 2, 2, nf) in
+    the order of ``load_node`` (what :func:`_solve_sum` starts from).
 
     ``SL``, ``SR`` (p, 2, 2, nf): the left and right Schur complements at the load nodes, in
     the order of ``load_node`` (:func:`_left_sweep`, :func:`_right_sweep` with
@@ -376,6 +378,7 @@ def _load_receptance(A: np.ndarray, SL: np.ndarray, SR: np.ndarray, Phi: np.ndar
     nodes = load_node[order]
     p, nf = nodes.size, A.shape[-1]
     Ws = np.empty((p, p, nf), dtype=complex)
+    Gd = np.empty((p, 2, 2, nf), dtype=complex)
     X: np.ndarray | None = None  # (2, k, nf): force columns of the loads met, at node i
     i = -1
     for k, j in enumerate(nodes):  # loads, not frequencies
@@ -384,13 +387,13 @@ def _load_receptance(A: np.ndarray, SL: np.ndarray, SR: np.ndarray, Phi: np.ndar
                 X = _mul(Phi[m], X)
             Ws[k, :k] = X[0]
             Ws[:k, k] = X[0]
-        G = _inv2(SL[order[k]] + SR[order[k]] - A[j])
+        G = _inv2(SL[order[k]] + SR[order[k]] - A[j], out=Gd[order[k]])
         Ws[k, k] = G[0, 0]
         X = G[:, :1] if X is None else np.concatenate([X, G[:, :1]], axis=1)
         i = int(j)
     W = np.empty_like(Ws)
     W[order[:, None], order[None, :]] = Ws
-    return W
+    return W, Gd
 
 
 #: frequencies x loads of one block-Thomas pass (keeps its (2, p, nf) arrays in cache) [-]
@@ -471,29 +474,34 @@ def _thomas_block(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.nda
     return out
 
 
-def _solve_one(Ginv: np.ndarray, M: np.ndarray, B: np.ndarray, load_node: np.ndarray,
+def _solve_sum(M: np.ndarray, Phi: np.ndarray, Gd: np.ndarray, load_node: np.ndarray,
                h: np.ndarray) -> np.ndarray:
-    """Block-Thomas solution u (n, 2, nf) for the forces ``h`` (p, nf) on w at ``load_node``.
+    """Chain solution u (n, 2, nf) for the forces ``h`` (p, nf) on w at ``load_node``.
 
-    One right-hand side on the factors of :func:`_left_sweep` (the loads' sum, not a column
-    per load).
+    u_i = sum_k G_{i,k} h_k from the diagonal blocks ``Gd`` (p, 2, 2, nf) of the inverse at the
+    load nodes (:func:`_load_receptance`): below the loads d_i = Phi_i d_{i-1} (+ G_ii h_i at a
+    load), above them e_i = -M_{i+1}^T (e_{i+1} + G_{i+1,i+1} h_{i+1}) (the ratios of
+    :func:`_right_sweep` and :func:`_left_sweep`), u = d + e: one right-hand side, the loads'
+    sum, and two products per node. Load nodes are distinct.
     """
-    n, _, _, nf = Ginv.shape
-    f = np.zeros((n, nf), dtype=complex)
-    f[load_node] = h
-    first = int(load_node.min())
-    y = np.zeros((n, 2, nf), dtype=complex)
-    y[first, 0] = f[first]
-    for i in range(first + 1, n):  # nodes, not frequencies
-        y[i] = -(M[i][:, 0] * y[i - 1, 0] + M[i][:, 1] * y[i - 1, 1])
-        y[i, 0] += f[i]
-    u = np.empty_like(y)
-    G = Ginv[-1]
-    u[-1] = G[:, 0] * y[-1, 0] + G[:, 1] * y[-1, 1]
-    for i in range(n - 2, -1, -1):
-        r = y[i] - (B[i][:, 0] * u[i + 1, 0] + B[i][:, 1] * u[i + 1, 1])
-        G = Ginv[i]
-        u[i] = G[:, 0] * r[0] + G[:, 1] * r[1]
+    n, _, _, nf = Phi.shape
+    g = np.zeros((n, 2, nf), dtype=complex)  # G_kk h_k (force on w) at the load nodes
+    g[load_node] = Gd[:, :, 0] * h[:, None]
+    lo, hi = int(load_node.min()), int(load_node.max())
+    u = np.zeros((n, 2, nf), dtype=complex)
+    d = g[lo].copy()
+    u[lo] = d
+    for i in range(lo + 1, n):  # nodes, not frequencies
+        P = Phi[i]
+        d = P[:, 0] * d[0] + P[:, 1] * d[1]
+        d += g[i]
+        u[i] = d
+    e = np.zeros((2, nf), dtype=complex)
+    for i in range(hi - 1, -1, -1):  # nodes, not frequencies
+        e += g[i + 1]
+        Mt = M[i + 1]
+        e = -(Mt[0, :] * e[0] + Mt[1, :] * e[1])  # -M^T e: column j of M^T is row j of M
+        u[i] += e
     return u
 
 
@@ -616,9 +624,9 @@ class _Factor:
     """One frequency block of :class:`ChainOperator`: the chain's factors and read-out data."""
 
     fslice: slice
-    Ginv: np.ndarray
     M: np.ndarray
-    B: np.ndarray
+    Phi: np.ndarray
+    Gd: np.ndarray
     Kt: np.ndarray
     pos: np.ndarray
     K_support: np.ndarray
@@ -659,7 +667,7 @@ class ChainOperator:
         wn = self.chain.wheel_node
         out = [np.empty(h.shape, dtype=complex) for _ in range(3)]
         for b in self.blocks:  # memory blocks of frequencies
-            u = _solve_one(b.Ginv, b.M, b.B, b.pos[wn], h[b.fslice].T)
+            u = _solve_sum(b.M, b.Phi, b.Gd, b.pos[wn], h[b.fslice].T)
             seat = self.seat_interp @ (b.K_support * u[b.pos[self.read], 0])
             moment = _wheel_moment(b.Kt, self.chain, u[b.pos[wn]], u[b.pos[wn + 1]])
             for o, v in zip(out, (u[b.pos[wn], 0], seat, moment)):
@@ -694,8 +702,9 @@ def rail_discrete_operator(rail: Rail, L: float, x: np.ndarray, omega: np.ndarra
         ks = K_support[i0:i0 + block]
         Kt = np.moveaxis(_bay.stiffness_entries(beam, om, chain.lengths), 2, 0)  # (nl,4,4,nf)
         A, B = _assemble(Kt, chain, ks, keep)
-        Ginv, M, SL = _left_sweep(A, B, pos[wn])
+        M, SL = _left_sweep(A, B, pos[wn])
         SR, Phi = _right_sweep(A, B, pos[wn])
-        Ws.append(np.moveaxis(_load_receptance(A, SL, SR, Phi, pos[wn]), -1, 0))
-        blocks.append(_Factor(slice(i0, i0 + om.size), Ginv, M, B, Kt, pos, ks))
+        W, Gd = _load_receptance(A, SL, SR, Phi, pos[wn])
+        Ws.append(np.moveaxis(W, -1, 0))
+        blocks.append(_Factor(slice(i0, i0 + om.size), M, Phi, Gd, Kt, pos, ks))
     return ChainOperator(np.concatenate(Ws), chain, interp[:, near], read, tuple(blocks))

@@ -97,11 +97,11 @@ def test_load_receptance_and_one_solve_equal_a_dense_solve(loads: list[int]) -> 
     n, nf = 9, 4
     A, B, Ks = _chain_system(n, nf)
     ln = np.array(loads)
-    Ginv, M, SL = dt._left_sweep(A, B, ln)
+    M, SL = dt._left_sweep(A, B, ln)
     SR, Phi = dt._right_sweep(A, B, ln)
-    W = dt._load_receptance(A, SL, SR, Phi, ln)
+    W, Gd = dt._load_receptance(A, SL, SR, Phi, ln)
     h = np.random.default_rng(8).standard_normal((ln.size, nf)) * (1 + 0.5j)
-    u = dt._solve_one(Ginv, M, B, ln, h)
+    u = dt._solve_sum(M, Phi, Gd, ln, h)
     for f in range(nf):
         R = np.zeros((2 * n, ln.size))
         R[2 * ln, np.arange(ln.size)] = 1.0
