@@ -120,11 +120,13 @@ def bay_chain(L: float, x: np.ndarray, xs: np.ndarray, max_bay: float = np.inf) 
     return BayChain(nodes, kind.ravel(), lengths, node_of(x), node_of(xs))
 
 
-def _mul(X: np.ndarray, Y: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+def _mul(X: np.ndarray, Y: np.ndarray, out: np.ndarray | None = None,
+         tmp: np.ndarray | None = None) -> np.ndarray:
     """Product of stacks of 2 x 2 (or 2 x q) blocks stored frequency-last: (2, 2, nf) @ (2, q, nf).
 
     Elementwise over the contiguous frequency axis, entry by entry (q <= 2) or row by row,
-    into one output array (``out``, not overlapping ``X`` or ``Y``, if given): several times
+    into one output array (``out``, not overlapping ``X`` or ``Y``, if given; ``tmp``: a
+    scratch array of the shape of ``Y[0]`` for q > 2): several times
     faster than ``np.matmul`` on (nf, 2, 2) stacks and than broadcast temporaries; the same
     arithmetic, x_i0 y_0j + x_i1 y_1j.
     """
@@ -136,7 +138,8 @@ def _mul(X: np.ndarray, Y: np.ndarray, out: np.ndarray | None = None) -> np.ndar
             for j in range(q):
                 np.add(X[i, 0] * Y[0, j], X[i, 1] * Y[1, j], out=out[i, j])
         return out
-    tmp = np.empty(Y.shape[1:], dtype=out.dtype)
+    if tmp is None:
+        tmp = np.empty(Y.shape[1:], dtype=out.dtype)
     for i in range(2):
         np.multiply(X[i, 0, None], Y[0], out=out[i])
         np.multiply(X[i, 1, None], Y[1], out=tmp)
@@ -379,17 +382,21 @@ def _load_receptance(A: np.ndarray, SL: np.ndarray, SR: np.ndarray, Phi: np.ndar
     p, nf = nodes.size, A.shape[-1]
     Ws = np.empty((p, p, nf), dtype=complex)
     Gd = np.empty((p, 2, 2, nf), dtype=complex)
-    X: np.ndarray | None = None  # (2, k, nf): force columns of the loads met, at node i
+    # force columns of the loads met, at node i: X[:, :k] (2, k, nf), carried from one buffer
+    # to the other (no array allocated per node)
+    X, Xn = np.empty((2, p, nf), dtype=complex), np.empty((2, p, nf), dtype=complex)
+    tmp = np.empty((p, nf), dtype=complex)
     i = -1
     for k, j in enumerate(nodes):  # loads, not frequencies
-        if X is not None:
+        if k:
             for m in range(i + 1, j + 1):  # nodes between the previous load and this one
-                X = _mul(Phi[m], X)
-            Ws[k, :k] = X[0]
-            Ws[:k, k] = X[0]
+                _mul(Phi[m], X[:, :k], out=Xn[:, :k], tmp=tmp[:k])
+                X, Xn = Xn, X
+            Ws[k, :k] = X[0, :k]
+            Ws[:k, k] = X[0, :k]
         G = _inv2(SL[order[k]] + SR[order[k]] - A[j], out=Gd[order[k]])
         Ws[k, k] = G[0, 0]
-        X = G[:, :1] if X is None else np.concatenate([X, G[:, :1]], axis=1)
+        X[:, k] = G[:, 0]
         i = int(j)
     W = np.empty_like(Ws)
     W[order[:, None], order[None, :]] = Ws
@@ -447,6 +454,7 @@ def _thomas_block(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.nda
     sl = np.empty_like(A[0])
     _inv2(A[0], out=Ginv[0])
     u = np.zeros((n, 2, p, nf), dtype=complex)  # y of the forward pass, then u in place
+    tmp = np.empty((p, nf), dtype=complex)  # scratch of the row products (p > 2)
     ks = np.searchsorted(met, np.arange(n) - 1, side="right")  # columns not zero any more
     if load_of[0] >= 0:
         u[0, 0, load_of[0]] = 1.0
@@ -458,15 +466,15 @@ def _thomas_block(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.nda
         if k:
             cols = slice(p - k, p) if desc else slice(0, k)
             yi = u[i, :, cols]
-            np.negative(_mul(Mi, u[i - 1, :, cols], out=yi), out=yi)
+            np.negative(_mul(Mi, u[i - 1, :, cols], out=yi, tmp=tmp[:k]), out=yi)
         if load_of[i] >= 0:
             u[i, 0, load_of[i]] += 1.0
     r = np.empty_like(u[0])
-    _mul(Ginv[-1], u[-1], out=r)
+    _mul(Ginv[-1], u[-1], out=r, tmp=tmp)
     u[-1] = r
     for i in range(n - 2, -1, -1):  # nodes, not frequencies
-        np.subtract(u[i], _mul(B[i], u[i + 1], out=r), out=r)
-        _mul(Ginv[i], r, out=u[i])
+        np.subtract(u[i], _mul(B[i], u[i + 1], out=r, tmp=tmp), out=r)
+        _mul(Ginv[i], r, out=u[i], tmp=tmp)
     if order is None:
         return u
     out = np.empty_like(u)
