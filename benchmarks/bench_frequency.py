@@ -15,6 +15,13 @@ Measured (best of 5, load 0.8-1.0, before / after the second speed pass of issue
 the same session): E 699 continuous 0.039 / 0.030 s, exact 0.064 / 0.054 s, Ritz 0.50 / 0.49 s;
 one-axle 0.006 / 0.006, 0.011 / 0.010, 0.11 / 0.11 s; two-axle 0.019 / 0.018, 0.031 / 0.028,
 0.42 / 0.41 s; ten-wheel train continuous 0.28 / 0.21 s, exact 0.47 / 0.28 s, Ritz 8.4 / 8.2 s.
+Third pass (symmetric bay joins, the companion exponential by Horner's rule in X^2, the
+block-Thomas pass fused with the elimination and fewer large fresh arrays, the chain operator
+solved from the diagonal blocks at the wheels, the sleeper mode convergence cached per track),
+best of 5, old / new alternated twice in one session, load 0.9-1.0: E 699 exact 0.053, 0.082 /
+0.043, 0.046 s; ten-wheel train exact 0.267, 0.287 / 0.251, 0.264 s (continuous and Ritz
+unchanged within the noise); the page faults on fresh arrays, a measurable part of these
+solves on this VM, roughly halved (5400-8200 -> 1300-3100 per E 699 solve, with the heap state).
 
 Run: ``python benchmarks/bench_frequency.py [--repeat 5] [--scenario NAME ...]``
 """
