@@ -120,11 +120,13 @@ def bay_chain(L: float, x: np.ndarray, xs: np.ndarray, max_bay: float = np.inf) 
     return BayChain(nodes, kind.ravel(), lengths, node_of(x), node_of(xs))
 
 
-def _mul(X: np.ndarray, Y: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+def _mul(X: np.ndarray, Y: np.ndarray, out: np.ndarray | None = None,
+         tmp: np.ndarray | None = None) -> np.ndarray:
     """Product of stacks of 2 x 2 (or 2 x q) blocks stored frequency-last: (2, 2, nf) @ (2, q, nf).
 
     Elementwise over the contiguous frequency axis, entry by entry (q <= 2) or row by row,
-    into one output array (``out``, not overlapping ``X`` or ``Y``, if given): several times
+    into one output array (``out``, not overlapping ``X`` or ``Y``, if given; ``tmp``: a
+    scratch array of the shape of ``Y[0]`` for q > 2): several times
     faster than ``np.matmul`` on (nf, 2, 2) stacks and than broadcast temporaries; the same
     arithmetic, x_i0 y_0j + x_i1 y_1j.
     """
@@ -136,7 +138,8 @@ def _mul(X: np.ndarray, Y: np.ndarray, out: np.ndarray | None = None) -> np.ndar
             for j in range(q):
                 np.add(X[i, 0] * Y[0, j], X[i, 1] * Y[1, j], out=out[i, j])
         return out
-    tmp = np.empty(Y.shape[1:], dtype=out.dtype)
+    if tmp is None:
+        tmp = np.empty(Y.shape[1:], dtype=out.dtype)
     for i in range(2):
         np.multiply(X[i, 0, None], Y[0], out=out[i])
         np.multiply(X[i, 1, None], Y[1], out=tmp)
@@ -179,16 +182,55 @@ def _join(t1: _TwoPort, t2: _TwoPort, D: np.ndarray | None) -> _TwoPort:
 
     Exact Schur complement of the middle node: S = K22' + K11'' + D,
     K11 = K11' - K12' S^-1 K21', K12 = -K12' S^-1 K12'', K22 = K22'' - K21'' S^-1 K12''.
+    K11, K22 and S are symmetric (reciprocity): three entries of each are computed and the
+    fourth copied; N = -S^-1 carries the signs, so every update is a sum of products.
     """
-    S = t1.K22 + t2.K11
+    P, Q = t1.K12, t2.K12
+    s00 = t1.K22[0, 0] + t2.K11[0, 0]
     if D is not None:
-        S = S.astype(complex, copy=True)
-        S[0, 0] += D
-    Sinv = _inv2(S)
-    X = _mul(t1.K12, Sinv)
-    Y = _mul(Sinv, t2.K12)
-    return _TwoPort(t1.K11 - _mul(X, _tr(t1.K12)), -_mul(X, t2.K12),
-                    t2.K22 - _mul(_tr(t2.K12), Y))
+        s00 = s00 + D
+    s01 = t1.K22[0, 1] + t2.K11[0, 1]
+    s11 = t1.K22[1, 1] + t2.K11[1, 1]
+    det = s00 * s11
+    det -= s01 * s01
+    dt = det.dtype
+    n01 = np.divide(s01, det)
+    r = np.divide(-1.0, det, out=det)
+    n00 = np.multiply(s11, r, out=s11 if s11.dtype == dt else None)
+    n11 = np.multiply(s00, r, out=s00 if s00.dtype == dt else None)
+    tmp = np.empty(det.shape, dtype=np.result_type(dt, P, Q))
+
+    def dot(out: np.ndarray, a0: np.ndarray, b0: np.ndarray, a1: np.ndarray, b1: np.ndarray,
+            c: np.ndarray | None = None) -> None:  # out = a0 b0 + a1 b1 (+ c)
+        np.multiply(a0, b0, out=out)
+        np.multiply(a1, b1, out=tmp)
+        out += tmp
+        if c is not None:
+            out += c
+
+    X = np.empty((2, 2) + det.shape, dtype=tmp.dtype)  # -K12' S^-1
+    for i in range(2):
+        dot(X[i, 0], P[i, 0], n00, P[i, 1], n01)
+        dot(X[i, 1], P[i, 0], n01, P[i, 1], n11)
+    K11 = np.empty_like(X)
+    dot(K11[0, 0], X[0, 0], P[0, 0], X[0, 1], P[0, 1], t1.K11[0, 0])
+    dot(K11[0, 1], X[0, 0], P[1, 0], X[0, 1], P[1, 1], t1.K11[0, 1])
+    dot(K11[1, 1], X[1, 0], P[1, 0], X[1, 1], P[1, 1], t1.K11[1, 1])
+    K11[1, 0] = K11[0, 1]
+    K12 = np.empty_like(X)
+    for i in range(2):
+        for j in range(2):
+            dot(K12[i, j], X[i, 0], Q[0, j], X[i, 1], Q[1, j])
+    Y = X  # reused: -S^-1 K12''
+    for j in range(2):
+        dot(Y[0, j], n00, Q[0, j], n01, Q[1, j])
+        dot(Y[1, j], n01, Q[0, j], n11, Q[1, j])
+    K22 = np.empty_like(X)
+    dot(K22[0, 0], Q[0, 0], Y[0, 0], Q[1, 0], Y[1, 0], t2.K22[0, 0])
+    dot(K22[0, 1], Q[0, 0], Y[0, 1], Q[1, 0], Y[1, 1], t2.K22[0, 1])
+    dot(K22[1, 1], Q[0, 1], Y[0, 1], Q[1, 1], Y[1, 1], t2.K22[1, 1])
+    K22[1, 0] = K22[0, 1]
+    return _TwoPort(K11, K12, K22)
 
 
 def _power(squares: list[_TwoPort], r: int, D: np.ndarray | None) -> _TwoPort:
@@ -269,49 +311,68 @@ def _assemble(Kt: np.ndarray, chain: BayChain, K_support: np.ndarray,
     return A, B
 
 
-def _left_sweep(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Forward block elimination of the chain: (Ginv, M, SL), each (n, 2, 2, nf).
+def _left_sweep(A: np.ndarray, B: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Forward block elimination of the chain: the multipliers M (n, 2, 2, nf) and SL at ``at``.
 
-    Left Schur complements SL_0 = A_0, SL_i = A_i - M_i B_{i-1}, their inverses Ginv_i and the
-    multipliers M_i = B_{i-1}^T Ginv_{i-1} (M_0 unused) [2, section 4.5.1].
+    Left Schur complements SL_0 = A_0, SL_i = A_i - M_i B_{i-1} and the multipliers
+    M_i = B_{i-1}^T SL_{i-1}^-1 (M_0 unused) [2, section 4.5.1]; SL is kept only at the nodes
+    ``at`` (k,), as (k, 2, 2, nf), and its inverses not at all (fewer large arrays: their
+    first touch costs). Above a unit load at node k the columns of the inverse obey
+    G_{i,k} = -SL_i^-1 B_i G_{i+1,k} = -M_{i+1}^T G_{i+1,k} for i < k (SL symmetric).
     """
     n = A.shape[0]
-    Ginv = np.empty_like(A)
     M = np.empty_like(A)
-    SL = np.empty_like(A)
-    SL[0] = A[0]
-    _inv2(A[0], out=Ginv[0])
+    slot = np.full(n, -1)
+    slot[at] = np.arange(at.size)
+    SLk = np.empty((at.size,) + A.shape[1:], dtype=A.dtype)
+    sl = A[0].copy()
+    inv = np.empty_like(A[0])
     for i in range(1, n):  # nodes, not frequencies
-        _mul(_tr(B[i - 1]), Ginv[i - 1], out=M[i])
-        np.subtract(A[i], _mul(M[i], B[i - 1], out=SL[i]), out=SL[i])
-        _inv2(SL[i], out=Ginv[i])
-    return Ginv, M, SL
+        if slot[i - 1] >= 0:
+            SLk[slot[i - 1]] = sl
+        _mul(_tr(B[i - 1]), _inv2(sl, out=inv), out=M[i])
+        np.subtract(A[i], _mul(M[i], B[i - 1], out=sl), out=sl)
+    if slot[n - 1] >= 0:
+        SLk[slot[n - 1]] = sl
+    return M, SLk
 
 
-def _right_sweep(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Backward block elimination: right Schur complements SR and the ratios Phi, (n, 2, 2, nf).
+def _right_sweep(A: np.ndarray, B: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Backward block elimination: right Schur complements SR at ``at`` and the ratios Phi.
 
     SR_{n-1} = A_{n-1}, SR_i = A_i - B_i SR_{i+1}^-1 B_i^T = A_i + B_i Phi_{i+1}, with
-    Phi_i = -SR_i^-1 B_{i-1}^T (i >= 1): below a unit load at node k, the columns of the
-    inverse obey G_{i,k} = Phi_i G_{i-1,k} for i > k.
+    Phi_i = -SR_i^-1 B_{i-1}^T (i >= 1), (n, 2, 2, nf): below a unit load at node k, the
+    columns of the inverse obey G_{i,k} = Phi_i G_{i-1,k} for i > k. SR is kept only at the
+    nodes ``at`` (k,), as (k, 2, 2, nf).
     """
     n = A.shape[0]
-    SR = np.empty_like(A)
+    slot = np.full(n, -1)
+    slot[at] = np.arange(at.size)
+    SRk = np.empty((at.size,) + A.shape[1:], dtype=A.dtype)
     Phi = np.empty_like(A)
-    SR[-1] = A[-1]
+    sr = A[-1].copy()
     inv = np.empty_like(A[0])
     for i in range(n - 1, 0, -1):  # nodes, not frequencies
-        np.negative(_mul(_inv2(SR[i], out=inv), _tr(B[i - 1]), out=Phi[i]), out=Phi[i])
-        np.add(A[i - 1], _mul(B[i - 1], Phi[i], out=SR[i - 1]), out=SR[i - 1])
-    return SR, Phi
+        if slot[i] >= 0:
+            SRk[slot[i]] = sr
+        np.negative(_mul(_inv2(sr, out=inv), _tr(B[i - 1]), out=Phi[i]), out=Phi[i])
+        np.add(A[i - 1], _mul(B[i - 1], Phi[i], out=sr), out=sr)
+    if slot[0] >= 0:
+        SRk[slot[0]] = sr
+    return SRk, Phi
 
 
 def _load_receptance(A: np.ndarray, SL: np.ndarray, SR: np.ndarray, Phi: np.ndarray,
-                     load_node: np.ndarray) -> np.ndarray:
+                     load_node: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Deflection at the load nodes per unit force (on w) at each, (p, p, nf); symmetric.
 
-    The diagonal blocks of the inverse are G_kk = (SL_k + SR_k - A_k)^-1; the force column
-    of G_kk is carried down the chain by the ratios ``Phi`` (:func:`_right_sweep`) to the later
+    Also returns the diagonal blocks G_kk of the inverse at the load nodes, (p, 2, 2, nf) in
+    the order of ``load_node`` (what :func:`_solve_sum` starts from).
+
+    ``SL``, ``SR`` (p, 2, 2, nf): the left and right Schur complements at the load nodes, in
+    the order of ``load_node`` (:func:`_left_sweep`, :func:`_right_sweep` with
+    ``at = load_node``). The diagonal blocks of the inverse are G_kk = (SL_k + SR_k - A_k)^-1;
+    the force column of G_kk is carried down the chain by the ratios ``Phi`` to the later
     load nodes, and the upper triangle is its transpose (reciprocity, K symmetric): one
     propagation per pair of loads instead of a back substitution of every load at every node.
     Load nodes are distinct.
@@ -320,25 +381,37 @@ def _load_receptance(A: np.ndarray, SL: np.ndarray, SR: np.ndarray, Phi: np.ndar
     nodes = load_node[order]
     p, nf = nodes.size, A.shape[-1]
     Ws = np.empty((p, p, nf), dtype=complex)
-    X: np.ndarray | None = None  # (2, k, nf): force columns of the loads met, at node i
+    Gd = np.empty((p, 2, 2, nf), dtype=complex)
+    # force columns of the loads met, at node i: X[:, :k] (2, k, nf), carried from one buffer
+    # to the other (no array allocated per node)
+    X, Xn = np.empty((2, p, nf), dtype=complex), np.empty((2, p, nf), dtype=complex)
+    tmp = np.empty((p, nf), dtype=complex)
     i = -1
     for k, j in enumerate(nodes):  # loads, not frequencies
-        if X is not None:
+        if k:
             for m in range(i + 1, j + 1):  # nodes between the previous load and this one
-                X = _mul(Phi[m], X)
-            Ws[k, :k] = X[0]
-            Ws[:k, k] = X[0]
-        G = _inv2(SL[j] + SR[j] - A[j])
+                _mul(Phi[m], X[:, :k], out=Xn[:, :k], tmp=tmp[:k])
+                X, Xn = Xn, X
+            Ws[k, :k] = X[0, :k]
+            Ws[:k, k] = X[0, :k]
+        G = _inv2(SL[order[k]] + SR[order[k]] - A[j], out=Gd[order[k]])
         Ws[k, k] = G[0, 0]
-        X = G[:, :1] if X is None else np.concatenate([X, G[:, :1]], axis=1)
+        X[:, k] = G[:, 0]
         i = int(j)
     W = np.empty_like(Ws)
     W[order[:, None], order[None, :]] = Ws
-    return W
+    return W, Gd
 
 
 #: frequencies x loads of one block-Thomas pass (keeps its (2, p, nf) arrays in cache) [-]
 _THOMAS_ENTRIES = 2**13
+#: fewest frequencies of one block-Thomas pass [-]
+_THOMAS_MIN_CHUNK = 512
+
+
+def _thomas_chunk(nf: int, p: int) -> int:
+    """Frequencies of one block-Thomas pass for ``p`` loads: about ``_THOMAS_ENTRIES / p``."""
+    return max(_THOMAS_MIN_CHUNK, _THOMAS_ENTRIES // max(p, 1))
 
 
 def _thomas(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.ndarray:
@@ -348,7 +421,7 @@ def _thomas(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.ndarray:
     numbers; ~25 % faster for a train's ten loads).
     """
     nf = A.shape[-1]
-    chunk = max(512, _THOMAS_ENTRIES // max(load_node.size, 1))
+    chunk = _thomas_chunk(nf, load_node.size)
     if nf <= chunk:
         return _thomas_block(A, B, load_node)
     u = np.empty(A.shape[:2] + (load_node.size, nf), dtype=complex)
@@ -359,7 +432,12 @@ def _thomas(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.ndarray:
 
 
 def _thomas_block(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.ndarray:
-    """:func:`_thomas` on one block of frequencies."""
+    """:func:`_thomas` on one block of frequencies.
+
+    The forward elimination of :func:`_left_sweep` and the forward substitution in one pass
+    (the multipliers are used at once, not stored), and the back substitution in place: two
+    large arrays (Ginv and the solution) instead of five, whose first touch is much of the cost.
+    """
     n, _, _, nf = A.shape
     p = load_node.size
     # the forward sweep carries only the columns of the loads already met: a prefix of the
@@ -371,23 +449,32 @@ def _thomas_block(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.nda
     met = np.sort(nodes)
     load_of = np.full(n, -1)
     load_of[nodes] = np.arange(p)
-    Ginv, M, _ = _left_sweep(A, B)
-    y = np.zeros((n, 2, p, nf), dtype=complex)
+    Ginv = np.empty_like(A)
+    Mi = np.empty_like(A[0])
+    sl = np.empty_like(A[0])
+    _inv2(A[0], out=Ginv[0])
+    u = np.zeros((n, 2, p, nf), dtype=complex)  # y of the forward pass, then u in place
+    tmp = np.empty((p, nf), dtype=complex)  # scratch of the row products (p > 2)
     ks = np.searchsorted(met, np.arange(n) - 1, side="right")  # columns not zero any more
+    if load_of[0] >= 0:
+        u[0, 0, load_of[0]] = 1.0
     for i in range(1, n):  # nodes, not frequencies
+        _mul(_tr(B[i - 1]), Ginv[i - 1], out=Mi)
+        np.subtract(A[i], _mul(Mi, B[i - 1], out=sl), out=sl)
+        _inv2(sl, out=Ginv[i])
         k = int(ks[i])
         if k:
             cols = slice(p - k, p) if desc else slice(0, k)
-            yi = y[i, :, cols]
-            np.negative(_mul(M[i], y[i - 1, :, cols], out=yi), out=yi)
+            yi = u[i, :, cols]
+            np.negative(_mul(Mi, u[i - 1, :, cols], out=yi, tmp=tmp[:k]), out=yi)
         if load_of[i] >= 0:
-            y[i, 0, load_of[i]] += 1.0
-    u = np.empty_like(y)
-    _mul(Ginv[-1], y[-1], out=u[-1])
-    r = np.empty_like(y[0])
-    for i in range(n - 2, -1, -1):
-        np.subtract(y[i], _mul(B[i], u[i + 1], out=r), out=r)
-        _mul(Ginv[i], r, out=u[i])
+            u[i, 0, load_of[i]] += 1.0
+    r = np.empty_like(u[0])
+    _mul(Ginv[-1], u[-1], out=r, tmp=tmp)
+    u[-1] = r
+    for i in range(n - 2, -1, -1):  # nodes, not frequencies
+        np.subtract(u[i], _mul(B[i], u[i + 1], out=r, tmp=tmp), out=r)
+        _mul(Ginv[i], r, out=u[i], tmp=tmp)
     if order is None:
         return u
     out = np.empty_like(u)
@@ -395,29 +482,34 @@ def _thomas_block(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.nda
     return out
 
 
-def _solve_one(Ginv: np.ndarray, M: np.ndarray, B: np.ndarray, load_node: np.ndarray,
+def _solve_sum(M: np.ndarray, Phi: np.ndarray, Gd: np.ndarray, load_node: np.ndarray,
                h: np.ndarray) -> np.ndarray:
-    """Block-Thomas solution u (n, 2, nf) for the forces ``h`` (p, nf) on w at ``load_node``.
+    """Chain solution u (n, 2, nf) for the forces ``h`` (p, nf) on w at ``load_node``.
 
-    One right-hand side on the factors of :func:`_left_sweep` (the loads' sum, not a column
-    per load).
+    u_i = sum_k G_{i,k} h_k from the diagonal blocks ``Gd`` (p, 2, 2, nf) of the inverse at the
+    load nodes (:func:`_load_receptance`): below the loads d_i = Phi_i d_{i-1} (+ G_ii h_i at a
+    load), above them e_i = -M_{i+1}^T (e_{i+1} + G_{i+1,i+1} h_{i+1}) (the ratios of
+    :func:`_right_sweep` and :func:`_left_sweep`), u = d + e: one right-hand side, the loads'
+    sum, and two products per node. Load nodes are distinct.
     """
-    n, _, _, nf = Ginv.shape
-    f = np.zeros((n, nf), dtype=complex)
-    f[load_node] = h
-    first = int(load_node.min())
-    y = np.zeros((n, 2, nf), dtype=complex)
-    y[first, 0] = f[first]
-    for i in range(first + 1, n):  # nodes, not frequencies
-        y[i] = -(M[i][:, 0] * y[i - 1, 0] + M[i][:, 1] * y[i - 1, 1])
-        y[i, 0] += f[i]
-    u = np.empty_like(y)
-    G = Ginv[-1]
-    u[-1] = G[:, 0] * y[-1, 0] + G[:, 1] * y[-1, 1]
-    for i in range(n - 2, -1, -1):
-        r = y[i] - (B[i][:, 0] * u[i + 1, 0] + B[i][:, 1] * u[i + 1, 1])
-        G = Ginv[i]
-        u[i] = G[:, 0] * r[0] + G[:, 1] * r[1]
+    n, _, _, nf = Phi.shape
+    g = np.zeros((n, 2, nf), dtype=complex)  # G_kk h_k (force on w) at the load nodes
+    g[load_node] = Gd[:, :, 0] * h[:, None]
+    lo, hi = int(load_node.min()), int(load_node.max())
+    u = np.zeros((n, 2, nf), dtype=complex)
+    d = g[lo].copy()
+    u[lo] = d
+    for i in range(lo + 1, n):  # nodes, not frequencies
+        P = Phi[i]
+        d = P[:, 0] * d[0] + P[:, 1] * d[1]
+        d += g[i]
+        u[i] = d
+    e = np.zeros((2, nf), dtype=complex)
+    for i in range(hi - 1, -1, -1):  # nodes, not frequencies
+        e += g[i + 1]
+        Mt = M[i + 1]
+        e = -(Mt[0, :] * e[0] + Mt[1, :] * e[1])  # -M^T e: column j of M^T is row j of M
+        u[i] += e
     return u
 
 
@@ -438,10 +530,17 @@ def _solve_chain(Kt: np.ndarray, chain: BayChain, K_support: np.ndarray,
         keep = np.unique(np.concatenate([[0, n - 1], read, wn, wn + 1]))
     A, B = _assemble(Kt, chain, K_support, keep)
     pos = np.searchsorted(keep, np.arange(n))       # kept index of each kept node
-    u = _thomas(A, B, pos[wn])
-    moment = _wheel_moment(Kt, chain, u[pos[wn]], u[pos[wn + 1]])
     nodes = keep if read is None else np.asarray(read)
-    return u[pos[nodes], 0], moment
+    nf, p = A.shape[-1], wn.size
+    w = np.empty((nodes.size, p, nf), dtype=complex)
+    moment = np.empty((p, p, nf), dtype=complex)
+    chunk = _thomas_chunk(nf, p)
+    for f0 in range(0, nf, chunk):  # frequency chunks: the solution of each read at once
+        fs = slice(f0, f0 + chunk)
+        u = _thomas_block(A[..., fs], B[..., fs], pos[wn])
+        moment[..., fs] = _wheel_moment(Kt[..., fs], chain, u[pos[wn]], u[pos[wn + 1]])
+        w[..., fs] = u[pos[nodes], 0]
+    return w, moment
 
 
 def _wheel_moment(Kt: np.ndarray, chain: BayChain, uw: np.ndarray, ur: np.ndarray) -> np.ndarray:
@@ -533,9 +632,9 @@ class _Factor:
     """One frequency block of :class:`ChainOperator`: the chain's factors and read-out data."""
 
     fslice: slice
-    Ginv: np.ndarray
     M: np.ndarray
-    B: np.ndarray
+    Phi: np.ndarray
+    Gd: np.ndarray
     Kt: np.ndarray
     pos: np.ndarray
     K_support: np.ndarray
@@ -576,7 +675,7 @@ class ChainOperator:
         wn = self.chain.wheel_node
         out = [np.empty(h.shape, dtype=complex) for _ in range(3)]
         for b in self.blocks:  # memory blocks of frequencies
-            u = _solve_one(b.Ginv, b.M, b.B, b.pos[wn], h[b.fslice].T)
+            u = _solve_sum(b.M, b.Phi, b.Gd, b.pos[wn], h[b.fslice].T)
             seat = self.seat_interp @ (b.K_support * u[b.pos[self.read], 0])
             moment = _wheel_moment(b.Kt, self.chain, u[b.pos[wn]], u[b.pos[wn + 1]])
             for o, v in zip(out, (u[b.pos[wn], 0], seat, moment)):
@@ -611,8 +710,9 @@ def rail_discrete_operator(rail: Rail, L: float, x: np.ndarray, omega: np.ndarra
         ks = K_support[i0:i0 + block]
         Kt = np.moveaxis(_bay.stiffness_entries(beam, om, chain.lengths), 2, 0)  # (nl,4,4,nf)
         A, B = _assemble(Kt, chain, ks, keep)
-        Ginv, M, SL = _left_sweep(A, B)
-        SR, Phi = _right_sweep(A, B)
-        Ws.append(np.moveaxis(_load_receptance(A, SL, SR, Phi, pos[wn]), -1, 0))
-        blocks.append(_Factor(slice(i0, i0 + om.size), Ginv, M, B, Kt, pos, ks))
+        M, SL = _left_sweep(A, B, pos[wn])
+        SR, Phi = _right_sweep(A, B, pos[wn])
+        W, Gd = _load_receptance(A, SL, SR, Phi, pos[wn])
+        Ws.append(np.moveaxis(W, -1, 0))
+        blocks.append(_Factor(slice(i0, i0 + om.size), M, Phi, Gd, Kt, pos, ks))
     return ChainOperator(np.concatenate(Ws), chain, interp[:, near], read, tuple(blocks))
