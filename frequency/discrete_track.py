@@ -414,25 +414,11 @@ def _thomas_chunk(nf: int, p: int) -> int:
     return max(_THOMAS_MIN_CHUNK, _THOMAS_ENTRIES // max(p, 1))
 
 
-def _thomas(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.ndarray:
+def _thomas_block(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.ndarray:
     """Block-Thomas solution u (n, 2, p, nf) for unit forces (on w) at the nodes ``load_node``.
 
-    In frequency chunks of about ``_THOMAS_ENTRIES / p`` (elementwise over frequency: the same
+    Called per frequency chunk of :func:`_thomas_chunk` (elementwise over frequency: the same
     numbers; ~25 % faster for a train's ten loads).
-    """
-    nf = A.shape[-1]
-    chunk = _thomas_chunk(nf, load_node.size)
-    if nf <= chunk:
-        return _thomas_block(A, B, load_node)
-    u = np.empty(A.shape[:2] + (load_node.size, nf), dtype=complex)
-    for f0 in range(0, nf, chunk):  # frequency chunks
-        u[..., f0:f0 + chunk] = _thomas_block(A[..., f0:f0 + chunk], B[..., f0:f0 + chunk],
-                                              load_node)
-    return u
-
-
-def _thomas_block(A: np.ndarray, B: np.ndarray, load_node: np.ndarray) -> np.ndarray:
-    """:func:`_thomas` on one block of frequencies.
 
     The forward elimination of :func:`_left_sweep` and the forward substitution in one pass
     (the multipliers are used at once, not stored), and the back substitution in place: two

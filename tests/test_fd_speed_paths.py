@@ -30,7 +30,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from frequency import bay, load_scenario, vehicle
+from frequency import bay, load_scenario, solve, vehicle
 from frequency import discrete_track as dt
 from frequency import moving_periodic as mp
 from frequency import sleeper as fsl
@@ -48,7 +48,7 @@ def test_thomas_equals_a_dense_solve(loads: list[int]) -> None:
     A = A + np.swapaxes(A, 1, 2) + 8.0 * np.eye(2)[None, :, :, None]
     B = rng.standard_normal((n - 1, 2, 2, nf)) + 0j
     ln = np.array(loads)
-    u = dt._thomas(A, B, ln)
+    u = dt._thomas_block(A, B, ln)
     for f in range(nf):
         K = np.zeros((2 * n, 2 * n), dtype=complex)
         for i in range(n):
@@ -63,15 +63,17 @@ def test_thomas_equals_a_dense_solve(loads: list[int]) -> None:
 
 
 def test_thomas_in_frequency_chunks_equals_one_block(monkeypatch: pytest.MonkeyPatch) -> None:
-    rng = np.random.default_rng(4)
-    n, nf = 7, 1300
-    A = rng.standard_normal((n, 2, 2, nf)) + 1j * rng.standard_normal((n, 2, 2, nf))
-    A = A + np.swapaxes(A, 1, 2) + 8.0 * np.eye(2)[None, :, :, None]
-    B = rng.standard_normal((n - 1, 2, 2, nf)) + 0j
-    ln = np.array([5, 3, 1])
-    one = dt._thomas_block(A, B, ln)
-    monkeypatch.setattr(dt, "_THOMAS_ENTRIES", 1)  # chunks of 512 frequencies
-    assert np.array_equal(dt._thomas(A, B, ln), one)
+    """The chain solve in chunks of 512 frequencies gives the one-block numbers bitwise."""
+    sc = load_scenario("skoda_e699_r65_sb8", ['track.support="discrete"',
+                                              'track.discrete.method="exact"',
+                                              "frequency.count=1300"])
+    one = solve(sc)
+    monkeypatch.setattr(dt, "_THOMAS_ENTRIES", 1)  # chunks of _THOMAS_MIN_CHUNK = 512
+    assert dt._thomas_chunk(1300, 4) == 512
+    chunked = solve(sc)
+    assert np.array_equal(chunked.receptance_rail, one.receptance_rail)
+    for n in ("Q", "M1", "v1"):
+        assert np.array_equal(chunked.quantities[n].frf, one.quantities[n].frf)
 
 
 def _chain_system(n: int, nf: int) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
