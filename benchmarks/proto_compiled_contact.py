@@ -56,6 +56,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_td import case  # noqa: E402
 
 import railmbs.model as rmodel  # noqa: E402
+from railmbs.contact import hertz_series_root  # noqa: E402
 from railmbs.plan import make_plan  # noqa: E402
 from railmbs.simulate import _outputs, run_passage  # noqa: E402
 
@@ -190,11 +191,7 @@ class CompiledContact:
             k = kl / (1.0 + kl * cl)
         elif dl > 0.0:
             kH = mc._kH[j]
-            a = cl * kH
-            s = dl ** 0.5
-            s = s * (1.0 - 0.5 * a * s)
-            s -= (s * s + a * s * s * s - dl) / (2.0 * s + 3.0 * a * s * s)
-            s -= (s * s + a * s * s * s - dl) / (2.0 * s + 3.0 * a * s * s)
+            s = hertz_series_root(dl, cl, kH)
             F = kH * s * s * s
             k = 1.5 * kH * s
             k = k / (1.0 + k * cl)
@@ -223,11 +220,7 @@ class CompiledContact:
                 ks.append(kl / (1.0 + kl * c))
             elif d > 0.0:
                 kH = mc._kH[j]
-                a = c * kH
-                s = d ** 0.5
-                s = s * (1.0 - 0.5 * a * s)
-                s -= (s * s + a * s * s * s - d) / (2.0 * s + 3.0 * a * s * s)
-                s -= (s * s + a * s * s * s - d) / (2.0 * s + 3.0 * a * s * s)
+                s = hertz_series_root(d, c, kH)
                 k = 1.5 * kH * s
                 Fs.append(kH * s * s * s)
                 ks.append(k / (1.0 + k * c))

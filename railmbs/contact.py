@@ -63,6 +63,27 @@ if TYPE_CHECKING:
 Coordinates = Sequence[float] | np.ndarray
 
 
+def hertz_series_root(dl: float, cl: float, kH: float) -> float:
+    """Square root s = sqrt(p) of the Hertz approach with a compliance in series (scalar).
+
+    For the compression ``dl > 0`` [m] without the local deflection, the local compliance ``cl``
+    [m/N] and the Hertz constant ``kH`` [N/m^1.5]: p = dl - cl F with F = kH p^1.5, i.e.
+    s^2 + a s^3 = dl with a = cl kH, from the first-order start s = sqrt(dl) (1 - a sqrt(dl) / 2)
+    by two Newton steps (the iteration of :meth:`MovingContact.series_law`, written for scalars
+    for the user functions: numpy on a few entries costs more than the whole evaluation).
+    Then F = kH s^3 and dF/dp = 1.5 kH s. Accuracy (``tests/test_contact_series_root.py``):
+    rounding for a sqrt(dl) <= 0.02 (the default mesh: cl <= 8.2e-13 m/N), p within 3e-8 at
+    a sqrt(dl) = 0.17 (cl = 1e-10 m/N, about the coarsest element the plan accepts); not for
+    a sqrt(dl) ~ 1 and above. Hertz (1882); Johnson, K. L. (1985), Contact Mechanics, section 4.2.
+    """
+    a = cl * kH
+    s = dl ** 0.5
+    s = s * (1.0 - 0.5 * a * s)
+    s -= (s * s + a * s * s * s - dl) / (2.0 * s + 3.0 * a * s * s)
+    s -= (s * s + a * s * s * s - dl) / (2.0 * s + 3.0 * a * s * s)
+    return s
+
+
 class ForceFunction(Protocol):
     """Exudyn's ``forceUserFunction`` of an ``ObjectGenericODE2``: generalised forces [N]."""
 
@@ -77,7 +98,7 @@ class JacobianFunction(Protocol):
                  fODE2: float, fODE2_t: float) -> Any: ...
 
 
-__all__ = ["MovingContact"]
+__all__ = ["MovingContact", "hertz_series_root"]
 
 
 class MovingContact:
@@ -317,11 +338,7 @@ class MovingContact:
             k = k / (1.0 + k * cl)
         elif dl > 0.0:
             kH = self._kH[j]
-            a = cl * kH
-            s = dl ** 0.5
-            s = s * (1.0 - 0.5 * a * s)
-            s -= (s * s + a * s * s * s - dl) / (2.0 * s + 3.0 * a * s * s)
-            s -= (s * s + a * s * s * s - dl) / (2.0 * s + 3.0 * a * s * s)
+            s = hertz_series_root(dl, cl, kH)
             F = kH * s * s * s
             k = 1.5 * kH * s
             k = k / (1.0 + k * cl)
@@ -386,11 +403,7 @@ class MovingContact:
                 if linear:
                     F = (Q0 + kl * (dl - p0)) / (1.0 + kl * cl)
                 elif dl > 0.0:
-                    a = cl * kH
-                    s = dl ** 0.5
-                    s = s * (1.0 - 0.5 * a * s)
-                    s -= (s * s + a * s * s * s - dl) / (2.0 * s + 3.0 * a * s * s)
-                    s -= (s * s + a * s * s * s - dl) / (2.0 * s + 3.0 * a * s * s)
+                    s = hertz_series_root(dl, cl, kH)
                     F = kH * s * s * s
                 else:
                     continue
