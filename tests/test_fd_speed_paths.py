@@ -40,42 +40,6 @@ def _rel(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
 
 
-@pytest.mark.parametrize("loads", [[2, 5, 7], [7, 5, 2], [5, 2, 7], [4]])
-def test_thomas_equals_a_dense_solve(loads: list[int]) -> None:
-    rng = np.random.default_rng(3)
-    n, nf = 9, 4
-    A = rng.standard_normal((n, 2, 2, nf)) + 1j * rng.standard_normal((n, 2, 2, nf))
-    A = A + np.swapaxes(A, 1, 2) + 8.0 * np.eye(2)[None, :, :, None]
-    B = rng.standard_normal((n - 1, 2, 2, nf)) + 0j
-    ln = np.array(loads)
-    u = dt._thomas_block(A, B, ln)
-    for f in range(nf):
-        K = np.zeros((2 * n, 2 * n), dtype=complex)
-        for i in range(n):
-            K[2 * i:2 * i + 2, 2 * i:2 * i + 2] = A[i, :, :, f]
-            if i < n - 1:
-                K[2 * i:2 * i + 2, 2 * i + 2:2 * i + 4] = B[i, :, :, f]
-                K[2 * i + 2:2 * i + 4, 2 * i:2 * i + 2] = B[i, :, :, f].T
-        R = np.zeros((2 * n, ln.size))
-        R[2 * ln, np.arange(ln.size)] = 1.0
-        ref = np.linalg.solve(K, R).reshape(n, 2, ln.size)
-        assert _rel(u[..., f], ref) < 1e-12
-
-
-def test_thomas_in_frequency_chunks_equals_one_block(monkeypatch: pytest.MonkeyPatch) -> None:
-    """The chain solve in chunks of 512 frequencies gives the one-block numbers bitwise."""
-    sc = load_scenario("skoda_e699_r65_sb8", ['track.support="discrete"',
-                                              'track.discrete.method="exact"',
-                                              "frequency.count=1300"])
-    one = solve(sc)
-    monkeypatch.setattr(dt, "_THOMAS_ENTRIES", 1)  # chunks of _THOMAS_MIN_CHUNK = 512
-    assert dt._thomas_chunk(1300, 4) == 512
-    chunked = solve(sc)
-    assert np.array_equal(chunked.receptance_rail, one.receptance_rail)
-    for n in ("Q", "M1", "v1"):
-        assert np.array_equal(chunked.quantities[n].frf, one.quantities[n].frf)
-
-
 def _chain_system(n: int, nf: int) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
     """A random symmetric block-tridiagonal chain (A, B) and its dense matrices per frequency."""
     rng = np.random.default_rng(5)
@@ -92,6 +56,33 @@ def _chain_system(n: int, nf: int) -> tuple[np.ndarray, np.ndarray, list[np.ndar
                 K[2 * i + 2:2 * i + 4, 2 * i:2 * i + 2] = B[i, :, :, f].T
         Ks.append(K)
     return A, B, Ks
+
+
+@pytest.mark.parametrize("loads", [[2, 5, 7], [7, 5, 2], [5, 2, 7], [4]])
+def test_thomas_equals_a_dense_solve(loads: list[int]) -> None:
+    n, nf = 9, 4
+    A, B, Ks = _chain_system(n, nf)
+    ln = np.array(loads)
+    u = dt._thomas_block(A, B, ln)
+    for f in range(nf):
+        R = np.zeros((2 * n, ln.size))
+        R[2 * ln, np.arange(ln.size)] = 1.0
+        ref = np.linalg.solve(Ks[f], R).reshape(n, 2, ln.size)
+        assert _rel(u[..., f], ref) < 1e-12
+
+
+def test_thomas_in_frequency_chunks_equals_one_block(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The chain solve in chunks of 512 frequencies gives the one-block numbers bitwise."""
+    sc = load_scenario("skoda_e699_r65_sb8", ['track.support="discrete"',
+                                              'track.discrete.method="exact"',
+                                              "frequency.count=1300"])
+    one = solve(sc)
+    monkeypatch.setattr(dt, "_THOMAS_ENTRIES", 1)  # chunks of _THOMAS_MIN_CHUNK = 512
+    assert dt._thomas_chunk(1300, 4) == 512
+    chunked = solve(sc)
+    assert np.array_equal(chunked.receptance_rail, one.receptance_rail)
+    for n in ("Q", "M1", "v1"):
+        assert np.array_equal(chunked.quantities[n].frf, one.quantities[n].frf)
 
 
 @pytest.mark.parametrize("loads", [[2, 5, 7], [7, 5, 2], [5, 0, 8, 2], [4]])
