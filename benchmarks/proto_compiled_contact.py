@@ -56,7 +56,6 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_td import case  # noqa: E402
 
 import railmbs.model as rmodel  # noqa: E402
-from railmbs.contact import hertz_series_root  # noqa: E402
 from railmbs.plan import make_plan  # noqa: E402
 from railmbs.simulate import _outputs, run_passage  # noqa: E402
 
@@ -185,18 +184,7 @@ class CompiledContact:
         b = self.obj_base(e) if o_r < 0 else o_r + 2 * e
         dl = (q[o_v + wz] - (N0 * q[b] + N1 * q[b + 1] + N2 * q[b + 2] + N3 * q[b + 3])
               + r[j])
-        if mc.linear:
-            kl = mc._kl[j]
-            F = (mc._Q0[j] + kl * (dl - mc._p0[j])) / (1.0 + kl * cl)
-            k = kl / (1.0 + kl * cl)
-        elif dl > 0.0:
-            kH = mc._kH[j]
-            s = hertz_series_root(dl, cl, kH)
-            F = kH * s * s * s
-            k = 1.5 * kH * s
-            k = k / (1.0 + k * cl)
-        else:
-            F = k = 0.0
+        F, k = mc.wheel_law(j, dl, cl)
         ob = self.obj_base(e)
         return ([wz] + [ob + i for i in range(4)], [1.0, -N0, -N1, -N2, -N3], F, k, dl)
 
@@ -214,19 +202,9 @@ class CompiledContact:
         mc = self.mc
         Fs, ks = [], []
         for j, (d, c) in enumerate(zip(dl, cl), start=j0):
-            if mc.linear:
-                kl = mc._kl[j]
-                Fs.append((mc._Q0[j] + kl * (d - mc._p0[j])) / (1.0 + kl * c))
-                ks.append(kl / (1.0 + kl * c))
-            elif d > 0.0:
-                kH = mc._kH[j]
-                s = hertz_series_root(d, c, kH)
-                k = 1.5 * kH * s
-                Fs.append(kH * s * s * s)
-                ks.append(k / (1.0 + k * c))
-            else:
-                Fs.append(0.0)
-                ks.append(0.0)
+            F, k = mc.wheel_law(j, d, c)
+            Fs.append(F)
+            ks.append(k)
         return Fs, ks
 
     def follow(self, t: float) -> bool:

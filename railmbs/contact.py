@@ -307,6 +307,24 @@ class MovingContact:
         a, b = rows[i], rows[i + 1]
         return [ai + (bi - ai) * f for ai, bi in zip(a, b)]
 
+    def wheel_law(self, j: int, dl: float, cl: float) -> tuple[float, float]:
+        """Force [N] and dF/d delta [N/m] of wheel ``j`` (scalars; :meth:`series_law`'s law).
+
+        ``dl`` [m] the compression without the local deflection, ``cl`` [m/N] the element's
+        local compliance under the wheel; linear (about the static point) or Hertz
+        (:func:`hertz_series_root`), zero when the wheel has lost contact.
+        """
+        if self.linear:
+            k = self._kl[j]
+            return ((self._Q0[j] + k * (dl - self._p0[j])) / (1.0 + k * cl),
+                    k / (1.0 + k * cl))
+        if dl > 0.0:
+            kH = self._kH[j]
+            s = hertz_series_root(dl, cl, kH)
+            k = 1.5 * kH * s
+            return kH * s * s * s, k / (1.0 + k * cl)
+        return 0.0, 0.0
+
     def _wheel(self, j: int, t: float, q: Coordinates, r: list[float], loc: dict[int, int]
                ) -> tuple[int, tuple[float, float, float, float], float, float]:
         """Local element base index, shape functions, force and dF/dp of wheel j."""
@@ -332,19 +350,7 @@ class MovingContact:
             ic = self.n_ctab - 1
         ct = self._ct
         cl = ct[ic] + (ct[ic + 1] - ct[ic]) * (uc - ic)
-        if self.linear:
-            k = self._kl[j]
-            F = (self._Q0[j] + k * (dl - self._p0[j])) / (1.0 + k * cl)
-            k = k / (1.0 + k * cl)
-        elif dl > 0.0:
-            kH = self._kH[j]
-            s = hertz_series_root(dl, cl, kH)
-            F = kH * s * s * s
-            k = 1.5 * kH * s
-            k = k / (1.0 + k * cl)
-        else:
-            F = 0.0
-            k = 0.0
+        F, k = self.wheel_law(j, dl, cl)
         return b, (N0, N1, N2, N3), F, k
 
     def force_function(self) -> ForceFunction:
