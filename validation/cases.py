@@ -393,6 +393,15 @@ def _compare_periodic(case: CaseRun, pred: per.PeriodicPrediction, names: list[s
     recs = per.low_pass(case.records, names, pred)
     fd = [pred.predict(r.wheel["r"], kind, names) for r in recs]
     guard = per.end_guard(pred)  # filtered on the whole records, compared short of their end
+    v = scenario.speed_ms
+    window_s = float(np.count_nonzero(recs[0].window) * recs[0].dt)
+    if window_s <= guard + d / v:
+        ev = scenario.simulation.evaluation_length
+        raise ValueError(
+            f"simulation.evaluation_length = {ev:g} m gives a {window_s:.3g} s window at "
+            f"{v:g} m/s: the discrete-support comparison needs more than its end guard "
+            f"{guard:.3g} s plus one bay {d / v:.3g} s, i.e. simulation.evaluation_length > "
+            f"{v * (guard + d / v):.3g} m")
     recs, fd = per.trim_end(recs, fd, guard)
     recs, bays = per.whole_bay_records(recs, d)
     bays["end_guard_s"] = guard
