@@ -271,6 +271,14 @@ class TransferTable:
 
     def __call__(self, w: np.ndarray) -> np.ndarray:
         """K_s, W2, Q2/Q1 at ``w`` [rad/s], shape w.shape + (3,)."""
+        return self.parts(w).view(np.complex128).reshape(np.shape(w) + (3,))
+
+    def parts(self, w: np.ndarray) -> np.ndarray:
+        """Real and imaginary parts of K_s, W2, Q2/Q1 at ``w`` [rad/s], shape w.shape + (6,).
+
+        The values of :meth:`__call__` as reals (for the real arithmetic of
+        :func:`_operators_centre`).
+        """
         w = np.asarray(w, dtype=float)
         i = np.clip(((w - self.w0) / self.step).astype(np.int64), 0, self._c.shape[1] - 1)
         t = (w - (self.w0 + i * self.step)).reshape(-1, 1)
@@ -279,10 +287,10 @@ class TransferTable:
         for k in (1, 2, 3):
             out *= t
             out += np.take(self._c[k], i, axis=0)
-        out = out.view(np.complex128).reshape(w.shape + (3,))
+        out = out.reshape(w.shape + (6,))
         far = np.abs(w) > self.wmax
         if np.any(far):
-            out[far] = self._exact(w[far])
+            out[far] = self._exact(w[far]).view(np.float64).reshape(-1, 6)
         return out
 
 
@@ -366,95 +374,194 @@ def _seat_kernels(pt: _per.PeriodicTrack, omf: np.ndarray, kap: np.ndarray, wq: 
     return K, W2, Gr, K / (d + K * S) * wq
 
 
+def _seat_planes(pt: _per.PeriodicTrack, omf: np.ndarray, kap: np.ndarray, wq: np.ndarray,
+                 out: Any, table: TransferTable | None) -> dict[str, np.ndarray]:
+    """The complex factors of :func:`_operators_centre` as real and imaginary planes.
+
+    At the fixed-frame frequencies ``omf`` (nc, nk) [rad/s]: C w (``C``, C = K / (d + K S) as
+    :func:`_seat_kernels`, times the weight ``wq``) and, for the support outputs, C w times
+    their sleeper transfer (``v2``: W2, ``Q2``: Q2/Q1, ``a2``: -w_f^2 W2), each shape
+    (2, nc, nk): real and imaginary part. The lattice sum S is real for real w_f and kappa, so
+    the complex arithmetic is written out on the planes (no mixed real-complex products).
+    """
+    d = pt.spacing
+    W2p: tuple[np.ndarray, np.ndarray] | None
+    Grp: tuple[np.ndarray, np.ndarray] | None
+    if table is not None:
+        tp = table.parts(omf)  # (nc, nk, 6)
+        Kr, Ki = tp[..., 0], tp[..., 1]
+        W2p, Grp = (tp[..., 2], tp[..., 3]), (tp[..., 4], tp[..., 5])
+    else:
+        K = pt.seat_impedance(omf)
+        Kr, Ki = K.real, K.imag
+        W2c = pt.foundation.sleeper.W2(omf) if {"v2", "a2"} & set(out) else None
+        Grc = pt.foundation.sleeper.ground(omf) if "Q2" in out else None
+        W2p = None if W2c is None else (W2c.real, W2c.imag)
+        Grp = None if Grc is None else (Grc.real, Grc.imag)
+    S = _bay.periodic_flexibility(pt.beam, omf, kap[None, :], d)
+    u = Kr * S
+    u += d
+    v = Ki * S  # d + K S = u + i v
+    den = u * u
+    den += v * v
+    np.divide(wq, den, out=den)  # w / |d + K S|^2
+    C = np.empty((2,) + omf.shape)
+    np.multiply(Kr, u, out=C[0])
+    C[0] += Ki * v
+    np.multiply(Ki, u, out=C[1])
+    C[1] -= Kr * v
+    C *= den[None]
+    res = {"C": C}
+
+    def times(F: tuple[np.ndarray, np.ndarray]) -> np.ndarray:  # C w F on planes
+        z = np.empty_like(C)
+        np.multiply(C[0], F[0], out=z[0])
+        z[0] -= C[1] * F[1]
+        np.multiply(C[0], F[1], out=z[1])
+        z[1] += C[1] * F[0]
+        return z
+
+    if W2p is not None and {"v2", "a2"} & set(out):
+        res["v2"] = times(W2p)
+        if "a2" in out:
+            res["a2"] = res["v2"] * -(omf * omf)[None]
+    if Grp is not None and "Q2" in out:
+        res["Q2"] = times(Grp)
+    return res
+
+
 def _operators_centre(sy: MovingSystem, om: np.ndarray, nharm: int, outputs: tuple[str, ...],
                       nodes: tuple[np.ndarray, np.ndarray, float], table: TransferTable | None
                       ) -> dict[str, list[np.ndarray]]:
     """Operator blocks of :func:`hill_operator` (output rows n = 0) by distinct-distance sums.
 
     The kernels C G(beta_n) G(beta_m) (v1), C tau_0 G(beta_0) G(beta_m) (M1) and
-    C hat_0 T_X G(beta_m) (support outputs), and the free rail's, in one product with the
-    frequency-independent e^{-i kappa (x_j - x_k)} over the distinct wheel distances: fewer
-    operations than the outer products when the row block is one harmonic.
+    C hat_0 T_X G(beta_m) (support outputs), and the free rail's, summed over the nodes in one
+    real product with the frequency-independent cos(kappa |x_j - x_k|) and sin(kappa |x_j - x_k|)
+    over the distinct wheel distances (e^{-i kappa u} = cos(kappa |u|) - i sgn(u)
+    sin(kappa |u|)): the kernels are real functions (G, tau, hat) times the complex C w T_X, so
+    they are held as real and imaginary planes (the free rail's real) and the product is real
+    (half the operations of the complex one). The sums of every frequency are gathered into the
+    operator blocks at the end with the phases ph_nj conj(ph_mk).
     """
     pt, v, x = sy.track, sy.speed, sy.positions
     d, b = pt.spacing, pt.beam
     n = np.arange(-nharm, nharm + 1)
     nh, p = n.size, x.size
     M = nh * p
-    rows = "centre"
+    c0 = nharm  # row harmonic of the outputs (n = 0)
     kap, wk, kend = nodes
     nk = kap.size
     beta = kap[None, :] - 2.0 * np.pi * n[:, None] / d  # (nh, nk)
     wq = wk / (2.0 * np.pi)
-    rn = [nharm] if rows == "centre" else list(range(nh))  # row harmonics of the outputs
-    hat = d * _sinc2(0.5 * d * beta)  # (nh, nk)
-    # e^{-i beta_n x_j} e^{i beta_m x_k} = ph_nj conj(ph_mk) e^{-i kappa (x_j - x_k)}: the
-    # wavenumber sums run over the distinct wheel distances x_j - x_k only, in one product
-    # with a frequency-independent matrix
+    hat0 = d * _sinc2(0.5 * d * beta[c0])  # (nk,)
+    tau0 = b.EI * beta[c0] ** 2  # moment per deflection of the free-rail wave n = 0
     ph = np.exp(2j * np.pi * n[:, None] * x[None, :] / d)  # (nh, p)
-    du, dinv = np.unique(np.round(x[:, None] - x[None, :], 12), return_inverse=True)
-    dinv = dinv.reshape(p, p)
-    Ek = np.exp(-1j * kap[:, None] * du[None, :])  # (nk, nd)
+    dist = x[:, None] - x[None, :]
+    au, ainv = np.unique(np.round(np.abs(dist), 12), return_inverse=True)
+    ainv = ainv.reshape(p, p)
+    sgn = np.sign(np.round(dist, 12))
+    na = au.size
+    # cos and sin of kappa |u| over the distinct distances: (nk, 2 na), frequency-independent
+    BT = np.concatenate([np.cos(kap[:, None] * au[None, :]), np.sin(kap[:, None] * au[None, :])],
+                        axis=1)
     names = ("v1",) + tuple(o for o in outputs if o != "v1")
-    out: dict[str, list[np.ndarray]] = {name: [] for name in names}
-    # kernels per output, kernel-major: v1 the pairs n <= m (G_n G_m is symmetric) and the
-    # free rail n; M1 the rows x all m and the free rail; the support outputs rows x all m
+    # plane layout, per output: the real parts of its complex kernels (row n, column m), their
+    # imaginary parts, the free rail's (real, row n); v1 the pairs n <= m (G_n G_m symmetric)
     iu, ju = np.triu_indices(nh)
-    sym = np.zeros((nh, nh), dtype=int)
-    sym[iu, ju] = sym[ju, iu] = np.arange(iu.size)
-    ri = {name: list(range(nh)) if name == "v1" else rn for name in names}
-    size = {name: iu.size + nh if name == "v1" else len(ri[name]) * (nh + (name in _RAIL))
-            for name in names}
-    start = dict(zip(names, np.cumsum([0] + [size[o] for o in names])[:-1].tolist()))
-    n_kern = sum(size.values())
-    chunk = max(1, int(2e5 // (nk * n_kern)))  # P of a chunk stays in the L2 cache
-    tau = b.EI * beta**2  # (nh, nk): moment per deflection of the free-rail wave
+    planes: dict[str, dict[tuple[str, int, int], tuple[int, int]]] = {}
+    block: dict[str, tuple[int, int, int]] = {}  # first plane, complex kernels, free rails
+    cnt = 0
+    for name in names:
+        keys = ([("c", int(n1), int(n2)) for n1, n2 in zip(iu, ju)] if name == "v1"
+                else [("c", c0, m) for m in range(nh)])
+        free = list(range(nh)) if name == "v1" else [c0] if name == "M1" else []
+        nm = len(keys)
+        lay = {k: (cnt + i, cnt + nm + i) for i, k in enumerate(keys)}
+        lay.update({("f", r, r): (cnt + 2 * nm + i, -1) for i, r in enumerate(free)})
+        planes[name], block[name] = lay, (cnt, nm, len(free))
+        cnt += 2 * nm + len(free)
+    n_pl = cnt
+    # frequencies per kernel chunk: its planes stay in the L2 cache for the product; the
+    # sleeper and lattice factors are evaluated on a few such chunks at once
+    kchunk = max(1, int(1e5 // (nk * n_pl)))
+    chunk = kchunk * max(1, int(2e4 // (kchunk * nk)))
+    Rall = np.empty((om.size, n_pl * 2 * na + 1))  # every frequency's sums, and a zero
+    Rall[:, -1] = 0.0
+    P = np.empty((n_pl, kchunk, nk))
+    gg = np.empty((iu.size, kchunk, nk))
+    gm = np.empty((nh, kchunk, nk))
+    tw0 = -tau0
+    tw = tau0 * wq
     for s0 in range(0, om.size, chunk):
         omf = om[s0:s0 + chunk, None] + kap[None, :] * v  # (nc, nk)
-        nc = omf.shape[0]
-        K, W2, Gr, Cw = _seat_kernels(pt, omf, kap, wq, out, table)
-        G = 1.0 / _bay.beam_stiffness(b, beta[:, None, :], omf[None])  # (nh, nc, nk), real
-        ncol = np.multiply(G, -Cw[None])  # minus the column factor C G(beta_m), (nh, nc, nk)
-        P = np.empty((n_kern, nc, nk), dtype=complex)
-        # one multiply per kernel on views (fancy-indexed or broadcast operands cost copies)
-        for name in names:
-            i, r = start[name], ri[name]
-            nr = len(r)
-            if name == "v1":
-                for k, (n1, n2) in enumerate(zip(iu, ju)):
-                    np.multiply(G[n1], ncol[n2], out=P[i + k])
-                np.multiply(G, wq, out=P[i + iu.size:i + iu.size + nh])  # free rail
-                continue
-            blk = P[i:i + nr * nh].reshape(nr, nh, nc, nk)
-            if name == "M1":
-                rf = G[r] * tau[r][:, None, :]  # (nr, nc, nk)
-                np.multiply(rf, wq, out=P[i + nr * nh:i + nr * nh + nr])  # free rail
-            else:
-                tr = {"Q1": None, "v2": W2, "Q2": Gr,
-                      "a2": None if W2 is None else -(omf**2) * W2}[name]
-                # the sign of ncol undone on the rows (the support outputs are + C G)
-                rf = -hat[r][:, None, :] if tr is None else hat[r][:, None, :] * -tr[None]
+        F = _seat_planes(pt, omf, kap, wq, names, table)
+        Cn = -F["C"]
+        G = _bay.beam_stiffness(b, beta[:, None, :], omf[None])  # (nh, nc, nk), real
+        np.divide(1.0, G, out=G)
+        for k0 in range(0, omf.shape[0], kchunk):
+            sl = slice(k0, k0 + kchunk)
+            Gc = G[:, sl]
+            nc = Gc.shape[1]
+            Pc = P[:, :nc]
+            for name in names:
+                i0, nm, nf = block[name]
+                re, im = Pc[i0:i0 + nm], Pc[i0 + nm:i0 + 2 * nm]
+                if name == "v1":  # -G_n G_m C w, n <= m, and the free rail G_n w
+                    g = gg[:, :nc]
+                    o = 0
+                    for n1 in range(nh):
+                        np.multiply(Gc[n1], Gc[n1:], out=g[o:o + nh - n1])
+                        o += nh - n1
+                    fac = Cn
+                    np.multiply(Gc, wq, out=Pc[i0 + 2 * nm:i0 + 2 * nm + nf])
+                elif name == "M1":  # -tau_0 G_0 G_m C w and the free rail tau_0 G_0 w
+                    g = gm[:, :nc]
+                    np.multiply(Gc[c0], tw0, out=g[0])
+                    np.multiply(Gc, g[0], out=g)
+                    fac = F["C"]
+                    np.multiply(Gc[c0], tw, out=Pc[i0 + 2 * nm])
+                else:  # hat_0 T_X G_m C w
+                    g = gm[:, :nc]
+                    np.multiply(Gc, hat0, out=g)
+                    fac = F["C"] if name == "Q1" else F[name]
+                np.multiply(g, fac[0, sl], out=re)
+                np.multiply(g, fac[1, sl], out=im)
+            R = np.matmul(Pc.reshape(n_pl * nc, nk), BT)  # (n_pl nc, 2 na)
+            Rall[s0 + k0:s0 + k0 + nc, :-1] = R.reshape(n_pl, nc, 2 * na).transpose(
+                1, 0, 2).reshape(nc, -1)
+    out: dict[str, list[np.ndarray]] = {}
+    zero = Rall.shape[1] - 1
+    for name in names:
+        lay = planes[name]
+        rows = list(range(nh)) if name == "v1" else [c0]
+        nr = len(rows)
+        # gather indices of the real part (two terms) and the imaginary part (two terms) of
+        # every element (row block, j; column block m, k), and the free rail's two
+        sh = (nr, p, nh, p)
+        ire, ires, iim, iims = (np.empty(sh, dtype=np.int64) for _ in range(4))
+        ifc = np.full(sh, zero, dtype=np.int64)
+        ifs = np.full(sh, zero, dtype=np.int64)
+        phase = np.empty(sh, dtype=complex)
+        for a_, r in enumerate(rows):
             for m in range(nh):
-                np.multiply(rf, ncol[m], out=blk[:, m])
-        R = (P.reshape(-1, nk) @ Ek).reshape(n_kern, nc, du.size)
-        for name in names:
-            i, r = start[name], ri[name]
-            nr = len(r)
-            if name == "v1":
-                Rc = R[i + sym]  # (nh, nh, nc, nd)
-                Rf = R[i + iu.size:i + iu.size + nh]  # (nh, nc, nd)
-            else:
-                Rc = R[i:i + nr * nh].reshape(nr, nh, nc, du.size)
-                Rf = R[i + nr * nh:i + nr * nh + nr] if name in _RAIL else None
-            # (n, m, c, j, k) -> (c, n, j, m, k) with the phases ph_nj conj(ph_mk)
-            phase = ph[r][:, None, None, :, None] * np.conj(ph)[None, :, None, None, :]
-            Rc = Rc[..., dinv] * phase
-            a = np.ascontiguousarray(Rc.transpose(2, 0, 3, 1, 4)).reshape(nc, nr * p, M)
-            if Rf is not None:  # free rail: diagonal in n
-                Rf = Rf[..., dinv] * (ph[r][:, None, :, None] * np.conj(ph[r])[:, None, None, :])
-                for k, m in enumerate(r):
-                    a[:, k * p:(k + 1) * p, m * p:(m + 1) * p] += Rf[k]
-            out[name].append(a)
+                key = ("c", min(r, m), max(r, m)) if name == "v1" else ("c", r, m)
+                base_r, base_i = (i * 2 * na for i in lay[key])
+                ire[a_, :, m, :] = base_r + ainv  # Pr cos
+                ires[a_, :, m, :] = base_i + na + ainv  # Pi sin
+                iim[a_, :, m, :] = base_i + ainv  # Pi cos
+                iims[a_, :, m, :] = base_r + na + ainv  # Pr sin
+                if ("f", r, m) in lay:
+                    f0 = lay[("f", r, m)][0] * 2 * na
+                    ifc[a_, :, m, :] = f0 + ainv
+                    ifs[a_, :, m, :] = f0 + na + ainv
+                phase[a_, :, m, :] = ph[r][:, None] * np.conj(ph[m])[None, :]
+        sg = np.broadcast_to(sgn[None, :, None, :], sh).reshape(-1)
+        re = Rall[:, ire.reshape(-1)] + Rall[:, ires.reshape(-1)] * sg + Rall[:, ifc.reshape(-1)]
+        im = Rall[:, iim.reshape(-1)] - (Rall[:, iims.reshape(-1)]
+                                          + Rall[:, ifs.reshape(-1)]) * sg
+        a = (re + 1j * im) * phase.reshape(-1)
+        out[name] = [a.reshape(om.size, nr * p, M)]
     return out
 
 
