@@ -74,6 +74,7 @@ References
 """
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -237,7 +238,7 @@ class TransferTable:
     step : float
         Grid step [rad/s].
     error : float
-        Largest relative error at the grid mid-points [-].
+        Largest relative error at the grid mid-points [-] (a property, measured on first use).
     """
 
     def __init__(self, track: _per.PeriodicTrack, omega_max: float,
@@ -258,9 +259,14 @@ class TransferTable:
         # the 4 polynomial coefficients of the 3 complex values per interval, as 6 reals
         self._c = np.ascontiguousarray(sp.c).view(np.float64)  # (4, n-1, 6)
         self.points = npts
+
+    @functools.cached_property
+    def error(self) -> float:
+        """Largest relative error at the grid mid-points [-] (measured when first asked for)."""
+        grid = np.linspace(-self.wmax, self.wmax, self.points)
         mid = 0.5 * (grid[:-1] + grid[1:])
         ex = self._exact(mid)
-        self.error = float(np.max(np.abs(self(mid) - ex) / np.max(np.abs(ex), axis=0)))
+        return float(np.max(np.abs(self(mid) - ex) / np.max(np.abs(ex), axis=0)))
 
     def _exact(self, w: np.ndarray) -> np.ndarray:
         sl = self.track.foundation.sleeper
@@ -374,15 +380,15 @@ def _seat_kernels(pt: _per.PeriodicTrack, omf: np.ndarray, kap: np.ndarray, wq: 
     return K, W2, Gr, K / (d + K * S) * wq
 
 
-def _seat_planes(pt: _per.PeriodicTrack, omf: np.ndarray, kap: np.ndarray, wq: np.ndarray,
-                 out: Any, table: TransferTable | None) -> dict[str, np.ndarray]:
+def _seat_planes(pt: _per.PeriodicTrack, omf: np.ndarray, kap: np.ndarray, out: Any,
+                 table: TransferTable | None) -> dict[str, np.ndarray]:
     """The complex factors of :func:`_operators_centre` as real and imaginary planes.
 
-    At the fixed-frame frequencies ``omf`` (nc, nk) [rad/s]: C w (``C``, C = K / (d + K S) as
-    :func:`_seat_kernels`, times the weight ``wq``) and, for the support outputs, C w times
-    their sleeper transfer (``v2``: W2, ``Q2``: Q2/Q1, ``a2``: -w_f^2 W2), each shape
-    (2, nc, nk): real and imaginary part. The lattice sum S is real for real w_f and kappa, so
-    the complex arithmetic is written out on the planes (no mixed real-complex products).
+    At the fixed-frame frequencies ``omf`` (nc, nk) [rad/s]: C = K / (d + K S) (``C``, as
+    :func:`_seat_kernels`) and, for the support outputs, C times their sleeper transfer
+    (``v2``: W2 for v2 and a2, ``Q2``: Q2/Q1), each shape (2, nc, nk): real and imaginary part.
+    The lattice sum S is real for real w_f and kappa, so the complex arithmetic is written out
+    on the planes (no mixed real-complex products).
     """
     d = pt.spacing
     W2p: tuple[np.ndarray, np.ndarray] | None
@@ -404,7 +410,7 @@ def _seat_planes(pt: _per.PeriodicTrack, omf: np.ndarray, kap: np.ndarray, wq: n
     v = Ki * S  # d + K S = u + i v
     den = u * u
     den += v * v
-    np.divide(wq, den, out=den)  # w / |d + K S|^2
+    np.divide(1.0, den, out=den)  # 1 / |d + K S|^2
     C = np.empty((2,) + omf.shape)
     np.multiply(Kr, u, out=C[0])
     C[0] += Ki * v
@@ -413,7 +419,7 @@ def _seat_planes(pt: _per.PeriodicTrack, omf: np.ndarray, kap: np.ndarray, wq: n
     C *= den[None]
     res = {"C": C}
 
-    def times(F: tuple[np.ndarray, np.ndarray]) -> np.ndarray:  # C w F on planes
+    def times(F: tuple[np.ndarray, np.ndarray]) -> np.ndarray:  # C F on planes
         z = np.empty_like(C)
         np.multiply(C[0], F[0], out=z[0])
         z[0] -= C[1] * F[1]
@@ -423,8 +429,6 @@ def _seat_planes(pt: _per.PeriodicTrack, omf: np.ndarray, kap: np.ndarray, wq: n
 
     if W2p is not None and {"v2", "a2"} & set(out):
         res["v2"] = times(W2p)
-        if "a2" in out:
-            res["a2"] = res["v2"] * -(omf * omf)[None]
     if Grp is not None and "Q2" in out:
         res["Q2"] = times(Grp)
     return res
@@ -436,13 +440,15 @@ def _operators_centre(sy: MovingSystem, om: np.ndarray, nharm: int, outputs: tup
     """Operator blocks of :func:`hill_operator` (output rows n = 0) by distinct-distance sums.
 
     The kernels C G(beta_n) G(beta_m) (v1), C tau_0 G(beta_0) G(beta_m) (M1) and
-    C hat_0 T_X G(beta_m) (support outputs), and the free rail's, summed over the nodes in one
-    real product with the frequency-independent cos(kappa |x_j - x_k|) and sin(kappa |x_j - x_k|)
-    over the distinct wheel distances (e^{-i kappa u} = cos(kappa |u|) - i sgn(u)
-    sin(kappa |u|)): the kernels are real functions (G, tau, hat) times the complex C w T_X, so
-    they are held as real and imaginary planes (the free rail's real) and the product is real
-    (half the operations of the complex one). The sums of every frequency are gathered into the
-    operator blocks at the end with the phases ph_nj conj(ph_mk).
+    C hat_0 T_X G(beta_m) (support outputs), and the free rail's, summed over the nodes with
+    the frequency-independent e^{-i kappa u} = cos(kappa |u|) - i sgn(u) sin(kappa |u|) over
+    the distinct wheel distances u = x_j - x_k. Per frequency the kernels are real functions
+    of (n, kappa, w_f) (G) times the complex C, C W2 or C Q2/Q1 of w_f: they are held as real
+    and imaginary planes, and every factor of kappa alone (the weight, tau_0, hat_0, and the
+    kappa and kappa^2 of -w_f^2 = -(Omega + kappa v)^2 for a2) is folded into the real
+    frequency-independent matrices of the products: M1 takes the v1 kernels, a2 the v2 ones,
+    the free rail is G itself. The sums of every frequency are gathered into the operator
+    blocks at the end with the signs and the phases ph_nj conj(ph_mk).
     """
     pt, v, x = sy.track, sy.speed, sy.positions
     d, b = pt.spacing, pt.beam
@@ -462,106 +468,134 @@ def _operators_centre(sy: MovingSystem, om: np.ndarray, nharm: int, outputs: tup
     ainv = ainv.reshape(p, p)
     sgn = np.sign(np.round(dist, 12))
     na = au.size
-    # cos and sin of kappa |u| over the distinct distances: (nk, 2 na), frequency-independent
-    BT = np.concatenate([np.cos(kap[:, None] * au[None, :]), np.sin(kap[:, None] * au[None, :])],
-                        axis=1)
+    # weighted cos and sin of kappa |u| over the distinct distances, frequency-independent
+    Bw = wq[:, None] * np.concatenate([np.cos(kap[:, None] * au[None, :]),
+                                       np.sin(kap[:, None] * au[None, :])], axis=1)  # (nk, 2na)
+    B1 = np.concatenate([Bw, tau0[:, None] * Bw], axis=1)  # v1 and M1: (nk, 4 na)
+    Bh = hat0[:, None] * Bw
+    B4 = np.concatenate([kap[:, None] * Bh, (kap**2)[:, None] * Bh], axis=1)  # a2
     names = ("v1",) + tuple(o for o in outputs if o != "v1")
-    # plane layout, per output: the real parts of its complex kernels (row n, column m), their
-    # imaginary parts, the free rail's (real, row n); v1 the pairs n <= m (G_n G_m symmetric)
     iu, ju = np.triu_indices(nh)
-    planes: dict[str, dict[tuple[str, int, int], tuple[int, int]]] = {}
-    block: dict[str, tuple[int, int, int]] = {}  # first plane, complex kernels, free rails
-    cnt = 0
-    for name in names:
-        keys = ([("c", int(n1), int(n2)) for n1, n2 in zip(iu, ju)] if name == "v1"
-                else [("c", c0, m) for m in range(nh)])
-        free = list(range(nh)) if name == "v1" else [c0] if name == "M1" else []
-        nm = len(keys)
-        lay = {k: (cnt + i, cnt + nm + i) for i, k in enumerate(keys)}
-        lay.update({("f", r, r): (cnt + 2 * nm + i, -1) for i, r in enumerate(free)})
-        planes[name], block[name] = lay, (cnt, nm, len(free))
-        cnt += 2 * nm + len(free)
-    n_pl = cnt
+    npair = iu.size
+    pair = np.zeros((nh, nh), dtype=np.int64)
+    pair[iu, ju] = pair[ju, iu] = np.arange(npair)
+    # support kernel groups G_m F, F = C W2 (v2, a2), C (Q1), C Q2/Q1 (Q2); v2 first (a2)
+    sup = [g for g, need in (("v2", {"v2", "a2"}), ("Q1", {"Q1"}), ("Q2", {"Q2"}))
+           if need & set(names)]
+    gidx = {g: i for i, g in enumerate(sup)}
+    ns = 2 * nh * len(sup)  # support planes: per group nh real, nh imaginary
+    has_a2 = "a2" in names
+    # row layout of the sums per frequency: R1 = v1 kernels @ B1 (2 npair, 4 na),
+    # R2 = G @ B1 (nh, 4 na), R3 = support @ Bh (ns, 2 na), R4 = v2 kernels @ B4 (2 nh, 4 na)
+    o2 = 2 * npair * 4 * na
+    o3 = o2 + nh * 4 * na
+    o4 = o3 + ns * 2 * na
+    o5 = o4 + (2 * nh * 4 * na if has_a2 else 0)
+    Rall = np.zeros((om.size, o5 + 1))  # every frequency's sums, and a zero
     # frequencies per kernel chunk: its planes stay in the L2 cache for the product; the
     # sleeper and lattice factors are evaluated on a few such chunks at once
-    kchunk = max(1, int(1e5 // (nk * n_pl)))
+    kchunk = max(1, int(6e4 // (nk * (2 * npair + ns))))
     chunk = kchunk * max(1, int(2e4 // (kchunk * nk)))
-    Rall = np.empty((om.size, n_pl * 2 * na + 1))  # every frequency's sums, and a zero
-    Rall[:, -1] = 0.0
-    P = np.empty((n_pl, kchunk, nk))
-    gg = np.empty((iu.size, kchunk, nk))
-    gm = np.empty((nh, kchunk, nk))
-    tw0 = -tau0
-    tw = tau0 * wq
+    PA = np.empty((2, npair, kchunk, nk))
+    PS = np.empty((len(sup), 2, nh, kchunk, nk))
+    gg = np.empty((npair, kchunk, nk))
     for s0 in range(0, om.size, chunk):
         omf = om[s0:s0 + chunk, None] + kap[None, :] * v  # (nc, nk)
-        F = _seat_planes(pt, omf, kap, wq, names, table)
-        Cn = -F["C"]
+        F = _seat_planes(pt, omf, kap, names, table)
         G = _bay.beam_stiffness(b, beta[:, None, :], omf[None])  # (nh, nc, nk), real
         np.divide(1.0, G, out=G)
         for k0 in range(0, omf.shape[0], kchunk):
             sl = slice(k0, k0 + kchunk)
             Gc = G[:, sl]
             nc = Gc.shape[1]
-            Pc = P[:, :nc]
-            for name in names:
-                i0, nm, nf = block[name]
-                re, im = Pc[i0:i0 + nm], Pc[i0 + nm:i0 + 2 * nm]
-                if name == "v1":  # -G_n G_m C w, n <= m, and the free rail G_n w
-                    g = gg[:, :nc]
-                    o = 0
-                    for n1 in range(nh):
-                        np.multiply(Gc[n1], Gc[n1:], out=g[o:o + nh - n1])
-                        o += nh - n1
-                    fac = Cn
-                    np.multiply(Gc, wq, out=Pc[i0 + 2 * nm:i0 + 2 * nm + nf])
-                elif name == "M1":  # -tau_0 G_0 G_m C w and the free rail tau_0 G_0 w
-                    g = gm[:, :nc]
-                    np.multiply(Gc[c0], tw0, out=g[0])
-                    np.multiply(Gc, g[0], out=g)
-                    fac = F["C"]
-                    np.multiply(Gc[c0], tw, out=Pc[i0 + 2 * nm])
-                else:  # hat_0 T_X G_m C w
-                    g = gm[:, :nc]
-                    np.multiply(Gc, hat0, out=g)
-                    fac = F["C"] if name == "Q1" else F[name]
-                np.multiply(g, fac[0, sl], out=re)
-                np.multiply(g, fac[1, sl], out=im)
-            R = np.matmul(Pc.reshape(n_pl * nc, nk), BT)  # (n_pl nc, 2 na)
-            Rall[s0 + k0:s0 + k0 + nc, :-1] = R.reshape(n_pl, nc, 2 * na).transpose(
+            g = gg[:, :nc]
+            o = 0
+            for n1 in range(nh):  # G_n G_m, n <= m
+                np.multiply(Gc[n1], Gc[n1:], out=g[o:o + nh - n1])
+                o += nh - n1
+            C = F["C"]
+            Pa = PA[:, :, :nc]
+            np.multiply(g, C[0, sl], out=Pa[0])
+            np.multiply(g, C[1, sl], out=Pa[1])
+            Ps = PS[:, :, :, :nc]
+            for gi, gname in enumerate(sup):
+                fac = F["C" if gname == "Q1" else gname]
+                np.multiply(Gc, fac[0, sl], out=Ps[gi, 0])
+                np.multiply(Gc, fac[1, sl], out=Ps[gi, 1])
+            rows = Rall[s0 + k0:s0 + k0 + nc]
+            if nc == 1:  # the products straight into the row
+                r = rows[0]
+                np.matmul(Pa.reshape(-1, nk), B1, out=r[:o2].reshape(2 * npair, 4 * na))
+                np.matmul(Gc.reshape(nh, nk), B1, out=r[o2:o3].reshape(nh, 4 * na))
+                if ns:
+                    np.matmul(Ps.reshape(ns, nk), Bh, out=r[o3:o4].reshape(ns, 2 * na))
+                if has_a2:
+                    np.matmul(Ps[0].reshape(2 * nh, nk), B4,
+                              out=r[o4:o5].reshape(2 * nh, 4 * na))
+                continue
+            rows[:, :o2] = np.matmul(Pa.reshape(2 * npair, nc, nk), B1).transpose(
                 1, 0, 2).reshape(nc, -1)
+            rows[:, o2:o3] = np.matmul(Gc, B1).transpose(1, 0, 2).reshape(nc, -1)
+            if ns:
+                rows[:, o3:o4] = np.matmul(Ps.reshape(ns, nc, nk), Bh).transpose(
+                    1, 0, 2).reshape(nc, -1)
+            if has_a2:
+                rows[:, o4:o5] = np.matmul(Ps[0].reshape(2 * nh, nc, nk), B4).transpose(
+                    1, 0, 2).reshape(nc, -1)
+    zero = o5
+    sg = sgn.ravel()
+
+    def gather(terms: list[tuple[float, np.ndarray, np.ndarray]]) -> np.ndarray:
+        """Sum of coef (Pr + i Pi) e^{-i kappa u} over (coef, real, imag cos-column) terms.
+
+        ``real``, ``imag``: index of the cos column of the real and imaginary plane of each
+        element (the sin column na further on; the zero column for a real plane).
+        """
+        acc = np.zeros((om.size, sg.size), dtype=complex)
+        for coef, ir, ii in terms:
+            si = np.where(ii == zero, zero, ii + na)
+            re = Rall[:, ir] + Rall[:, si] * sg
+            im = Rall[:, ii] - Rall[:, ir + na] * sg
+            acc += coef * (re + 1j * im)
+        return acc
+
     out: dict[str, list[np.ndarray]] = {}
-    zero = Rall.shape[1] - 1
+    a_flat = ainv.ravel()
+    zcol = np.full_like(a_flat, zero)
+    res: dict[str, np.ndarray] = {}
     for name in names:
-        lay = planes[name]
-        rows = list(range(nh)) if name == "v1" else [c0]
-        nr = len(rows)
-        # gather indices of the real part (two terms) and the imaginary part (two terms) of
-        # every element (row block, j; column block m, k), and the free rail's two
-        sh = (nr, p, nh, p)
-        ire, ires, iim, iims = (np.empty(sh, dtype=np.int64) for _ in range(4))
-        ifc = np.full(sh, zero, dtype=np.int64)
-        ifs = np.full(sh, zero, dtype=np.int64)
-        phase = np.empty(sh, dtype=complex)
-        for a_, r in enumerate(rows):
+        rws = list(range(nh)) if name == "v1" else [c0]
+        blocks = np.empty((om.size, len(rws), nh, p * p), dtype=complex)
+        for ia, r in enumerate(rws):
             for m in range(nh):
-                key = ("c", min(r, m), max(r, m)) if name == "v1" else ("c", r, m)
-                base_r, base_i = (i * 2 * na for i in lay[key])
-                ire[a_, :, m, :] = base_r + ainv  # Pr cos
-                ires[a_, :, m, :] = base_i + na + ainv  # Pi sin
-                iim[a_, :, m, :] = base_i + ainv  # Pi cos
-                iims[a_, :, m, :] = base_r + na + ainv  # Pr sin
-                if ("f", r, m) in lay:
-                    f0 = lay[("f", r, m)][0] * 2 * na
-                    ifc[a_, :, m, :] = f0 + ainv
-                    ifs[a_, :, m, :] = f0 + na + ainv
-                phase[a_, :, m, :] = ph[r][:, None] * np.conj(ph[m])[None, :]
-        sg = np.broadcast_to(sgn[None, :, None, :], sh).reshape(-1)
-        re = Rall[:, ire.reshape(-1)] + Rall[:, ires.reshape(-1)] * sg + Rall[:, ifc.reshape(-1)]
-        im = Rall[:, iim.reshape(-1)] - (Rall[:, iims.reshape(-1)]
-                                          + Rall[:, ifs.reshape(-1)]) * sg
-        a = (re + 1j * im) * phase.reshape(-1)
-        out[name] = [a.reshape(om.size, nr * p, M)]
+                terms: list[tuple[float, np.ndarray, np.ndarray]] = []
+                if name in _RAIL:
+                    bs = 0 if name == "v1" else 2 * na  # the tau_0 columns of B1 for M1
+                    q = pair[r, m]
+                    terms.append((-1.0, q * 4 * na + bs + a_flat,
+                                  (npair + q) * 4 * na + bs + a_flat))
+                    if r == m:  # free rail, real plane G_n
+                        terms.append((1.0, o2 + r * 4 * na + bs + a_flat, zcol))
+                    blocks[:, ia, m] = gather(terms)
+                elif name in ("Q1", "v2", "Q2"):
+                    gi = gidx[name]
+                    pr, pi = (gi * 2 + 0) * nh + m, (gi * 2 + 1) * nh + m
+                    terms.append((1.0, o3 + pr * 2 * na + a_flat, o3 + pi * 2 * na + a_flat))
+                    blocks[:, ia, m] = gather(terms)
+                else:  # a2 = -(Omega^2 X0 + 2 Omega v X1 + v^2 X2) of the v2 kernels
+                    pr, pi = m, nh + m
+                    X0 = gather([(1.0, o3 + pr * 2 * na + a_flat, o3 + pi * 2 * na + a_flat)])
+                    X1 = gather([(1.0, o4 + pr * 4 * na + a_flat, o4 + pi * 4 * na + a_flat)])
+                    X2 = gather([(1.0, o4 + pr * 4 * na + 2 * na + a_flat,
+                                  o4 + pi * 4 * na + 2 * na + a_flat)])
+                    w = om[:, None]
+                    blocks[:, ia, m] = -((w * w) * X0 + (2.0 * v) * w * X1 + v * v * X2)
+        # (f, row n, m, j k) -> (f, n j, m k) with the phases ph_nj conj(ph_mk)
+        bl = blocks.reshape(om.size, len(rws), nh, p, p).transpose(0, 1, 3, 2, 4)
+        phase = ph[rws][:, :, None, None] * np.conj(ph)[None, None, :, :]
+        res[name] = (bl * phase[None]).reshape(om.size, len(rws) * p, M)
+    for name in names:
+        out[name] = [res[name]]
     return out
 
 

@@ -40,13 +40,17 @@ def _rel(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
 
 
-@pytest.mark.parametrize("nharm, tabulated", [(1, True), (2, False)])
-def test_centre_operators_match_the_direct_products(system, nharm, tabulated):
-    """Every centre-row operator equals the direct products' to 1e-10 of its peak."""
+@pytest.mark.parametrize("nharm, tabulated, panel", [(1, True, None), (2, False, None),
+                                                     (1, True, 3.0)])
+def test_centre_operators_match_the_direct_products(system, nharm, tabulated, panel):
+    """Every centre-row operator equals the direct products' to 1e-10 of its peak.
+
+    The coarse panel (3 rad/m, about 500 nodes) puts several frequencies in a kernel chunk.
+    """
     sy = system
     om = 2 * np.pi * np.geomspace(2.0, 2000.0, 20)
     outputs = ("M1", "Q1", "v2", "Q2", "a2")
-    _, kn, _ = mp.transfer_setup(sy, om, nharm, outputs)
+    _, kn, _ = mp.transfer_setup(sy, om, nharm, outputs, panel)
     table = (mp.TransferTable(sy.track, float(np.max(om)) + kn[2] * sy.speed) if tabulated
              else None)
     fast = mp._operators_centre(sy, om, nharm, outputs, kn, table)
