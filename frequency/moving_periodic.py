@@ -543,55 +543,59 @@ def _operators_centre(sy: MovingSystem, om: np.ndarray, nharm: int, outputs: tup
                 rows[:, o4:o5] = np.matmul(Ps[0].reshape(2 * nh, nc, nk), B4).transpose(
                     1, 0, 2).reshape(nc, -1)
     zero = o5
-    sg = sgn.ravel()
 
-    def gather(terms: list[tuple[float, np.ndarray, np.ndarray]]) -> np.ndarray:
+    def gather(terms: list[tuple[float, np.ndarray, np.ndarray]], reps: int) -> np.ndarray:
         """Sum of coef (Pr + i Pi) e^{-i kappa u} over (coef, real, imag cos-column) terms.
 
         ``real``, ``imag``: index of the cos column of the real and imaginary plane of each
-        element (the sin column na further on; the zero column for a real plane).
+        element, ``reps`` row blocks of (m, j, k) (the sin column na further on; the zero
+        column for a real plane).
         """
+        sg = np.tile(sgn.ravel(), reps * nh)
         acc = np.zeros((om.size, sg.size), dtype=complex)
         for coef, ir, ii in terms:
             si = np.where(ii == zero, zero, ii + na)
+            sr = np.where(ir == zero, zero, ir + na)
             re = Rall[:, ir] + Rall[:, si] * sg
-            im = Rall[:, ii] - Rall[:, ir + na] * sg
+            im = Rall[:, ii] - Rall[:, sr] * sg
             acc += coef * (re + 1j * im)
         return acc
 
     out: dict[str, list[np.ndarray]] = {}
-    a_flat = ainv.ravel()
-    zcol = np.full_like(a_flat, zero)
     res: dict[str, np.ndarray] = {}
+    a_b = np.broadcast_to(ainv.ravel()[None, :], (nh, p * p))  # (m, j k) index helpers
+    mm = np.broadcast_to(np.arange(nh)[:, None], (nh, p * p))
+    zc = np.full((nh, p * p), zero)
     for name in names:
         rws = list(range(nh)) if name == "v1" else [c0]
-        blocks = np.empty((om.size, len(rws), nh, p * p), dtype=complex)
-        for ia, r in enumerate(rws):
-            for m in range(nh):
-                terms: list[tuple[float, np.ndarray, np.ndarray]] = []
-                if name in _RAIL:
-                    bs = 0 if name == "v1" else 2 * na  # the tau_0 columns of B1 for M1
-                    q = pair[r, m]
-                    terms.append((-1.0, q * 4 * na + bs + a_flat,
-                                  (npair + q) * 4 * na + bs + a_flat))
-                    if r == m:  # free rail, real plane G_n
-                        terms.append((1.0, o2 + r * 4 * na + bs + a_flat, zcol))
-                    blocks[:, ia, m] = gather(terms)
-                elif name in ("Q1", "v2", "Q2"):
-                    gi = gidx[name]
-                    pr, pi = (gi * 2 + 0) * nh + m, (gi * 2 + 1) * nh + m
-                    terms.append((1.0, o3 + pr * 2 * na + a_flat, o3 + pi * 2 * na + a_flat))
-                    blocks[:, ia, m] = gather(terms)
-                else:  # a2 = -(Omega^2 X0 + 2 Omega v X1 + v^2 X2) of the v2 kernels
-                    pr, pi = m, nh + m
-                    X0 = gather([(1.0, o3 + pr * 2 * na + a_flat, o3 + pi * 2 * na + a_flat)])
-                    X1 = gather([(1.0, o4 + pr * 4 * na + a_flat, o4 + pi * 4 * na + a_flat)])
-                    X2 = gather([(1.0, o4 + pr * 4 * na + 2 * na + a_flat,
-                                  o4 + pi * 4 * na + 2 * na + a_flat)])
-                    w = om[:, None]
-                    blocks[:, ia, m] = -((w * w) * X0 + (2.0 * v) * w * X1 + v * v * X2)
-        # (f, row n, m, j k) -> (f, n j, m k) with the phases ph_nj conj(ph_mk)
-        bl = blocks.reshape(om.size, len(rws), nh, p, p).transpose(0, 1, 3, 2, 4)
+        # index arrays of all blocks (row n, column m, j k) at once: (nr, nh, p p)
+        rr = np.array(rws)[:, None, None]
+        if name in _RAIL:
+            bs = 0 if name == "v1" else 2 * na  # the tau_0 columns of B1 for M1
+            q = pair[rr, mm[None]]
+            ir = q * 4 * na + bs + a_b[None]
+            terms = [(-1.0, ir, ir + npair * 4 * na)]
+            # free rail (real plane G_n) on the diagonal blocks, the zero column elsewhere
+            diag = rr == mm[None]
+            fr = np.where(diag, o2 + rr * 4 * na + bs + a_b[None], zero)
+            terms.append((1.0, fr, np.broadcast_to(zc[None], fr.shape)))
+            val = gather([(c, i.ravel(), j.ravel()) for c, i, j in terms], rr.size)
+        else:
+            gi = gidx["v2" if name == "a2" else name]
+            pr = (gi * 2 * nh + mm)[None] + 0 * rr
+            pi = pr + nh
+            ir0 = o3 + pr * 2 * na + a_b[None]
+            ii0 = o3 + pi * 2 * na + a_b[None]
+            val = gather([(1.0, ir0.ravel(), ii0.ravel())], 1)
+            if name == "a2":  # -(Omega^2 X0 + 2 Omega v X1 + v^2 X2) of the v2 kernels
+                ir1 = (o4 + pr * 4 * na + a_b[None]).ravel()
+                ii1 = (o4 + pi * 4 * na + a_b[None]).ravel()
+                X1 = gather([(1.0, ir1, ii1)], 1)
+                X2 = gather([(1.0, ir1 + 2 * na, ii1 + 2 * na)], 1)
+                w = om[:, None]
+                val = -((w * w) * val + (2.0 * v) * w * X1 + v * v * X2)
+        # (f, row n, m, j, k) -> (f, n j, m k) with the phases ph_nj conj(ph_mk)
+        bl = val.reshape(om.size, len(rws), nh, p, p).transpose(0, 1, 3, 2, 4)
         phase = ph[rws][:, :, None, None] * np.conj(ph)[None, None, :, :]
         res[name] = (bl * phase[None]).reshape(om.size, len(rws) * p, M)
     for name in names:
