@@ -845,7 +845,7 @@ def transfer_setup(sy: MovingSystem, om: np.ndarray, nharm: int, outputs: tuple[
 
 
 def sideband_transfers(sy: MovingSystem, f_hz: np.ndarray, nharm: int, outputs: tuple[str, ...],
-               panel: float | None, chunk: int = 32, table: TransferTable | None = None,
+               panel: float | None, chunk: int = 256, table: TransferTable | None = None,
                coherence_speed: float | None = None) -> dict[str, np.ndarray]:
     """u_X(f; m): output at f per unit roughness at f + m v/d, (nf, p, 2N+1).
 
