@@ -74,6 +74,7 @@ References
 """
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -237,7 +238,7 @@ class TransferTable:
     step : float
         Grid step [rad/s].
     error : float
-        Largest relative error at the grid mid-points [-].
+        Largest relative error at the grid mid-points [-] (a property, measured on first use).
     """
 
     def __init__(self, track: _per.PeriodicTrack, omega_max: float,
@@ -258,9 +259,14 @@ class TransferTable:
         # the 4 polynomial coefficients of the 3 complex values per interval, as 6 reals
         self._c = np.ascontiguousarray(sp.c).view(np.float64)  # (4, n-1, 6)
         self.points = npts
+
+    @functools.cached_property
+    def error(self) -> float:
+        """Largest relative error at the grid mid-points [-] (measured when first asked for)."""
+        grid = np.linspace(-self.wmax, self.wmax, self.points)
         mid = 0.5 * (grid[:-1] + grid[1:])
         ex = self._exact(mid)
-        self.error = float(np.max(np.abs(self(mid) - ex) / np.max(np.abs(ex), axis=0)))
+        return float(np.max(np.abs(self(mid) - ex) / np.max(np.abs(ex), axis=0)))
 
     def _exact(self, w: np.ndarray) -> np.ndarray:
         sl = self.track.foundation.sleeper
@@ -271,6 +277,14 @@ class TransferTable:
 
     def __call__(self, w: np.ndarray) -> np.ndarray:
         """K_s, W2, Q2/Q1 at ``w`` [rad/s], shape w.shape + (3,)."""
+        return self.parts(w).view(np.complex128).reshape(np.shape(w) + (3,))
+
+    def parts(self, w: np.ndarray) -> np.ndarray:
+        """Real and imaginary parts of K_s, W2, Q2/Q1 at ``w`` [rad/s], shape w.shape + (6,).
+
+        The values of :meth:`__call__` as reals (for the real arithmetic of
+        :func:`_operators_centre`).
+        """
         w = np.asarray(w, dtype=float)
         i = np.clip(((w - self.w0) / self.step).astype(np.int64), 0, self._c.shape[1] - 1)
         t = (w - (self.w0 + i * self.step)).reshape(-1, 1)
@@ -279,10 +293,10 @@ class TransferTable:
         for k in (1, 2, 3):
             out *= t
             out += np.take(self._c[k], i, axis=0)
-        out = out.view(np.complex128).reshape(w.shape + (3,))
+        out = out.reshape(w.shape + (6,))
         far = np.abs(w) > self.wmax
         if np.any(far):
-            out[far] = self._exact(w[far])
+            out[far] = self._exact(w[far]).view(np.float64).reshape(-1, 6)
         return out
 
 
@@ -366,95 +380,226 @@ def _seat_kernels(pt: _per.PeriodicTrack, omf: np.ndarray, kap: np.ndarray, wq: 
     return K, W2, Gr, K / (d + K * S) * wq
 
 
+def _seat_planes(pt: _per.PeriodicTrack, omf: np.ndarray, kap: np.ndarray, out: Any,
+                 table: TransferTable | None) -> dict[str, np.ndarray]:
+    """The complex factors of :func:`_operators_centre` as real and imaginary planes.
+
+    At the fixed-frame frequencies ``omf`` (nc, nk) [rad/s]: C = K / (d + K S) (``C``, as
+    :func:`_seat_kernels`) and, for the support outputs, C times their sleeper transfer
+    (``v2``: W2 for v2 and a2, ``Q2``: Q2/Q1), each shape (2, nc, nk): real and imaginary part.
+    The lattice sum S is real for real w_f and kappa, so the complex arithmetic is written out
+    on the planes (no mixed real-complex products).
+    """
+    d = pt.spacing
+    W2p: tuple[np.ndarray, np.ndarray] | None
+    Grp: tuple[np.ndarray, np.ndarray] | None
+    if table is not None:
+        tp = table.parts(omf)  # (nc, nk, 6)
+        Kr, Ki = tp[..., 0], tp[..., 1]
+        W2p, Grp = (tp[..., 2], tp[..., 3]), (tp[..., 4], tp[..., 5])
+    else:
+        K = pt.seat_impedance(omf)
+        Kr, Ki = K.real, K.imag
+        W2c = pt.foundation.sleeper.W2(omf) if {"v2", "a2"} & set(out) else None
+        Grc = pt.foundation.sleeper.ground(omf) if "Q2" in out else None
+        W2p = None if W2c is None else (W2c.real, W2c.imag)
+        Grp = None if Grc is None else (Grc.real, Grc.imag)
+    S = _bay.periodic_flexibility(pt.beam, omf, kap[None, :], d)
+    u = Kr * S
+    u += d
+    v = Ki * S  # d + K S = u + i v
+    den = u * u
+    den += v * v
+    np.divide(1.0, den, out=den)  # 1 / |d + K S|^2
+    C = np.empty((2,) + omf.shape)
+    np.multiply(Kr, u, out=C[0])
+    C[0] += Ki * v
+    np.multiply(Ki, u, out=C[1])
+    C[1] -= Kr * v
+    C *= den[None]
+    res = {"C": C}
+
+    def times(F: tuple[np.ndarray, np.ndarray]) -> np.ndarray:  # C F on planes
+        z = np.empty_like(C)
+        np.multiply(C[0], F[0], out=z[0])
+        z[0] -= C[1] * F[1]
+        np.multiply(C[0], F[1], out=z[1])
+        z[1] += C[1] * F[0]
+        return z
+
+    if W2p is not None and {"v2", "a2"} & set(out):
+        res["v2"] = times(W2p)
+    if Grp is not None and "Q2" in out:
+        res["Q2"] = times(Grp)
+    return res
+
+
 def _operators_centre(sy: MovingSystem, om: np.ndarray, nharm: int, outputs: tuple[str, ...],
                       nodes: tuple[np.ndarray, np.ndarray, float], table: TransferTable | None
                       ) -> dict[str, list[np.ndarray]]:
     """Operator blocks of :func:`hill_operator` (output rows n = 0) by distinct-distance sums.
 
     The kernels C G(beta_n) G(beta_m) (v1), C tau_0 G(beta_0) G(beta_m) (M1) and
-    C hat_0 T_X G(beta_m) (support outputs), and the free rail's, in one product with the
-    frequency-independent e^{-i kappa (x_j - x_k)} over the distinct wheel distances: fewer
-    operations than the outer products when the row block is one harmonic.
+    C hat_0 T_X G(beta_m) (support outputs), and the free rail's, summed over the nodes with
+    the frequency-independent e^{-i kappa u} = cos(kappa |u|) - i sgn(u) sin(kappa |u|) over
+    the distinct wheel distances u = x_j - x_k. Per frequency the kernels are real functions
+    of (n, kappa, w_f) (G) times the complex C, C W2 or C Q2/Q1 of w_f: they are held as real
+    and imaginary planes, and every factor of kappa alone (the weight, tau_0, hat_0, and the
+    kappa and kappa^2 of -w_f^2 = -(Omega + kappa v)^2 for a2) is folded into the real
+    frequency-independent matrices of the products: M1 takes the v1 kernels, a2 the v2 ones,
+    the free rail is G itself. The sums of every frequency are gathered into the operator
+    blocks at the end with the signs and the phases ph_nj conj(ph_mk).
     """
     pt, v, x = sy.track, sy.speed, sy.positions
     d, b = pt.spacing, pt.beam
     n = np.arange(-nharm, nharm + 1)
     nh, p = n.size, x.size
     M = nh * p
-    rows = "centre"
+    c0 = nharm  # row harmonic of the outputs (n = 0)
     kap, wk, kend = nodes
     nk = kap.size
     beta = kap[None, :] - 2.0 * np.pi * n[:, None] / d  # (nh, nk)
     wq = wk / (2.0 * np.pi)
-    rn = [nharm] if rows == "centre" else list(range(nh))  # row harmonics of the outputs
-    hat = d * _sinc2(0.5 * d * beta)  # (nh, nk)
-    # e^{-i beta_n x_j} e^{i beta_m x_k} = ph_nj conj(ph_mk) e^{-i kappa (x_j - x_k)}: the
-    # wavenumber sums run over the distinct wheel distances x_j - x_k only, in one product
-    # with a frequency-independent matrix
+    hat0 = d * _sinc2(0.5 * d * beta[c0])  # (nk,)
+    tau0 = b.EI * beta[c0] ** 2  # moment per deflection of the free-rail wave n = 0
     ph = np.exp(2j * np.pi * n[:, None] * x[None, :] / d)  # (nh, p)
-    du, dinv = np.unique(np.round(x[:, None] - x[None, :], 12), return_inverse=True)
-    dinv = dinv.reshape(p, p)
-    Ek = np.exp(-1j * kap[:, None] * du[None, :])  # (nk, nd)
+    dist = x[:, None] - x[None, :]
+    au, ainv = np.unique(np.round(np.abs(dist), 12), return_inverse=True)
+    ainv = ainv.reshape(p, p)
+    sgn = np.sign(np.round(dist, 12))
+    na = au.size
+    # weighted cos and sin of kappa |u| over the distinct distances, frequency-independent
+    Bw = wq[:, None] * np.concatenate([np.cos(kap[:, None] * au[None, :]),
+                                       np.sin(kap[:, None] * au[None, :])], axis=1)  # (nk, 2na)
+    B1 = np.concatenate([Bw, tau0[:, None] * Bw], axis=1)  # v1 and M1: (nk, 4 na)
+    Bh = hat0[:, None] * Bw
+    B4 = np.concatenate([kap[:, None] * Bh, (kap**2)[:, None] * Bh], axis=1)  # a2
     names = ("v1",) + tuple(o for o in outputs if o != "v1")
-    out: dict[str, list[np.ndarray]] = {name: [] for name in names}
-    # kernels per output, kernel-major: v1 the pairs n <= m (G_n G_m is symmetric) and the
-    # free rail n; M1 the rows x all m and the free rail; the support outputs rows x all m
     iu, ju = np.triu_indices(nh)
-    sym = np.zeros((nh, nh), dtype=int)
-    sym[iu, ju] = sym[ju, iu] = np.arange(iu.size)
-    ri = {name: list(range(nh)) if name == "v1" else rn for name in names}
-    size = {name: iu.size + nh if name == "v1" else len(ri[name]) * (nh + (name in _RAIL))
-            for name in names}
-    start = dict(zip(names, np.cumsum([0] + [size[o] for o in names])[:-1].tolist()))
-    n_kern = sum(size.values())
-    chunk = max(1, int(2e5 // (nk * n_kern)))  # P of a chunk stays in the L2 cache
-    tau = b.EI * beta**2  # (nh, nk): moment per deflection of the free-rail wave
+    npair = iu.size
+    pair = np.zeros((nh, nh), dtype=np.int64)
+    pair[iu, ju] = pair[ju, iu] = np.arange(npair)
+    # support kernel groups G_m F, F = C W2 (v2, a2), C (Q1), C Q2/Q1 (Q2); v2 first (a2)
+    sup = [g for g, need in (("v2", {"v2", "a2"}), ("Q1", {"Q1"}), ("Q2", {"Q2"}))
+           if need & set(names)]
+    gidx = {g: i for i, g in enumerate(sup)}
+    ns = 2 * nh * len(sup)  # support planes: per group nh real, nh imaginary
+    has_a2 = "a2" in names
+    # row layout of the sums per frequency: R1 = v1 kernels @ B1 (2 npair, 4 na),
+    # R2 = G @ B1 (nh, 4 na), R3 = support @ Bh (ns, 2 na), R4 = v2 kernels @ B4 (2 nh, 4 na)
+    o2 = 2 * npair * 4 * na
+    o3 = o2 + nh * 4 * na
+    o4 = o3 + ns * 2 * na
+    o5 = o4 + (2 * nh * 4 * na if has_a2 else 0)
+    Rall = np.zeros((om.size, o5 + 1))  # every frequency's sums, and a zero
+    # frequencies per kernel chunk: its planes stay in the L2 cache for the product; the
+    # sleeper and lattice factors are evaluated on a few such chunks at once
+    kchunk = max(1, int(6e4 // (nk * (2 * npair + ns))))
+    chunk = kchunk * max(1, int(2e4 // (kchunk * nk)))
+    PA = np.empty((2, npair, kchunk, nk))
+    PS = np.empty((len(sup), 2, nh, kchunk, nk))
+    gg = np.empty((npair, kchunk, nk))
     for s0 in range(0, om.size, chunk):
         omf = om[s0:s0 + chunk, None] + kap[None, :] * v  # (nc, nk)
-        nc = omf.shape[0]
-        K, W2, Gr, Cw = _seat_kernels(pt, omf, kap, wq, out, table)
-        G = 1.0 / _bay.beam_stiffness(b, beta[:, None, :], omf[None])  # (nh, nc, nk), real
-        ncol = np.multiply(G, -Cw[None])  # minus the column factor C G(beta_m), (nh, nc, nk)
-        P = np.empty((n_kern, nc, nk), dtype=complex)
-        # one multiply per kernel on views (fancy-indexed or broadcast operands cost copies)
-        for name in names:
-            i, r = start[name], ri[name]
-            nr = len(r)
-            if name == "v1":
-                for k, (n1, n2) in enumerate(zip(iu, ju)):
-                    np.multiply(G[n1], ncol[n2], out=P[i + k])
-                np.multiply(G, wq, out=P[i + iu.size:i + iu.size + nh])  # free rail
+        F = _seat_planes(pt, omf, kap, names, table)
+        G = _bay.beam_stiffness(b, beta[:, None, :], omf[None])  # (nh, nc, nk), real
+        np.divide(1.0, G, out=G)
+        for k0 in range(0, omf.shape[0], kchunk):
+            sl = slice(k0, k0 + kchunk)
+            Gc = G[:, sl]
+            nc = Gc.shape[1]
+            g = gg[:, :nc]
+            o = 0
+            for n1 in range(nh):  # G_n G_m, n <= m
+                np.multiply(Gc[n1], Gc[n1:], out=g[o:o + nh - n1])
+                o += nh - n1
+            C = F["C"]
+            Pa = PA[:, :, :nc]
+            np.multiply(g, C[0, sl], out=Pa[0])
+            np.multiply(g, C[1, sl], out=Pa[1])
+            Ps = PS[:, :, :, :nc]
+            for gi, gname in enumerate(sup):
+                fac = F["C" if gname == "Q1" else gname]
+                np.multiply(Gc, fac[0, sl], out=Ps[gi, 0])
+                np.multiply(Gc, fac[1, sl], out=Ps[gi, 1])
+            rows = Rall[s0 + k0:s0 + k0 + nc]
+            if nc == 1:  # the products straight into the row
+                r = rows[0]
+                np.matmul(Pa.reshape(-1, nk), B1, out=r[:o2].reshape(2 * npair, 4 * na))
+                np.matmul(Gc.reshape(nh, nk), B1, out=r[o2:o3].reshape(nh, 4 * na))
+                if ns:
+                    np.matmul(Ps.reshape(ns, nk), Bh, out=r[o3:o4].reshape(ns, 2 * na))
+                if has_a2:
+                    np.matmul(Ps[0].reshape(2 * nh, nk), B4,
+                              out=r[o4:o5].reshape(2 * nh, 4 * na))
                 continue
-            blk = P[i:i + nr * nh].reshape(nr, nh, nc, nk)
-            if name == "M1":
-                rf = G[r] * tau[r][:, None, :]  # (nr, nc, nk)
-                np.multiply(rf, wq, out=P[i + nr * nh:i + nr * nh + nr])  # free rail
-            else:
-                tr = {"Q1": None, "v2": W2, "Q2": Gr,
-                      "a2": None if W2 is None else -(omf**2) * W2}[name]
-                # the sign of ncol undone on the rows (the support outputs are + C G)
-                rf = -hat[r][:, None, :] if tr is None else hat[r][:, None, :] * -tr[None]
-            for m in range(nh):
-                np.multiply(rf, ncol[m], out=blk[:, m])
-        R = (P.reshape(-1, nk) @ Ek).reshape(n_kern, nc, du.size)
-        for name in names:
-            i, r = start[name], ri[name]
-            nr = len(r)
-            if name == "v1":
-                Rc = R[i + sym]  # (nh, nh, nc, nd)
-                Rf = R[i + iu.size:i + iu.size + nh]  # (nh, nc, nd)
-            else:
-                Rc = R[i:i + nr * nh].reshape(nr, nh, nc, du.size)
-                Rf = R[i + nr * nh:i + nr * nh + nr] if name in _RAIL else None
-            # (n, m, c, j, k) -> (c, n, j, m, k) with the phases ph_nj conj(ph_mk)
-            phase = ph[r][:, None, None, :, None] * np.conj(ph)[None, :, None, None, :]
-            Rc = Rc[..., dinv] * phase
-            a = np.ascontiguousarray(Rc.transpose(2, 0, 3, 1, 4)).reshape(nc, nr * p, M)
-            if Rf is not None:  # free rail: diagonal in n
-                Rf = Rf[..., dinv] * (ph[r][:, None, :, None] * np.conj(ph[r])[:, None, None, :])
-                for k, m in enumerate(r):
-                    a[:, k * p:(k + 1) * p, m * p:(m + 1) * p] += Rf[k]
-            out[name].append(a)
+            rows[:, :o2] = np.matmul(Pa.reshape(2 * npair, nc, nk), B1).transpose(
+                1, 0, 2).reshape(nc, -1)
+            rows[:, o2:o3] = np.matmul(Gc, B1).transpose(1, 0, 2).reshape(nc, -1)
+            if ns:
+                rows[:, o3:o4] = np.matmul(Ps.reshape(ns, nc, nk), Bh).transpose(
+                    1, 0, 2).reshape(nc, -1)
+            if has_a2:
+                rows[:, o4:o5] = np.matmul(Ps[0].reshape(2 * nh, nc, nk), B4).transpose(
+                    1, 0, 2).reshape(nc, -1)
+    zero = o5
+
+    def gather(terms: list[tuple[float, np.ndarray, np.ndarray]], reps: int) -> np.ndarray:
+        """Sum of coef (Pr + i Pi) e^{-i kappa u} over (coef, real, imag cos-column) terms.
+
+        ``real``, ``imag``: index of the cos column of the real and imaginary plane of each
+        element, ``reps`` row blocks of (m, j, k) (the sin column na further on; the zero
+        column for a real plane).
+        """
+        sg = np.tile(sgn.ravel(), reps * nh)
+        acc = np.zeros((om.size, sg.size), dtype=complex)
+        for coef, ir, ii in terms:
+            si = np.where(ii == zero, zero, ii + na)
+            sr = np.where(ir == zero, zero, ir + na)
+            re = Rall[:, ir] + Rall[:, si] * sg
+            im = Rall[:, ii] - Rall[:, sr] * sg
+            acc += coef * (re + 1j * im)
+        return acc
+
+    out: dict[str, list[np.ndarray]] = {}
+    res: dict[str, np.ndarray] = {}
+    a_b = np.broadcast_to(ainv.ravel()[None, :], (nh, p * p))  # (m, j k) index helpers
+    mm = np.broadcast_to(np.arange(nh)[:, None], (nh, p * p))
+    zc = np.full((nh, p * p), zero)
+    for name in names:
+        rws = list(range(nh)) if name == "v1" else [c0]
+        # index arrays of all blocks (row n, column m, j k) at once: (nr, nh, p p)
+        rr = np.array(rws)[:, None, None]
+        if name in _RAIL:
+            bs = 0 if name == "v1" else 2 * na  # the tau_0 columns of B1 for M1
+            q = pair[rr, mm[None]]
+            ir = q * 4 * na + bs + a_b[None]
+            terms = [(-1.0, ir, ir + npair * 4 * na)]
+            # free rail (real plane G_n) on the diagonal blocks, the zero column elsewhere
+            diag = rr == mm[None]
+            fr = np.where(diag, o2 + rr * 4 * na + bs + a_b[None], zero)
+            terms.append((1.0, fr, np.broadcast_to(zc[None], fr.shape)))
+            val = gather([(c, i.ravel(), j.ravel()) for c, i, j in terms], rr.size)
+        else:
+            gi = gidx["v2" if name == "a2" else name]
+            pr = (gi * 2 * nh + mm)[None] + 0 * rr
+            pi = pr + nh
+            ir0 = o3 + pr * 2 * na + a_b[None]
+            ii0 = o3 + pi * 2 * na + a_b[None]
+            val = gather([(1.0, ir0.ravel(), ii0.ravel())], 1)
+            if name == "a2":  # -(Omega^2 X0 + 2 Omega v X1 + v^2 X2) of the v2 kernels
+                ir1 = (o4 + pr * 4 * na + a_b[None]).ravel()
+                ii1 = (o4 + pi * 4 * na + a_b[None]).ravel()
+                X1 = gather([(1.0, ir1, ii1)], 1)
+                X2 = gather([(1.0, ir1 + 2 * na, ii1 + 2 * na)], 1)
+                w = om[:, None]
+                val = -((w * w) * val + (2.0 * v) * w * X1 + v * v * X2)
+        # (f, row n, m, j, k) -> (f, n j, m k) with the phases ph_nj conj(ph_mk)
+        bl = val.reshape(om.size, len(rws), nh, p, p).transpose(0, 1, 3, 2, 4)
+        phase = ph[rws][:, :, None, None] * np.conj(ph)[None, None, :, :]
+        res[name] = (bl * phase[None]).reshape(om.size, len(rws) * p, M)
+    for name in names:
+        out[name] = [res[name]]
     return out
 
 
@@ -700,7 +845,7 @@ def transfer_setup(sy: MovingSystem, om: np.ndarray, nharm: int, outputs: tuple[
 
 
 def sideband_transfers(sy: MovingSystem, f_hz: np.ndarray, nharm: int, outputs: tuple[str, ...],
-               panel: float | None, chunk: int = 32, table: TransferTable | None = None,
+               panel: float | None, chunk: int = 256, table: TransferTable | None = None,
                coherence_speed: float | None = None) -> dict[str, np.ndarray]:
     """u_X(f; m): output at f per unit roughness at f + m v/d, (nf, p, 2N+1).
 
