@@ -76,6 +76,7 @@ from __future__ import annotations
 
 import functools
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -95,7 +96,7 @@ from frequency.quantities import psd_unit, unit, wheel_column
 
 __all__ = [
     "MovingSystem", "moving_system", "wavenumber_nodes", "TransferTable", "hill_operator",
-    "hill_matrix", "hill_outputs", "transfer_setup", "sideband_transfers",
+    "hill_matrix", "hill_outputs", "transfer_setup", "hill_systems", "sideband_transfers",
     "period_averaged_psd", "LineResult", "lines", "ContinuousResult", "continuous",
     "converged_nharm", "MovingPeriodicResult", "solve_moving", "sideband_response", "OUTPUTS",
 ]
@@ -844,6 +845,24 @@ def transfer_setup(sy: MovingSystem, om: np.ndarray, nharm: int, outputs: tuple[
     return extra, kn, table
 
 
+
+def hill_systems(sy: MovingSystem, om: np.ndarray, nharm: int, outputs: tuple[str, ...],
+                 panel: float | None = None, table: TransferTable | None = None,
+                 chunk: int = 256) -> Iterator[tuple[np.ndarray, dict[str, np.ndarray],
+                                                     np.ndarray]]:
+    """The Hill systems at ``om`` [rad/s], chunk by chunk: (w, operators, H) per chunk.
+
+    :func:`transfer_setup` once, then for each chunk of at most ``chunk`` frequencies the
+    centre-row operators of :func:`hill_operator` and the Hill matrix H of
+    :func:`hill_matrix`: what :func:`sideband_transfers` (H solved for the coherent roughness)
+    and :func:`frequency.moving_periodic_filter.wheel_transfers` (H inverted, per wheel) share.
+    """
+    extra, kn, table = transfer_setup(sy, om, nharm, outputs, panel, table)
+    for s0 in range(0, om.size, chunk):
+        w = om[s0:s0 + chunk]
+        ops = hill_operator(sy, w, nharm, extra, rows="centre", nodes=kn, table=table)
+        yield w, ops, hill_matrix(sy, ops["v1"], w, nharm)
+
 def sideband_transfers(sy: MovingSystem, f_hz: np.ndarray, nharm: int, outputs: tuple[str, ...],
                panel: float | None, chunk: int = 256, table: TransferTable | None = None,
                coherence_speed: float | None = None) -> dict[str, np.ndarray]:
@@ -861,13 +880,8 @@ def sideband_transfers(sy: MovingSystem, f_hz: np.ndarray, nharm: int, outputs: 
     p = sy.positions.size
     nh = n.size
     a = sy.behind
-    extra, kn, table = transfer_setup(sy, om, N, outputs, panel, table)
     res: dict[str, list[np.ndarray]] = {o: [] for o in outputs}
-    for s0 in range(0, f.size, chunk):
-        w = om[s0:s0 + chunk]
-        ops = hill_operator(sy, w, N, extra, rows="centre", nodes=kn, table=table)
-        A = ops["v1"]
-        H = hill_matrix(sy, A, w, N)
+    for w, ops, H in hill_systems(sy, om, N, outputs, panel, table, chunk):
         Wm = w[:, None] + n[None, :] * sy.passing  # (nc, nh)
         rho = np.exp(-1j * Wm[:, :, None] * a[None, None, :] / coh)  # (nc, nh, p)
         R = np.zeros((w.size, nh * p, nh), dtype=complex)

@@ -63,13 +63,9 @@ def wheel_transfers(sy: mp.MovingSystem, f_hz: np.ndarray, nharm: int,
     n = np.arange(-N, N + 1)
     p = sy.positions.size
     nh = n.size
-    extra, kn, table = mp.transfer_setup(sy, om, N, outputs, table=table)
     res: dict[str, list[np.ndarray]] = {o: [] for o in outputs}
-    for s0 in range(0, f.size, chunk):
-        w = om[s0:s0 + chunk]
-        ops = mp.hill_operator(sy, w, N, extra, rows="centre", nodes=kn, table=table)
-        A = ops["v1"]
-        X = np.linalg.inv(mp.hill_matrix(sy, A, w, N))  # columns (m, k), n-major as the rows
+    for w, ops, H in mp.hill_systems(sy, om, N, outputs, table=table, chunk=chunk):
+        X = np.linalg.inv(H)  # columns (m, k), n-major as the rows
         for o, u in mp.hill_outputs(sy, w, ops, X, N, outputs).items():
             # (nc, p_out, nh * p_in) -> (nc, p_out, p_in, nh)
             res[o].append(np.moveaxis(u.reshape(w.size, p, nh, p), 2, 3))
