@@ -7,19 +7,22 @@ different solve from the filter's transfers): its sidebands inside the band must
 the time-periodic filter, as the passage sees them (the filter used to band-limit its input and
 returned nothing there).
 """
+import sys
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
-from frequency import moving_periodic as mp
-from frequency.roughness import temporal_psd
 from validation import periodic
 from validation.pipeline import _with_support
-from validation.prediction import FDPrediction, band_taper
+from validation.prediction import band_taper
 from validation.records import PassageRecord
 
 import frequency
+
+sys.path.insert(0, str(Path(__file__).parent))
+import periodic_helpers  # noqa: E402
 
 
 def test_taper_within_the_band_even_where_the_roughness_reaches_past_it():
@@ -71,14 +74,7 @@ def small_pred():
     """One-axle, discrete, 40 m/s: the moving periodic model on a 4 s FFT grid to 300 Hz."""
     sc = _with_support(frequency.load_scenario("one_axle_uic60"), "discrete")
     sc = sc.model_copy(update={"speed": 40.0})
-    dt, n_fft = 1.0 / 2000, 8192
-    df = 1.0 / (n_fft * dt)
-    f = df * np.arange(1, int(300.0 / df) + 1)
-    base = FDPrediction(dt=dt, n_fft=n_fft, f_hz=f, speed=sc.speed_ms,
-                        wheel_positions=np.zeros(1), frf={},
-                        roughness_psd=temporal_psd(sc.roughness, f, sc.speed_ms),
-                        sigma_eq210={}, scenario=sc)
-    return periodic.build_periodic(base, sc, ["Q", "Q1"], grid=360)
+    return periodic_helpers.small_prediction(sc, ["Q", "Q1"], 360)
 
 
 def test_roughness_above_the_band_comes_through_its_sidebands(small_pred):
@@ -97,12 +93,8 @@ def test_roughness_above_the_band_comes_through_its_sidebands(small_pred):
     f_out = float(pred.f_grid[np.argmin(np.abs(pred.f_grid - 260.0))])
     f0 = f_out + fs
     assert f0 > pred.f_hz[-1] + 20.0
-    t = pred.dt * np.arange(6000)
     A = 1e-4
-    r = (A * np.sin(2 * np.pi * f0 * t) * np.clip(t / 0.3, 0, 1))[:, None]
-    y = pred.predict(r, periodic.KIND, ["Q", "Q1"])
-    X = mp.sideband_response(pred.system, np.array([2 * np.pi * f0]), pred.nharm, ("Q", "Q1"))
-    n = np.arange(-pred.nharm, pred.nharm + 1)
+    t, y, X, n = periodic_helpers.sinusoid_through_filter(pred, f0, ("Q", "Q1"), A)
     lim = pred.band_limit(np.abs(f0 + n * fs))
     inside = (t > 1.5) & (t < 2.5)
     to_end = t > 1.5

@@ -17,14 +17,14 @@ import pytest
 
 import frequency
 from frequency import moving_periodic as mp
-from frequency.roughness import generate_profile, profile_step, temporal_psd
+from frequency.roughness import generate_profile, profile_step
 from validation import cases, periodic, policy
 from validation.ensemble import make_executor
 from validation.pipeline import _with_support
-from validation.prediction import FDPrediction
 from validation.records import WHEEL_QUANTITIES, PassageRecord
 
 sys.path.insert(0, str(Path(__file__).parent))
+import periodic_helpers  # noqa: E402
 import standin  # noqa: E402
 
 NAMES = list(WHEEL_QUANTITIES)
@@ -148,15 +148,7 @@ def test_whole_bays_and_the_deterministic_part():
 @pytest.fixture(scope="module")
 def small_pred():
     """The moving periodic model on a 4 s FFT grid to 300 Hz, few transfer frequencies."""
-    sc = _discrete()
-    dt, n_fft = 1.0 / 2000, 8192
-    df = 1.0 / (n_fft * dt)
-    f = df * np.arange(1, int(300.0 / df) + 1)  # the FFT grid to 300 Hz
-    base = FDPrediction(dt=dt, n_fft=n_fft, f_hz=f, speed=sc.speed_ms,
-                        wheel_positions=np.zeros(1), frf={},
-                        roughness_psd=temporal_psd(sc.roughness, f, sc.speed_ms),
-                        sigma_eq210={}, scenario=sc)
-    return periodic.build_periodic(base, sc, ["Q", "Q1", "v1"], grid=GRID_SMALL)
+    return periodic_helpers.small_prediction(_discrete(), ["Q", "Q1", "v1"], GRID_SMALL)
 
 
 def test_time_periodic_filter_against_the_hill_steady_state(small_pred):
@@ -167,12 +159,8 @@ def test_time_periodic_filter_against_the_hill_steady_state(small_pred):
     """
     pred = small_pred
     f0 = float(pred.f_grid[np.argmin(np.abs(pred.f_grid - 60.0))])
-    t = pred.dt * np.arange(6000)
     A = 1e-4
-    r = (A * np.sin(2 * np.pi * f0 * t) * np.clip(t / 0.3, 0, 1))[:, None]
-    y = pred.predict(r, periodic.KIND, ["Q", "Q1"])
-    X = mp.sideband_response(pred.system, np.array([2 * np.pi * f0]), pred.nharm, ("Q", "Q1"))
-    n = np.arange(-pred.nharm, pred.nharm + 1)
+    t, y, X, n = periodic_helpers.sinusoid_through_filter(pred, f0, ("Q", "Q1"), A)
     ws = 2 * np.pi * pred.passing_hz
     late = t > 1.5
     for q in ("Q", "Q1"):
