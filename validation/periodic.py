@@ -69,6 +69,7 @@ References
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -120,7 +121,6 @@ class PeriodicPrediction(FDPrediction):
     f_grid: np.ndarray | None = None
     transfers: dict[str, np.ndarray] = field(default_factory=dict)
     _cache: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
-    _limit: np.ndarray | None = field(default=None, repr=False)
     _splines: dict[str, Any] = field(default_factory=dict, repr=False)
 
     @property
@@ -191,6 +191,14 @@ class PeriodicPrediction(FDPrediction):
                                        rtol=1e-4, max_points=40000)
         return np.sqrt(res.value)
 
+    @functools.cached_property
+    def _limit_taper(self) -> np.ndarray:
+        """The taper of :meth:`band_limit` on ``f_hz`` [-] (computed once).
+
+        Both sides are band-limited alike: a taper over the last tenth of the band in any case.
+        """
+        return band_taper(self.f_hz, self.roughness_psd, within=True)
+
     def band_limit(self, g: np.ndarray) -> np.ndarray:
         """Band limit at frequencies |g| [Hz]: a taper over the last tenth, zero above [-].
 
@@ -206,9 +214,7 @@ class PeriodicPrediction(FDPrediction):
         count it; limiting it took the same-realisation rms difference of Q1 / a2 from
         0.72 / 0.80 % to 3.5 / 4.0 % (6 passages, default mesh, with the end guard).
         """
-        if self._limit is None:  # both sides are band-limited alike: a taper in any case
-            self._limit = band_taper(self.f_hz, self.roughness_psd, within=True)
-        taper = self._limit
+        taper = self._limit_taper
         return np.interp(np.abs(g), self.f_hz, taper, left=float(taper[0]), right=0.0)
 
     def predict(self, r: np.ndarray, kind: str, names: Sequence[str] | None = None
