@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from railmbs import require_exudyn
 from railmbs.plan import PassagePlan, PlanError, make_plan
 from railmbs.results import TimeResult
 
@@ -480,6 +481,7 @@ def simulate(scenario: Scenario, seed: int | np.random.SeedSequence | None = Non
     SimulationError
         The solver failed.
     """
+    require_exudyn()
     plan = make_plan(scenario, seed=seed, contact=contact, defects=defects)
     run = run_passage(scenario, plan, progress=progress, jacobian_distance=jacobian_distance,
                       reuse_model=reuse_model)

@@ -7,9 +7,11 @@ scenario object is pickled to the worker; the Exudyn system is built there (an E
 """
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
+from railmbs import require_exudyn
 from railmbs.simulate import simulate
 from validation.records import PassageRecord, from_time_result
 
@@ -17,7 +19,7 @@ if TYPE_CHECKING:
     from frequency.scenario import Scenario
     from frequency.scenario.simulation import DippedJoint, WheelFlat
 
-__all__ = ["td_passage", "PassageFunction"]
+__all__ = ["td_passage", "PassageFunction", "check_engine"]
 
 #: ``fn(scenario, index, seed, **options) -> PassageRecord``
 PassageFunction = Callable[..., PassageRecord]
@@ -44,3 +46,14 @@ def td_passage(scenario: Scenario, index: int, seed: int, contact: str = "linear
     res = simulate(scenario, seed=seed, contact=contact, defects=defects, progress=False,
                    reuse_model=True)  # one model per case and worker
     return from_time_result(res, index, seed)
+
+
+def check_engine(passage_fn: Callable[..., Any]) -> None:
+    """Before an ensemble starts: the time-domain passage needs Exudyn (one line if missing).
+
+    ``passage_fn``: :func:`td_passage` (or a ``functools.partial`` of it), or a stand-in, which
+    needs nothing. Raises :class:`railmbs.ExudynUnavailable` (a ``ValueError``).
+    """
+    fn = passage_fn.func if isinstance(passage_fn, functools.partial) else passage_fn
+    if fn is td_passage:
+        require_exudyn()

@@ -38,7 +38,7 @@ from validation import numerics as num_study
 from validation import policy, report
 from validation.cases import run_case
 from validation.ensemble import make_executor
-from validation.passages import PassageFunction, td_passage
+from validation.passages import PassageFunction, check_engine, td_passage
 from validation.records import WHEEL_QUANTITIES, PassageRecord
 from validation.summary import ValidationResult, summarise_case
 from validation.versions import software_versions
@@ -97,6 +97,7 @@ def validate(scenario: Scenario | None = None, outdir: str | Path = "validation-
         The run's results (``to_dict()``: the content of ``validation.json``).
     """
     t0 = time.perf_counter()
+    check_engine(passage_fn)
     scenario, scenario_path, out = _prepare(scenario, overrides, scenario_path, outdir)
     vs = scenario.validation
     phases: dict[str, float] = {"prepare": time.perf_counter() - t0}
@@ -226,6 +227,7 @@ def validate_linearity(scenario: Scenario | None = None,
         No cases, no acceptance; the study in ``linearity``.
     """
     t0 = time.perf_counter()
+    check_engine(passage_fn)
     scenario, scenario_path, out = _prepare(scenario, overrides, scenario_path, outdir)
     with make_executor(kind, workers, scheduler) as (ex, label):
         lin = lin_study.run_linearity(scenario, out, executor=ex, passage_fn=passage_fn,

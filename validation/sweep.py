@@ -52,7 +52,7 @@ from frequency.status import status, tqdm_disable
 from frequency.sweep import sweep_cases, sweep_coords
 from frequency.vehicle import train_matrices
 from validation.ensemble import fingerprint, passage_seeds
-from validation.passages import PassageFunction, td_passage
+from validation.passages import PassageFunction, check_engine, td_passage
 
 __all__ = ["TD_RUNS", "point_seed", "point_hash", "run_point", "run_td_sweep", "TDSweepRun",
            "point_variables"]
@@ -258,6 +258,7 @@ def run_td_sweep(data: dict[str, Any], out: str | Path,
     params = parameters if parameters is not None else dict(sw.parameters)
     if not params:
         raise ScenarioError("nothing to sweep: give [sweep.parameters] or --param path=values")
+    check_engine(passage_fn)
     mode = mode or sw.mode
     cases = sweep_cases(data, params, mode)
     engine = _engine(passage_fn)
